@@ -1,0 +1,273 @@
+//! Datasets: a sweep table (force, length, moment arm per angle and muscle) together with the
+//! curves (Eq. 4) and surfaces (Eq. 12) fitted to it, and the load model that turns them into
+//! efforts for any load.
+//!
+//! The paper's own Table 2 is one dataset (`paper`); FE sweeps and job-made sweeps are others.
+//! Depends on `fit` and `muscles`; knows nothing of HTTP or async.
+
+pub mod load_model;
+pub mod paper;
+pub mod query;
+pub mod registry;
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+use crate::fit::{FitError, PolynomialCurve, PolynomialSurface, EQ12_TERMS};
+use crate::muscles::{Muscle, MuscleGroup};
+
+pub use load_model::LoadModel;
+pub use query::{Effort, EffortQuery, Method, QueryError};
+pub use registry::DatasetRegistry;
+
+/// Where a dataset's numbers came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DatasetKind {
+    /// Transcribed from the paper's tables.
+    Paper,
+    /// Our FE sweep of the default model.
+    Fe,
+    /// A sweep made by a background job.
+    Job,
+}
+
+/// Equivalent wrist loads W (N) on which every surface is fitted: 0…1000 N every 50 N.
+pub const SURFACE_LOAD_STEP_N: f64 = 50.0;
+pub const SURFACE_MAX_LOAD_N: f64 = 1000.0;
+
+/// One muscle's column of a sweep, as a builder receives it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MuscleSeries {
+    pub muscle: Muscle,
+    /// Force at the dataset's reference load, one per angle.
+    pub force_n: Vec<f64>,
+    pub length_mm: Vec<f64>,
+    /// dL/dα in mm per rad, when the geometry is known.
+    pub moment_arm_mm: Option<Vec<f64>>,
+    /// Degree of the Eq. 4 curve fitted to `force_n`.
+    pub curve_degree: usize,
+}
+
+/// One solve's statics: the external moment about the elbow axis and who carries it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct BalanceRow {
+    pub angle_deg: f64,
+    pub load_case: MuscleGroup,
+    pub external_moment_nmm: f64,
+    pub muscle_moment_nmm: f64,
+    pub joint_moment_nmm: f64,
+}
+
+/// Everything needed to build a dataset.
+#[derive(Debug, Clone)]
+pub struct DatasetSpec {
+    pub id: String,
+    pub title: String,
+    pub kind: DatasetKind,
+    pub source: String,
+    pub load_model: LoadModel,
+    pub angles_deg: Vec<f64>,
+    pub series: Vec<MuscleSeries>,
+    pub balance: Option<Vec<BalanceRow>>,
+    pub model_hash: Option<String>,
+}
+
+/// A row of the sweep table, in DESIGN.md's shape.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SweepRow {
+    pub angle_deg: f64,
+    pub load_case: MuscleGroup,
+    pub muscle: Muscle,
+    pub force_n: f64,
+    pub length_mm: f64,
+    pub moment_arm_mm: Option<f64>,
+}
+
+/// A muscle's fitted curve and surface.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MuscleFit {
+    pub curve: PolynomialCurve,
+    pub surface: PolynomialSurface,
+}
+
+/// Summary of a dataset, as `/datasets` lists it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DatasetInfo {
+    pub id: String,
+    pub title: String,
+    pub kind: DatasetKind,
+    pub source: String,
+    pub angles_deg: Vec<f64>,
+    pub angle_range_deg: [f64; 2],
+    pub muscles: Vec<Muscle>,
+    pub load_model: LoadModel,
+    /// Range of W over which the surfaces were fitted.
+    pub surface_load_range_n: [f64; 2],
+    pub model_hash: Option<String>,
+}
+
+/// A dataset ready to answer effort queries.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Dataset {
+    pub info: DatasetInfo,
+    pub rows: Vec<SweepRow>,
+    pub balance: Option<Vec<BalanceRow>>,
+    pub fits: BTreeMap<Muscle, MuscleFit>,
+}
+
+/// Why a dataset could not be built or loaded.
+#[derive(Debug, thiserror::Error)]
+pub enum DatasetError {
+    #[error("dataset '{dataset}': muscle {muscle}: {source}")]
+    Fit {
+        dataset: String,
+        muscle: Muscle,
+        #[source]
+        source: FitError,
+    },
+    #[error("dataset '{dataset}': muscle {muscle}: {what} has {got} values for {expected} angles")]
+    ColumnLength {
+        dataset: String,
+        muscle: Muscle,
+        what: &'static str,
+        expected: usize,
+        got: usize,
+    },
+    #[error("dataset '{dataset}' has no angles")]
+    NoAngles { dataset: String },
+    #[error("dataset '{dataset}': muscle {muscle} appears twice")]
+    DuplicateMuscle { dataset: String, muscle: Muscle },
+    #[error("cannot parse dataset file {what}: {source}")]
+    Parse {
+        what: String,
+        #[source]
+        source: serde_json::Error,
+    },
+    #[error("dataset file {what}: curve_degrees has no entry for '{name}'")]
+    MissingCurveDegree { what: String, name: String },
+    #[error("dataset file {what}: unknown muscle '{name}'")]
+    UnknownMuscle { what: String, name: String },
+}
+
+impl Dataset {
+    /// Fits every muscle's curve and surface and assembles the table.
+    pub fn build(spec: DatasetSpec) -> Result<Self, DatasetError> {
+        let n = spec.angles_deg.len();
+        if n == 0 {
+            return Err(DatasetError::NoAngles { dataset: spec.id });
+        }
+        let mut fits = BTreeMap::new();
+        let mut rows = Vec::with_capacity(n * spec.series.len());
+        for series in &spec.series {
+            check_columns(&spec, series)?;
+            if fits.contains_key(&series.muscle) {
+                return Err(DatasetError::DuplicateMuscle {
+                    dataset: spec.id.clone(),
+                    muscle: series.muscle,
+                });
+            }
+            let fit = fit_muscle(&spec, series).map_err(|source| DatasetError::Fit {
+                dataset: spec.id.clone(),
+                muscle: series.muscle,
+                source,
+            })?;
+            fits.insert(series.muscle, fit);
+            rows.extend((0..n).map(|i| SweepRow {
+                angle_deg: spec.angles_deg[i],
+                load_case: series.muscle.group(),
+                muscle: series.muscle,
+                force_n: series.force_n[i],
+                length_mm: series.length_mm[i],
+                moment_arm_mm: series.moment_arm_mm.as_ref().map(|r| r[i]),
+            }));
+        }
+        // Table order: by load case, then angle, then muscle (how the paper's models run).
+        rows.sort_by(|a, b| {
+            (a.load_case, a.angle_deg, a.muscle)
+                .partial_cmp(&(b.load_case, b.angle_deg, b.muscle))
+                .expect("angles are finite")
+        });
+        let lo = spec
+            .angles_deg
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min);
+        let hi = spec
+            .angles_deg
+            .iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max);
+        let info = DatasetInfo {
+            id: spec.id,
+            title: spec.title,
+            kind: spec.kind,
+            source: spec.source,
+            angles_deg: spec.angles_deg,
+            angle_range_deg: [lo, hi],
+            muscles: fits.keys().copied().collect(),
+            load_model: spec.load_model,
+            surface_load_range_n: [0.0, SURFACE_MAX_LOAD_N],
+            model_hash: spec.model_hash,
+        };
+        Ok(Self {
+            info,
+            rows,
+            balance: spec.balance,
+            fits,
+        })
+    }
+
+    pub fn id(&self) -> &str {
+        &self.info.id
+    }
+
+    pub fn has_muscle(&self, muscle: Muscle) -> bool {
+        self.fits.contains_key(&muscle)
+    }
+}
+
+fn check_columns(spec: &DatasetSpec, series: &MuscleSeries) -> Result<(), DatasetError> {
+    let expected = spec.angles_deg.len();
+    let columns = [
+        ("force_n", series.force_n.len()),
+        ("length_mm", series.length_mm.len()),
+        (
+            "moment_arm_mm",
+            series.moment_arm_mm.as_ref().map_or(expected, Vec::len),
+        ),
+    ];
+    for (what, got) in columns {
+        if got != expected {
+            return Err(DatasetError::ColumnLength {
+                dataset: spec.id.clone(),
+                muscle: series.muscle,
+                what,
+                expected,
+                got,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Eq. 4 on the reference-load forces; Eq. 12 on a grid of W over 0…1000 N, where each sample
+/// is the reference force scaled by W / W_ref (the paper's Eq. 8).
+fn fit_muscle(spec: &DatasetSpec, series: &MuscleSeries) -> Result<MuscleFit, FitError> {
+    let curve = PolynomialCurve::fit(&spec.angles_deg, &series.force_n, series.curve_degree)?;
+    let steps = (SURFACE_MAX_LOAD_N / SURFACE_LOAD_STEP_N).round() as usize;
+    let mut angles = Vec::new();
+    let mut loads = Vec::new();
+    let mut values = Vec::new();
+    for (&angle, &force) in spec.angles_deg.iter().zip(&series.force_n) {
+        for step in 0..=steps {
+            let w = step as f64 * SURFACE_LOAD_STEP_N;
+            angles.push(angle);
+            loads.push(w);
+            values.push(spec.load_model.scale_from_reference(force, w));
+        }
+    }
+    let surface = PolynomialSurface::fit(&angles, &loads, &values, &EQ12_TERMS)?;
+    Ok(MuscleFit { curve, surface })
+}

@@ -1,0 +1,223 @@
+//! Effort queries: validation of (angle, load, method, …) and evaluation of a dataset's fits
+//! through the load model, with a 95% band from the fit's covariance.
+//!
+//! The limits here are the API's limits: the OpenAPI document quotes these constants, so the
+//! spec and the validation cannot disagree. Depends on the rest of `dataset`, `fit`, `muscles`.
+
+use serde::{Deserialize, Serialize};
+
+use super::Dataset;
+use crate::muscles::{Muscle, MuscleGroup};
+
+/// Loads above this are refused as absurd (a 1-tonne weight at the wrist).
+pub const MAX_LOAD_N: f64 = 10_000.0;
+/// Physically meaningful apertures: 0° (folded) … 180° (fully extended). Extrapolation is never
+/// allowed beyond these.
+pub const MIN_ANGLE_DEG: f64 = 0.0;
+pub const MAX_ANGLE_DEG: f64 = 180.0;
+
+/// How an effort is evaluated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// Eq. 4 curve at the reference load, scaled by W / W_ref (Eq. 8).
+    #[default]
+    Curve,
+    /// Eq. 12 surface f(α, W).
+    Surface,
+}
+
+impl Method {
+    pub const NAMES: [&'static str; 2] = ["curve", "surface"];
+
+    pub fn parse(name: &str) -> Option<Self> {
+        match name {
+            "curve" => Some(Self::Curve),
+            "surface" => Some(Self::Surface),
+            _ => None,
+        }
+    }
+}
+
+/// One effort question, independent of the muscle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EffortQuery {
+    /// Aperture angle in degrees (180 = fully extended).
+    pub angle_deg: f64,
+    /// External vertical wrist load in N (down for flexors, up for extensors).
+    pub load_n: f64,
+    pub method: Method,
+    /// Add the forearm's own weight through W_s' (Eq. 10–11).
+    pub include_forearm: bool,
+    /// Allow angles outside the dataset's range (and loads outside a surface's range).
+    pub extrapolate: bool,
+}
+
+/// Why a query cannot be answered; each names the offending parameter.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum QueryError {
+    #[error("angle must be a finite number of degrees between {MIN_ANGLE_DEG} and {MAX_ANGLE_DEG}, got {0}")]
+    AngleNotPhysical(f64),
+    #[error("angle {angle}° is outside dataset '{dataset}''s range {min}°–{max}°; pass extrapolate=true to evaluate the fit outside it")]
+    AngleOutsideDataset {
+        angle: f64,
+        dataset: String,
+        min: f64,
+        max: f64,
+    },
+    #[error("load must be a finite number of newtons between 0 and {MAX_LOAD_N}, got {0}")]
+    LoadOutOfRange(f64),
+    #[error("the equivalent wrist load {wrist_equivalent_n:.1} N is outside the surface's fitted range {min}–{max} N; use method=curve or extrapolate=true")]
+    LoadOutsideSurface {
+        wrist_equivalent_n: f64,
+        min: f64,
+        max: f64,
+    },
+    #[error("dataset '{dataset}' has no data for {muscle}")]
+    MuscleNotInDataset {
+        muscle: Muscle,
+        dataset: String,
+        available: Vec<Muscle>,
+    },
+}
+
+impl QueryError {
+    /// The query parameter the error is about.
+    pub fn parameter(&self) -> &'static str {
+        match self {
+            Self::AngleNotPhysical(_) | Self::AngleOutsideDataset { .. } => "angle",
+            Self::LoadOutOfRange(_) | Self::LoadOutsideSurface { .. } => "load",
+            Self::MuscleNotInDataset { .. } => "muscle",
+        }
+    }
+}
+
+impl EffortQuery {
+    /// Checks the muscle-independent limits.
+    pub fn validate(&self) -> Result<(), QueryError> {
+        if !(self.angle_deg.is_finite()
+            && (MIN_ANGLE_DEG..=MAX_ANGLE_DEG).contains(&self.angle_deg))
+        {
+            return Err(QueryError::AngleNotPhysical(self.angle_deg));
+        }
+        if !(self.load_n.is_finite() && (0.0..=MAX_LOAD_N).contains(&self.load_n)) {
+            return Err(QueryError::LoadOutOfRange(self.load_n));
+        }
+        Ok(())
+    }
+}
+
+/// Units of every number in an [`Effort`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Units {
+    pub angle: &'static str,
+    pub force: &'static str,
+    pub load: &'static str,
+}
+
+pub const UNITS: Units = Units {
+    angle: "deg (aperture: 180 = fully extended)",
+    force: "N",
+    load: "N (vertical at the wrist: down for flexors, up for extensors)",
+};
+
+/// The answer for one muscle, in DESIGN.md's shape.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Effort {
+    pub dataset: String,
+    pub muscle: Muscle,
+    pub group: MuscleGroup,
+    pub angle_deg: f64,
+    pub load_n: f64,
+    pub wrist_equivalent_load_n: f64,
+    pub effort_n: f64,
+    /// 95% confidence band of the fitted effort (the fit's covariance).
+    pub ci95_n: [f64; 2],
+    /// 95% prediction band (curve method): where a new FE solve at this angle would fall.
+    pub pi95_n: Option<[f64; 2]>,
+    pub fmax_n: f64,
+    pub utilization: f64,
+    pub method: Method,
+    pub extrapolated: bool,
+    /// True when the muscle need not pull at all (e.g. an upward load smaller than the forearm's
+    /// weight leaves the extensors slack): effort is then 0.
+    pub slack: bool,
+    pub units: Units,
+}
+
+impl Dataset {
+    /// Evaluates the effort of `muscle` for `query` (already validated by [`EffortQuery::validate`]).
+    pub fn effort(&self, muscle: Muscle, query: &EffortQuery) -> Result<Effort, QueryError> {
+        let fit = self
+            .fits
+            .get(&muscle)
+            .ok_or_else(|| QueryError::MuscleNotInDataset {
+                muscle,
+                dataset: self.info.id.clone(),
+                available: self.info.muscles.clone(),
+            })?;
+        let [min, max] = self.info.angle_range_deg;
+        let angle = query.angle_deg;
+        let outside_angles = angle < min || angle > max;
+        if outside_angles && !query.extrapolate {
+            return Err(QueryError::AngleOutsideDataset {
+                angle,
+                dataset: self.info.id.clone(),
+                min,
+                max,
+            });
+        }
+        let load_model = &self.info.load_model;
+        let group = muscle.group();
+        let w = load_model.wrist_equivalent_n(query.load_n, group, query.include_forearm);
+        let (value, ci, pi, outside_loads) = match query.method {
+            Method::Curve => {
+                let scale = |f: f64| load_model.scale_from_reference(f, w);
+                let [clo, chi] = fit.curve.confidence_band(angle);
+                let [plo, phi] = fit.curve.prediction_band(angle);
+                let value = scale(fit.curve.evaluate(angle));
+                (
+                    value,
+                    [scale(clo), scale(chi)],
+                    Some([scale(plo), scale(phi)]),
+                    false,
+                )
+            }
+            Method::Surface => {
+                let [wmin, wmax] = self.info.surface_load_range_n;
+                let outside = w < wmin || w > wmax;
+                if outside && !query.extrapolate {
+                    return Err(QueryError::LoadOutsideSurface {
+                        wrist_equivalent_n: w,
+                        min: wmin,
+                        max: wmax,
+                    });
+                }
+                let value = fit.surface.evaluate(angle, w);
+                (value, fit.surface.confidence_band(angle, w), None, outside)
+            }
+        };
+        // Muscles only pull: a non-positive required force means the muscle is slack.
+        let slack = !(value > 0.0);
+        let clamp = |band: [f64; 2]| band.map(|v| v.max(0.0));
+        let effort_n = value.max(0.0);
+        let fmax_n = muscle.max_isometric_force_n();
+        Ok(Effort {
+            dataset: self.info.id.clone(),
+            muscle,
+            group,
+            angle_deg: angle,
+            load_n: query.load_n,
+            wrist_equivalent_load_n: w,
+            effort_n,
+            ci95_n: clamp(ci),
+            pi95_n: pi.map(clamp),
+            fmax_n,
+            utilization: effort_n / fmax_n,
+            method: query.method,
+            extrapolated: outside_angles || outside_loads,
+            slack,
+            units: UNITS,
+        })
+    }
+}
