@@ -13,6 +13,9 @@
 //!
 //! `fem` and `fit` are plain numerics: no HTTP, no async, no I/O beyond what a caller hands them.
 
+pub mod cli;
+pub mod config;
 pub mod dataset;
 pub mod fit;
+pub mod http;
 pub mod muscles;

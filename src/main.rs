@@ -1,1 +1,118 @@
-fn main() {}
+//! The `elbow-effort` binary: wiring only — parse the command line, start tracing, run the
+//! subcommand. The service itself is `elbow_effort::http`; offline commands are
+//! `elbow_effort::cli`.
+
+use std::future::IntoFuture;
+use std::io::IsTerminal;
+use std::process::ExitCode;
+use std::sync::Arc;
+
+use clap::Parser;
+use tokio::net::TcpListener;
+
+use elbow_effort::cli;
+use elbow_effort::config::{Cli, Command, LogFormat, ServeConfig};
+use elbow_effort::dataset::paper::paper_dataset;
+use elbow_effort::dataset::DatasetRegistry;
+use elbow_effort::http::{self, AppState};
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let outcome = match cli.command {
+        Command::Serve(config) => serve(config),
+        Command::Effort(args) => cli::effort(&args),
+        Command::Fit(args) => cli::fit(&args),
+        Command::Openapi => Ok(http::openapi_yaml()),
+    };
+    match outcome {
+        Ok(text) => {
+            if !text.is_empty() {
+                println!("{text}");
+            }
+            ExitCode::SUCCESS
+        }
+        Err(message) => {
+            eprintln!("error: {message}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn init_tracing(format: LogFormat) {
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info,tower_http=info"));
+    let builder = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .with_ansi(std::io::stderr().is_terminal());
+    match format {
+        LogFormat::Text => builder.init(),
+        LogFormat::Json => builder.json().init(),
+    }
+}
+
+fn serve(config: ServeConfig) -> Result<String, String> {
+    init_tracing(config.log_format);
+    std::fs::create_dir_all(&config.data_dir)
+        .map_err(|e| format!("cannot create data dir {}: {e}", config.data_dir.display()))?;
+    let runtime = tokio::runtime::Runtime::new().map_err(|e| e.to_string())?;
+    runtime.block_on(run_service(config))?;
+    Ok(String::new())
+}
+
+async fn run_service(config: ServeConfig) -> Result<(), String> {
+    let registry = Arc::new(DatasetRegistry::new());
+    let state = AppState::new(Arc::clone(&registry));
+    let listener = TcpListener::bind((config.bind, config.port))
+        .await
+        .map_err(|e| format!("cannot listen on {}:{}: {e}", config.bind, config.port))?;
+    let address = listener.local_addr().map_err(|e| e.to_string())?;
+
+    // Datasets load off the async runtime; the socket answers /healthz meanwhile.
+    let loader_state = state.clone();
+    let loader = tokio::task::spawn_blocking(move || -> Result<(), String> {
+        let paper = paper_dataset().map_err(|e| e.to_string())?;
+        loader_state.registry.insert(paper);
+        loader_state.mark_ready();
+        Ok(())
+    });
+    tracing::info!(%address, data_dir = %config.data_dir.display(), "listening on http://{address}");
+    let server =
+        axum::serve(listener, http::router(state)).with_graceful_shutdown(shutdown_signal());
+    let server = tokio::spawn(server.into_future());
+    // A dataset that cannot be built is a broken installation: stop rather than serve unready.
+    loader
+        .await
+        .map_err(|e| format!("dataset loader crashed: {e}"))?
+        .map_err(|e| format!("cannot load the start-up datasets: {e}"))?;
+    tracing::info!(datasets = ?registry.ids(), "ready");
+    server
+        .await
+        .map_err(|e| e.to_string())?
+        .map_err(|e| e.to_string())?;
+    tracing::info!("stopped");
+    Ok(())
+}
+
+/// Resolves on Ctrl-C or SIGTERM (PID 1 in a container gets SIGTERM).
+async fn shutdown_signal() {
+    let ctrl_c = async {
+        let _ = tokio::signal::ctrl_c().await;
+    };
+    #[cfg(unix)]
+    let terminate = async {
+        match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
+            Ok(mut signal) => {
+                signal.recv().await;
+            }
+            Err(_) => std::future::pending::<()>().await,
+        }
+    };
+    #[cfg(not(unix))]
+    let terminate = std::future::pending::<()>();
+    tokio::select! {
+        _ = ctrl_c => {},
+        _ = terminate => {},
+    }
+    tracing::info!("shutdown signal received");
+}

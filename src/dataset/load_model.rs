@@ -13,7 +13,7 @@ use crate::muscles::MuscleGroup;
 pub const STANDARD_GRAVITY_M_S2: f64 = 9.81;
 
 /// Parameters of Eq. 7–11 for one dataset.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct LoadModel {
     /// Forearm mass in kg (the paper: 2.5).
     pub forearm_mass_kg: f64,

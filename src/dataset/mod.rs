@@ -22,7 +22,7 @@ pub use query::{Effort, EffortQuery, Method, QueryError};
 pub use registry::DatasetRegistry;
 
 /// Where a dataset's numbers came from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum DatasetKind {
     /// Transcribed from the paper's tables.
@@ -51,7 +51,7 @@ pub struct MuscleSeries {
 }
 
 /// One solve's statics: the external moment about the elbow axis and who carries it.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct BalanceRow {
     pub angle_deg: f64,
     pub load_case: MuscleGroup,
@@ -75,7 +75,7 @@ pub struct DatasetSpec {
 }
 
 /// A row of the sweep table, in DESIGN.md's shape.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct SweepRow {
     pub angle_deg: f64,
     pub load_case: MuscleGroup,
@@ -93,7 +93,7 @@ pub struct MuscleFit {
 }
 
 /// Summary of a dataset, as `/datasets` lists it.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct DatasetInfo {
     pub id: String,
     pub title: String,

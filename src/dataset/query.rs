@@ -7,17 +7,19 @@
 use serde::{Deserialize, Serialize};
 
 use super::Dataset;
-use crate::muscles::{Muscle, MuscleGroup};
+use crate::muscles::{Muscle, MuscleGroup, MuscleSelection};
 
 /// Loads above this are refused as absurd (a 1-tonne weight at the wrist).
 pub const MAX_LOAD_N: f64 = 10_000.0;
+/// `mass_kg` (an alternative to `load`, converted with g = 9.81 m/s²) is capped at 1000 kg.
+pub const MAX_MASS_KG: f64 = 1_000.0;
 /// Physically meaningful apertures: 0° (folded) … 180° (fully extended). Extrapolation is never
 /// allowed beyond these.
 pub const MIN_ANGLE_DEG: f64 = 0.0;
 pub const MAX_ANGLE_DEG: f64 = 180.0;
 
 /// How an effort is evaluated.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Method {
     /// Eq. 4 curve at the reference load, scaled by W / W_ref (Eq. 8).
@@ -29,6 +31,13 @@ pub enum Method {
 
 impl Method {
     pub const NAMES: [&'static str; 2] = ["curve", "surface"];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Curve => "curve",
+            Self::Surface => "surface",
+        }
+    }
 
     pub fn parse(name: &str) -> Option<Self> {
         match name {
@@ -58,7 +67,7 @@ pub struct EffortQuery {
 pub enum QueryError {
     #[error("angle must be a finite number of degrees between {MIN_ANGLE_DEG} and {MAX_ANGLE_DEG}, got {0}")]
     AngleNotPhysical(f64),
-    #[error("angle {angle}° is outside dataset '{dataset}''s range {min}°–{max}°; pass extrapolate=true to evaluate the fit outside it")]
+    #[error("angle {angle}° is outside the range {min}°–{max}° of dataset '{dataset}'; pass extrapolate=true to evaluate the fit outside it")]
     AngleOutsideDataset {
         angle: f64,
         dataset: String,
@@ -79,6 +88,12 @@ pub enum QueryError {
         dataset: String,
         available: Vec<Muscle>,
     },
+    #[error("dataset '{dataset}' has no muscle of the group '{selection}'")]
+    NoMuscleOfSelection {
+        selection: String,
+        dataset: String,
+        available: Vec<Muscle>,
+    },
 }
 
 impl QueryError {
@@ -87,7 +102,7 @@ impl QueryError {
         match self {
             Self::AngleNotPhysical(_) | Self::AngleOutsideDataset { .. } => "angle",
             Self::LoadOutOfRange(_) | Self::LoadOutsideSurface { .. } => "load",
-            Self::MuscleNotInDataset { .. } => "muscle",
+            Self::MuscleNotInDataset { .. } | Self::NoMuscleOfSelection { .. } => "muscle",
         }
     }
 }
@@ -108,7 +123,7 @@ impl EffortQuery {
 }
 
 /// Units of every number in an [`Effort`].
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct Units {
     pub angle: &'static str,
     pub force: &'static str,
@@ -122,7 +137,7 @@ pub const UNITS: Units = Units {
 };
 
 /// The answer for one muscle, in DESIGN.md's shape.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct Effort {
     pub dataset: String,
     pub muscle: Muscle,
@@ -146,6 +161,32 @@ pub struct Effort {
 }
 
 impl Dataset {
+    /// Evaluates every muscle of `selection` that this dataset has (a single muscle it lacks is
+    /// an error; a group keeps the members it has).
+    pub fn efforts(
+        &self,
+        selection: MuscleSelection,
+        query: &EffortQuery,
+    ) -> Result<Vec<Effort>, QueryError> {
+        if let MuscleSelection::One(muscle) = selection {
+            return Ok(vec![self.effort(muscle, query)?]);
+        }
+        let efforts = selection
+            .muscles()
+            .into_iter()
+            .filter(|m| self.has_muscle(*m))
+            .map(|m| self.effort(m, query))
+            .collect::<Result<Vec<_>, _>>()?;
+        if efforts.is_empty() {
+            return Err(QueryError::NoMuscleOfSelection {
+                selection: selection.to_string(),
+                dataset: self.info.id.clone(),
+                available: self.info.muscles.clone(),
+            });
+        }
+        Ok(efforts)
+    }
+
     /// Evaluates the effort of `muscle` for `query` (already validated by [`EffortQuery::validate`]).
     pub fn effort(&self, muscle: Muscle, query: &EffortQuery) -> Result<Effort, QueryError> {
         let fit = self
@@ -198,7 +239,7 @@ impl Dataset {
             }
         };
         // Muscles only pull: a non-positive required force means the muscle is slack.
-        let slack = !(value > 0.0);
+        let slack = value.is_nan() || value <= 0.0;
         let clamp = |band: [f64; 2]| band.map(|v| v.max(0.0));
         let effort_n = value.max(0.0);
         let fmax_n = muscle.max_isometric_force_n();

@@ -65,7 +65,7 @@ mod tests {
             half_range: 60.0,
         };
         let rows = axis.monomial_expansion(6);
-        for t in [44.0, 97.5, 164.0] {
+        for t in [44.0_f64, 97.5, 164.0] {
             for (k, row) in rows.iter().enumerate() {
                 let monomial: f64 = row
                     .iter()

@@ -72,7 +72,7 @@ fn check_rank(r: faer::MatRef<'_, f64>) -> Result<(), FitError> {
     let largest = (0..r.ncols()).map(|i| r[(i, i)].abs()).fold(0.0, f64::max);
     for column in 0..r.ncols() {
         let pivot = r[(column, column)].abs() / largest.max(f64::MIN_POSITIVE);
-        if !(pivot > RANK_TOLERANCE) {
+        if pivot.is_nan() || pivot <= RANK_TOLERANCE {
             return Err(FitError::RankDeficient { column, pivot });
         }
     }

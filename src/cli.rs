@@ -1,0 +1,202 @@
+//! The offline subcommands: `effort`, `fit`, `openapi`. Each prints to stdout — this is the
+//! CLI, not the service path — and goes through the same code the HTTP handlers use, so an
+//! offline answer and an API answer cannot differ.
+
+use std::fmt::Write as _;
+use std::sync::Arc;
+
+use crate::config::{EffortArgs, FitArgs};
+use crate::dataset::paper::paper_dataset;
+use crate::dataset::{Dataset, DatasetRegistry};
+use crate::http::routes::datasets::coefficients_of;
+use crate::http::routes::effort::{evaluate, parse_query, EffortResponse};
+use crate::http::{ApiError, AppState};
+
+/// The datasets available without a server: the paper's (and, once computed, the FE ones).
+pub fn offline_registry() -> Result<Arc<DatasetRegistry>, String> {
+    let registry = DatasetRegistry::new();
+    registry.insert(paper_dataset().map_err(|e| e.to_string())?);
+    Ok(Arc::new(registry))
+}
+
+/// `elbow-effort effort …`: the answer `GET /effort` would give, as a table or as its JSON.
+pub fn effort(args: &EffortArgs) -> Result<String, String> {
+    let query = effort_query_string(args);
+    let state = AppState::new(offline_registry()?);
+    let answer = parse_query(Some(&query))
+        .and_then(|request| evaluate(&state, &request))
+        .map_err(describe_api_error)?;
+    if args.json {
+        return serde_json::to_string_pretty(&answer).map_err(|e| e.to_string());
+    }
+    let efforts = match answer {
+        EffortResponse::One(one) => vec![one],
+        EffortResponse::Group(group) => group.results,
+    };
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "{:<16} {:>9} {:>21} {:>8} {:>9} {:>8}",
+        "muscle", "effort N", "95% band N", "W N", "Fmax N", "of Fmax"
+    );
+    for e in &efforts {
+        let _ = writeln!(
+            out,
+            "{:<16} {:>9.1} {:>21} {:>8.1} {:>9.1} {:>7.1}%{}",
+            e.muscle.id(),
+            e.effort_n,
+            format!("[{:.1}, {:.1}]", e.ci95_n[0], e.ci95_n[1]),
+            e.wrist_equivalent_load_n,
+            e.fmax_n,
+            100.0 * e.utilization,
+            if e.extrapolated {
+                "  (extrapolated)"
+            } else {
+                ""
+            },
+        );
+    }
+    if let Some(first) = efforts.first() {
+        let _ = write!(
+            out,
+            "dataset {}, method {}, angle {}°, load {} N",
+            first.dataset,
+            first.method.name(),
+            first.angle_deg,
+            first.load_n
+        );
+    }
+    Ok(out)
+}
+
+fn effort_query_string(args: &EffortArgs) -> String {
+    let mut q = form_urlencoded::Serializer::new(String::new());
+    q.append_pair("muscle", &args.muscle);
+    q.append_pair("angle", &args.angle.to_string());
+    if let Some(load) = args.load {
+        q.append_pair("load", &load.to_string());
+    }
+    if let Some(mass) = args.mass_kg {
+        q.append_pair("mass_kg", &mass.to_string());
+    }
+    if let Some(dataset) = &args.dataset {
+        q.append_pair("dataset", dataset);
+    }
+    q.append_pair("method", &args.method);
+    q.append_pair(
+        "include_forearm",
+        if args.no_forearm { "false" } else { "true" },
+    );
+    q.append_pair(
+        "extrapolate",
+        if args.extrapolate { "true" } else { "false" },
+    );
+    q.finish()
+}
+
+fn describe_api_error(err: ApiError) -> String {
+    let problem = err.to_problem();
+    match problem.valid {
+        Some(valid) => format!("{} (valid: {})", problem.detail, valid.join(", ")),
+        None => problem.detail,
+    }
+}
+
+/// `elbow-effort fit …`: Table 3's layout — coefficients, their 95% bounds beneath, SSE, R², RMSE.
+pub fn fit(args: &FitArgs) -> Result<String, String> {
+    let registry = offline_registry()?;
+    let dataset = registry.get(&args.dataset).ok_or_else(|| {
+        format!(
+            "unknown dataset '{}' (valid: {})",
+            args.dataset,
+            registry.ids().join(", ")
+        )
+    })?;
+    if args.json {
+        return serde_json::to_string_pretty(&coefficients_of(&dataset)).map_err(|e| e.to_string());
+    }
+    Ok(table3_layout(&dataset))
+}
+
+/// Renders every muscle's curve as the paper's Table 3 does.
+pub fn table3_layout(dataset: &Dataset) -> String {
+    let max_degree = dataset
+        .fits
+        .values()
+        .map(|f| f.curve.degree)
+        .max()
+        .unwrap_or(0);
+    let width = 25;
+    let mut out = String::new();
+    let _ = write!(out, "{:<16}", "Muscle");
+    for i in 0..=max_degree {
+        let _ = write!(out, "{:>width$}", format!("a{i}"));
+    }
+    let _ = writeln!(out, "{:>9}{:>7}{:>8}", "SSE", "R2", "RMSE");
+    for (muscle, fit) in &dataset.fits {
+        let c = &fit.curve;
+        let _ = write!(out, "{:<16}", muscle.display_name());
+        for i in 0..=max_degree {
+            let cell = c.coefficients.get(i).map(|&a| sig4(a)).unwrap_or_default();
+            let _ = write!(out, "{cell:>width$}");
+        }
+        let s = c.statistics;
+        let _ = writeln!(out, "{:>9}{:>7.3}{:>8}", sig4(s.sse), s.r2, sig4(s.rmse));
+        let _ = write!(out, "{:<16}", "");
+        for i in 0..=max_degree {
+            let cell = c
+                .ci95
+                .get(i)
+                .map(|[lo, hi]| format!("({}, {})", sig4(*lo), sig4(*hi)))
+                .unwrap_or_default();
+            let _ = write!(out, "{cell:>width$}");
+        }
+        out.push('\n');
+    }
+    let _ = write!(
+        out,
+        "Curves of α in degrees at W = {} N; 95% bounds beneath each coefficient (Student t, n − p dof).",
+        dataset.info.load_model.reference_load_n
+    );
+    out
+}
+
+/// A number to 4 significant figures the way MATLAB's short-g format prints it.
+pub fn sig4(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let exponent = v.abs().log10().floor() as i32;
+    if (-4..=3).contains(&exponent) {
+        let decimals = (3 - exponent).max(0) as usize;
+        let text = format!("{v:.decimals$}");
+        if text.contains('.') {
+            text.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            text
+        }
+    } else {
+        let mantissa = v / 10f64.powi(exponent);
+        let m = format!("{mantissa:.3}");
+        let m = m.trim_end_matches('0').trim_end_matches('.');
+        format!("{m}e{exponent:+03}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::sig4;
+
+    #[test]
+    fn sig4_prints_like_matlab_short_g() {
+        assert_eq!(sig4(-2323.04), "-2323");
+        assert_eq!(sig4(136.6012), "136.6");
+        assert_eq!(sig4(-2.70001), "-2.7");
+        assert_eq!(sig4(0.0257912), "0.02579");
+        assert_eq!(sig4(2.1162e-7), "2.116e-07");
+        assert_eq!(sig4(-13800.4), "-1.38e+04");
+        assert_eq!(sig4(12431.0), "1.243e+04");
+        assert_eq!(sig4(-2.692e-5), "-2.692e-05");
+        assert_eq!(sig4(-0.0001193), "-0.0001193");
+    }
+}

@@ -1,0 +1,180 @@
+//! The service's error type and its RFC 9457 `application/problem+json` rendering.
+//!
+//! Every failure a handler can meet becomes one [`ApiError`] variant whose doc names its status;
+//! `status()` is the one match from variant to status code. 5xx details are logged, never
+//! returned. Library errors (`dataset::QueryError`, …) convert with `From` so `?` works.
+
+use axum::http::{header, HeaderValue, StatusCode};
+use axum::response::{IntoResponse, Response};
+use serde::Serialize;
+use utoipa::ToSchema;
+
+use crate::dataset::QueryError;
+
+/// Media type of every error body.
+pub const PROBLEM_JSON: &str = "application/problem+json";
+
+/// An RFC 9457 problem details object, with the offending parameter and valid values when known.
+#[derive(Debug, Clone, Serialize, ToSchema)]
+pub struct Problem {
+    /// A URI naming the kind of problem (stable; clients may switch on it).
+    #[schema(example = "urn:elbow-effort:problem:out-of-range")]
+    #[serde(rename = "type")]
+    pub kind: String,
+    /// Short, human summary of the kind of problem.
+    pub title: String,
+    /// The HTTP status code.
+    pub status: u16,
+    /// What exactly went wrong, for a human.
+    pub detail: String,
+    /// The query parameter, path segment or body field the problem is about.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub parameter: Option<String>,
+    /// The values that would have been accepted, when they are a short list.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub valid: Option<Vec<String>>,
+}
+
+/// Everything that can go wrong in a request.
+#[derive(Debug, thiserror::Error)]
+pub enum ApiError {
+    /// 400: a parameter is missing, duplicated, unknown or not of its type.
+    #[error("{detail}")]
+    BadRequest {
+        parameter: Option<String>,
+        detail: String,
+        valid: Option<Vec<String>>,
+    },
+    /// 404: an unknown muscle, dataset or route.
+    #[error("{detail}")]
+    NotFound {
+        parameter: Option<String>,
+        detail: String,
+        valid: Option<Vec<String>>,
+    },
+    /// 405: the route exists but not with this method.
+    #[error("method not allowed on this route")]
+    MethodNotAllowed,
+    /// 406: the client accepts no representation the route can give.
+    #[error("{0}")]
+    NotAcceptable(String),
+    /// 422: well-formed but outside what the model can answer.
+    #[error("{detail}")]
+    Unprocessable { parameter: String, detail: String },
+    /// 503: the service is starting and has no dataset yet.
+    #[error("{0}")]
+    NotReady(String),
+    /// 500: a bug; the detail is logged, the client sees a generic message.
+    #[error("internal error: {0}")]
+    Internal(String),
+}
+
+impl ApiError {
+    pub fn bad_request(parameter: impl Into<String>, detail: impl Into<String>) -> Self {
+        Self::BadRequest {
+            parameter: Some(parameter.into()),
+            detail: detail.into(),
+            valid: None,
+        }
+    }
+
+    pub fn unprocessable(parameter: impl Into<String>, detail: impl Into<String>) -> Self {
+        Self::Unprocessable {
+            parameter: parameter.into(),
+            detail: detail.into(),
+        }
+    }
+
+    pub fn not_found(parameter: &str, detail: impl Into<String>, valid: Vec<String>) -> Self {
+        Self::NotFound {
+            parameter: Some(parameter.to_string()),
+            detail: detail.into(),
+            valid: Some(valid),
+        }
+    }
+
+    pub fn status(&self) -> StatusCode {
+        match self {
+            Self::BadRequest { .. } => StatusCode::BAD_REQUEST,
+            Self::NotFound { .. } => StatusCode::NOT_FOUND,
+            Self::MethodNotAllowed => StatusCode::METHOD_NOT_ALLOWED,
+            Self::NotAcceptable(_) => StatusCode::NOT_ACCEPTABLE,
+            Self::Unprocessable { .. } => StatusCode::UNPROCESSABLE_ENTITY,
+            Self::NotReady(_) => StatusCode::SERVICE_UNAVAILABLE,
+            Self::Internal(_) => StatusCode::INTERNAL_SERVER_ERROR,
+        }
+    }
+
+    fn kind(&self) -> &'static str {
+        match self {
+            Self::BadRequest { .. } => "urn:elbow-effort:problem:bad-request",
+            Self::NotFound { .. } => "urn:elbow-effort:problem:not-found",
+            Self::MethodNotAllowed => "urn:elbow-effort:problem:method-not-allowed",
+            Self::NotAcceptable(_) => "urn:elbow-effort:problem:not-acceptable",
+            Self::Unprocessable { .. } => "urn:elbow-effort:problem:out-of-range",
+            Self::NotReady(_) => "urn:elbow-effort:problem:not-ready",
+            Self::Internal(_) => "urn:elbow-effort:problem:internal",
+        }
+    }
+
+    pub fn to_problem(&self) -> Problem {
+        let status = self.status();
+        let (parameter, valid) = match self {
+            Self::BadRequest {
+                parameter, valid, ..
+            }
+            | Self::NotFound {
+                parameter, valid, ..
+            } => (parameter.clone(), valid.clone()),
+            Self::Unprocessable { parameter, .. } => (Some(parameter.clone()), None),
+            _ => (None, None),
+        };
+        let detail = match self {
+            Self::Internal(_) => {
+                "the server met an unexpected condition; it has been logged".to_string()
+            }
+            other => other.to_string(),
+        };
+        Problem {
+            kind: self.kind().to_string(),
+            title: status.canonical_reason().unwrap_or("Error").to_string(),
+            status: status.as_u16(),
+            detail,
+            parameter,
+            valid,
+        }
+    }
+}
+
+impl IntoResponse for ApiError {
+    fn into_response(self) -> Response {
+        if let Self::Internal(detail) = &self {
+            tracing::error!(%detail, "internal error");
+        }
+        problem_response(self.status(), &self.to_problem())
+    }
+}
+
+/// Renders a problem with the right status and media type.
+pub fn problem_response(status: StatusCode, problem: &Problem) -> Response {
+    let body = serde_json::to_vec(problem).unwrap_or_else(|_| b"{}".to_vec());
+    let mut response = (status, body).into_response();
+    response
+        .headers_mut()
+        .insert(header::CONTENT_TYPE, HeaderValue::from_static(PROBLEM_JSON));
+    response
+}
+
+impl From<QueryError> for ApiError {
+    fn from(err: QueryError) -> Self {
+        match &err {
+            QueryError::MuscleNotInDataset { available, .. }
+            | QueryError::NoMuscleOfSelection { available, .. } => ApiError::NotFound {
+                parameter: Some(err.parameter().to_string()),
+                detail: err.to_string(),
+                valid: Some(available.iter().map(|m| m.id().to_string()).collect()),
+            },
+            _ => ApiError::unprocessable(err.parameter(), err.to_string()),
+        }
+    }
+}

@@ -1,0 +1,100 @@
+//! The HTTP service: the only module that imports axum.
+//!
+//! [`router`] builds the whole `Router` (no listener), so tests drive it with `oneshot` and
+//! `main` serves it. Routes and the OpenAPI document come from one table ([`api_router`]), so the
+//! spec cannot drift from what is served. Depends on `dataset` and `muscles`; never runs FE work
+//! on the async runtime.
+
+pub mod error;
+pub mod params;
+pub mod routes;
+pub mod state;
+
+use axum::extract::Request;
+use axum::http::StatusCode;
+use axum::response::Response;
+use axum::Router;
+use tower_http::trace::TraceLayer;
+use utoipa::OpenApi;
+use utoipa_axum::router::OpenApiRouter;
+use utoipa_axum::routes;
+
+pub use error::{ApiError, Problem};
+pub use state::AppState;
+
+#[derive(OpenApi)]
+#[openapi(
+    info(
+        title = "elbow-effort",
+        description = "How much force each elbow muscle must develop to hold a load at the wrist at a \
+given elbow angle (isometric), from finite-element sweeps and the paper's fits (Eq. 4, Eq. 12).\n\n\
+Conventions: angles are apertures in degrees (180 = fully extended, 44 = strongly flexed); `load` is \
+the external vertical wrist load in N, downward for flexors and upward for extensors; the forearm's \
+own weight is added by the model unless `include_forearm=false`. Errors are RFC 9457 \
+`application/problem+json`.",
+        license(name = "MIT OR Apache-2.0"),
+    ),
+    tags(
+        (name = "effort", description = "Muscle efforts"),
+        (name = "muscles", description = "The muscle catalogue"),
+        (name = "datasets", description = "Sweeps and their fits"),
+        (name = "operations", description = "Health and documents"),
+    ),
+    components(schemas(Problem))
+)]
+struct ApiDoc;
+
+/// Every documented route, with its handler and its OpenAPI entry.
+fn api_router() -> OpenApiRouter<AppState> {
+    OpenApiRouter::with_openapi(ApiDoc::openapi())
+        .routes(routes!(routes::effort::get_effort))
+        .routes(routes!(routes::muscles::list_muscles))
+        .routes(routes!(routes::datasets::list_datasets))
+        .routes(routes!(routes::datasets::get_dataset))
+        .routes(routes!(routes::datasets::get_sweep))
+        .routes(routes!(routes::datasets::get_coefficients))
+        .routes(routes!(routes::health::healthz))
+        .routes(routes!(routes::health::readyz))
+        .routes(routes!(routes::health::openapi_yaml))
+}
+
+/// The OpenAPI document of the service, as `openapi.yaml` holds it.
+pub fn openapi() -> utoipa::openapi::OpenApi {
+    api_router().split_for_parts().1
+}
+
+/// The OpenAPI document rendered as YAML.
+pub fn openapi_yaml() -> String {
+    openapi()
+        .to_yaml()
+        .expect("the OpenAPI document serialises to YAML")
+}
+
+/// The complete service.
+pub fn router(mut state: AppState) -> Router {
+    let (router, api) = api_router().split_for_parts();
+    state.openapi_yaml = api
+        .to_yaml()
+        .expect("the OpenAPI document serialises to YAML")
+        .into();
+    router
+        .fallback(not_found)
+        .method_not_allowed_fallback(method_not_allowed)
+        .with_state(state)
+        .layer(TraceLayer::new_for_http())
+}
+
+async fn not_found(request: Request) -> Response {
+    let detail = format!("no route {} {}", request.method(), request.uri().path());
+    let problem = ApiError::NotFound {
+        parameter: None,
+        detail,
+        valid: None,
+    };
+    error::problem_response(StatusCode::NOT_FOUND, &problem.to_problem())
+}
+
+async fn method_not_allowed() -> Response {
+    let problem = ApiError::MethodNotAllowed.to_problem();
+    error::problem_response(StatusCode::METHOD_NOT_ALLOWED, &problem)
+}

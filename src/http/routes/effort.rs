@@ -1,0 +1,212 @@
+//! `GET /effort`: the force a muscle (or group) must develop at an angle and load.
+
+use axum::extract::{RawQuery, State};
+use axum::Json;
+use serde::Serialize;
+use utoipa::{IntoParams, ToSchema};
+
+use crate::dataset::load_model::STANDARD_GRAVITY_M_S2;
+use crate::dataset::query::MAX_MASS_KG;
+use crate::dataset::{Effort, EffortQuery, Method};
+use crate::http::error::{ApiError, Problem};
+use crate::http::params::QueryParams;
+use crate::http::state::AppState;
+use crate::muscles::MuscleSelection;
+
+/// The query parameters `/effort` accepts (documentation; parsing is in [`parse_query`]).
+#[derive(Debug, IntoParams)]
+#[into_params(parameter_in = Query)]
+#[allow(dead_code)]
+pub struct EffortParams {
+    /// Muscle id, alias, or group.
+    #[param(inline, example = "long_biceps")]
+    muscle: MuscleName,
+    /// Aperture angle in degrees (180 = fully extended, 44 = strongly flexed). Must lie in the
+    /// dataset's angle range (44–164 for `paper`) unless `extrapolate=true`.
+    #[param(minimum = 0.0, maximum = 180.0, example = 119.0)]
+    angle: f64,
+    /// External vertical load at the wrist in N (down for flexors, up for extensors). Exactly one
+    /// of `load` and `mass_kg` is required.
+    #[param(minimum = 0.0, maximum = 10000.0, example = 235.0)]
+    load: Option<f64>,
+    /// The load as a mass in kg held at the wrist (converted with g = 9.81 m/s²).
+    #[param(minimum = 0.0, maximum = 1000.0)]
+    mass_kg: Option<f64>,
+    /// Dataset id (see `/datasets`); default: the best one loaded (`fe`, else `paper`).
+    #[param(example = "paper")]
+    dataset: Option<String>,
+    /// `curve` (Eq. 4 scaled by W/150, Eq. 8) or `surface` (Eq. 12).
+    #[param(inline)]
+    method: Option<Method>,
+    /// Add the forearm's own weight as W_s' = m·g·a/b at the wrist (Eq. 10–11). With `false`,
+    /// `load` already is the equivalent wrist load W.
+    include_forearm: Option<bool>,
+    /// Evaluate the fit outside the dataset's angle range (and a surface outside 0–1000 N).
+    extrapolate: Option<bool>,
+}
+
+/// Every name `muscle` accepts: the seven ids, the three groups and the aliases.
+#[derive(Debug, ToSchema)]
+#[schema(as = MuscleName)]
+#[allow(dead_code, non_camel_case_types)]
+pub enum MuscleName {
+    long_biceps,
+    short_biceps,
+    brachialis,
+    brachioradialis,
+    long_triceps,
+    lateral_triceps,
+    medial_triceps,
+    flexors,
+    extensors,
+    all,
+    BIClong,
+    biceps_long,
+    BICshort,
+    BRA,
+    brachii,
+    BRD,
+    long_supinator,
+    TRIlong,
+    TRIlat,
+    side_triceps,
+    TRImed,
+    medium_triceps,
+    middle_triceps,
+}
+
+/// The parameter names [`EffortParams`] documents, in the order it documents them.
+pub const EFFORT_PARAMETERS: [&str; 8] = [
+    "muscle",
+    "angle",
+    "load",
+    "mass_kg",
+    "dataset",
+    "method",
+    "include_forearm",
+    "extrapolate",
+];
+
+/// One muscle's effort, or a group's.
+#[derive(Debug, Serialize, ToSchema)]
+#[serde(untagged)]
+pub enum EffortResponse {
+    One(Effort),
+    Group(EffortGroup),
+}
+
+/// The efforts of every muscle of a group that the dataset has.
+#[derive(Debug, Serialize, ToSchema)]
+pub struct EffortGroup {
+    pub results: Vec<Effort>,
+}
+
+/// A parsed, validated `/effort` request.
+#[derive(Debug, Clone)]
+pub struct EffortRequest {
+    pub selection: MuscleSelection,
+    pub dataset: Option<String>,
+    pub query: EffortQuery,
+}
+
+/// Muscle effort at an angle and load
+///
+/// The force each selected muscle must develop to hold the load at the wrist at this aperture
+/// angle (isometric), from the dataset's fits, with the 95% band of the fit.
+#[utoipa::path(
+    get,
+    path = "/effort",
+    tag = "effort",
+    params(EffortParams),
+    responses(
+        (status = 200, description = "Effort of the muscle, or `{results: [...]}` for a group", body = EffortResponse),
+        (status = 400, description = "A parameter is missing, repeated, unknown or malformed", body = Problem, content_type = "application/problem+json"),
+        (status = 404, description = "Unknown muscle or dataset, or a muscle the dataset has no data for; `valid` lists the ids", body = Problem, content_type = "application/problem+json"),
+        (status = 422, description = "Angle outside the dataset's range (without extrapolate), or a negative, non-finite or absurd load", body = Problem, content_type = "application/problem+json"),
+        (status = 503, description = "No dataset loaded yet", body = Problem, content_type = "application/problem+json"),
+    )
+)]
+pub async fn get_effort(
+    State(state): State<AppState>,
+    RawQuery(raw): RawQuery,
+) -> Result<Json<EffortResponse>, ApiError> {
+    let request = parse_query(raw.as_deref())?;
+    evaluate(&state, &request).map(Json)
+}
+
+/// Parses and checks `/effort`'s query string (400 for form, 422 for range).
+pub fn parse_query(raw: Option<&str>) -> Result<EffortRequest, ApiError> {
+    let params = QueryParams::parse(raw, &EFFORT_PARAMETERS)?;
+    let muscle_name = params.required_text("muscle")?;
+    let angle = params.required_number("angle")?;
+    let load = params.number("load")?;
+    let mass = params.number("mass_kg")?;
+    let method = match params.choice("method", &Method::NAMES)? {
+        Some(name) => Method::parse(name).unwrap_or_default(),
+        None => Method::default(),
+    };
+    let include_forearm = params.boolean("include_forearm")?.unwrap_or(true);
+    let extrapolate = params.boolean("extrapolate")?.unwrap_or(false);
+    let dataset = params.text("dataset")?.map(str::to_string);
+    let load_n = match (load, mass) {
+        (Some(_), Some(_)) => {
+            return Err(ApiError::bad_request(
+                "load",
+                "give either load or mass_kg, not both",
+            ))
+        }
+        (None, None) => {
+            return Err(ApiError::bad_request(
+                "load",
+                "query parameter 'load' (or 'mass_kg') is required",
+            ))
+        }
+        (Some(load), None) => load,
+        (None, Some(mass)) => {
+            if !(mass.is_finite() && (0.0..=MAX_MASS_KG).contains(&mass)) {
+                return Err(ApiError::unprocessable(
+                    "mass_kg",
+                    format!(
+                        "mass_kg must be a finite number between 0 and {MAX_MASS_KG}, got {mass}"
+                    ),
+                ));
+            }
+            mass * STANDARD_GRAVITY_M_S2
+        }
+    };
+    let selection = MuscleSelection::parse(muscle_name).map_err(|e| {
+        ApiError::not_found(
+            "muscle",
+            e.to_string(),
+            MuscleSelection::accepted_names()
+                .into_iter()
+                .map(String::from)
+                .collect(),
+        )
+    })?;
+    let query = EffortQuery {
+        angle_deg: angle,
+        load_n,
+        method,
+        include_forearm,
+        extrapolate,
+    };
+    query.validate()?;
+    Ok(EffortRequest {
+        selection,
+        dataset,
+        query,
+    })
+}
+
+/// Answers a parsed request from the registry.
+pub fn evaluate(state: &AppState, request: &EffortRequest) -> Result<EffortResponse, ApiError> {
+    let dataset = state.dataset(request.dataset.as_deref())?;
+    let mut results = dataset.efforts(request.selection, &request.query)?;
+    if request.selection.is_single() {
+        if let Some(one) = results.pop() {
+            return Ok(EffortResponse::One(one));
+        }
+    }
+    Ok(EffortResponse::Group(EffortGroup { results }))
+}

@@ -1,0 +1,60 @@
+//! Liveness, readiness and the OpenAPI document.
+
+use axum::extract::State;
+use axum::http::{header, HeaderValue};
+use axum::response::{IntoResponse, Response};
+use axum::Json;
+use serde::Serialize;
+use utoipa::ToSchema;
+
+use crate::http::error::{ApiError, Problem};
+use crate::http::state::AppState;
+
+#[derive(Debug, Serialize, ToSchema)]
+pub struct Health {
+    /// `ok` when the process serves requests; `ready` when it can answer effort queries.
+    pub status: &'static str,
+    /// Loaded datasets (readiness only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub datasets: Option<Vec<String>>,
+}
+
+/// Liveness
+#[utoipa::path(get, path = "/healthz", tag = "operations",
+    responses((status = 200, description = "The process is up", body = Health)))]
+pub async fn healthz() -> Json<Health> {
+    Json(Health {
+        status: "ok",
+        datasets: None,
+    })
+}
+
+/// Readiness
+#[utoipa::path(get, path = "/readyz", tag = "operations",
+    responses(
+        (status = 200, description = "Datasets are loaded; effort queries will be answered", body = Health),
+        (status = 503, description = "Still loading or computing the start-up datasets", body = Problem, content_type = "application/problem+json"),
+    ))]
+pub async fn readyz(State(state): State<AppState>) -> Result<Json<Health>, ApiError> {
+    if !state.is_ready() || state.registry.is_empty() {
+        return Err(ApiError::NotReady(
+            "the start-up datasets are still loading".into(),
+        ));
+    }
+    Ok(Json(Health {
+        status: "ready",
+        datasets: Some(state.registry.ids()),
+    }))
+}
+
+/// This API's OpenAPI 3.1 document
+#[utoipa::path(get, path = "/openapi.yaml", tag = "operations",
+    responses((status = 200, description = "The OpenAPI document (YAML)", body = String, content_type = "application/yaml")))]
+pub async fn openapi_yaml(State(state): State<AppState>) -> Response {
+    let mut response = state.openapi_yaml.to_string().into_response();
+    response.headers_mut().insert(
+        header::CONTENT_TYPE,
+        HeaderValue::from_static("application/yaml"),
+    );
+    response
+}

@@ -1,0 +1,6 @@
+//! One file per resource; request and response types live beside their handlers.
+
+pub mod datasets;
+pub mod effort;
+pub mod health;
+pub mod muscles;

@@ -1,0 +1,142 @@
+//! End to end over real sockets: the `elbow-effort` binary as a user starts it, and the router
+//! served in-process on 127.0.0.1:0, both queried with an HTTP client.
+
+use std::io::{BufRead, BufReader};
+use std::process::{Child, Command, Stdio};
+use std::time::Duration;
+
+/// A running `elbow-effort serve` on a free port, stopped (SIGTERM) on drop.
+struct Server {
+    child: Child,
+    base: String,
+    _data_dir: tempfile::TempDir,
+}
+
+impl Server {
+    fn start() -> Self {
+        let data_dir = tempfile::tempdir().unwrap();
+        let mut child = Command::new(env!("CARGO_BIN_EXE_elbow-effort"))
+            .args(["serve", "--port", "0", "--data-dir"])
+            .arg(data_dir.path())
+            .env("RUST_LOG", "info")
+            .stderr(Stdio::piped())
+            .stdout(Stdio::null())
+            .spawn()
+            .expect("the binary starts");
+        let stderr = child.stderr.take().unwrap();
+        let (tx, rx) = std::sync::mpsc::channel();
+        // Keep draining stderr so the server never blocks on a full pipe.
+        std::thread::spawn(move || {
+            for line in BufReader::new(stderr).lines().map_while(Result::ok) {
+                if let Some(rest) = line.split("listening on http://").nth(1) {
+                    let _ = tx.send(rest.split_whitespace().next().unwrap_or("").to_string());
+                }
+            }
+        });
+        let address = rx
+            .recv_timeout(Duration::from_secs(30))
+            .expect("the server logs its address");
+        Self {
+            child,
+            base: format!("http://{address}"),
+            _data_dir: data_dir,
+        }
+    }
+
+    fn terminate(&mut self) -> std::process::ExitStatus {
+        let _ = Command::new("kill")
+            .args(["-TERM", &self.child.id().to_string()])
+            .status();
+        self.child.wait().unwrap()
+    }
+}
+
+impl Drop for Server {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+async fn wait_ready(client: &reqwest::Client, base: &str) {
+    for _ in 0..200 {
+        if let Ok(r) = client.get(format!("{base}/readyz")).send().await {
+            if r.status().is_success() {
+                return;
+            }
+        }
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+    panic!("{base} never became ready");
+}
+
+#[tokio::test]
+async fn the_binary_answers_the_papers_worked_example_over_a_socket() {
+    let mut server = Server::start();
+    let client = reqwest::Client::new();
+    wait_ready(&client, &server.base).await;
+    // The paper's §4: 235 N at 119° → long biceps 477 N, short biceps 245 N.
+    for (muscle, paper) in [("long_biceps", 477.0), ("short_biceps", 245.0)] {
+        let url = format!(
+            "{}/effort?muscle={muscle}&angle=119&load=235&dataset=paper",
+            server.base
+        );
+        let response = client.get(url).send().await.unwrap();
+        assert_eq!(response.status(), 200);
+        let body: serde_json::Value = response.json().await.unwrap();
+        let effort = body["effort_n"].as_f64().unwrap();
+        assert!(
+            (effort - paper).abs() / paper < 0.03,
+            "{muscle}: {effort} vs {paper}"
+        );
+    }
+    let bad = client
+        .get(format!(
+            "{}/effort?muscle=long_biceps&angle=300&load=1",
+            server.base
+        ))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(bad.status(), 422);
+    assert_eq!(bad.headers()["content-type"], "application/problem+json");
+    let status = server.terminate();
+    assert!(status.success(), "graceful shutdown exits 0, got {status}");
+}
+
+#[tokio::test]
+async fn the_router_serves_over_a_loopback_socket() {
+    let state = elbow_effort::http::AppState::new(elbow_effort::cli::offline_registry().unwrap());
+    state.mark_ready();
+    let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+    let base = format!("http://{}", listener.local_addr().unwrap());
+    tokio::spawn(async move { axum::serve(listener, elbow_effort::http::router(state)).await });
+    let client = reqwest::Client::new();
+    let body: serde_json::Value = client
+        .get(format!("{base}/effort?muscle=extensors&angle=119&load=235"))
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    let results = body["results"].as_array().unwrap();
+    assert_eq!(results.len(), 3);
+    // The paper's §4 gives 438 N for the long triceps (its surface); our curve must be within 3%.
+    let long = results
+        .iter()
+        .find(|r| r["muscle"] == "long_triceps")
+        .unwrap();
+    let effort = long["effort_n"].as_f64().unwrap();
+    assert!((effort - 438.0).abs() / 438.0 < 0.03, "{effort}");
+    let csv = client
+        .get(format!("{base}/datasets/paper/sweep"))
+        .header("accept", "text/csv")
+        .send()
+        .await
+        .unwrap();
+    assert!(csv.headers()["content-type"]
+        .to_str()
+        .unwrap()
+        .starts_with("text/csv"));
+}
