@@ -445,6 +445,11 @@ impl ModelFile {
         Ok(())
     }
 
+    /// The compiled shape of a body (its implicit function, body frame).
+    pub fn body_shape(&self, id: &str) -> Option<BodyShape> {
+        self.body(id).map(|b| BodyShape::new(&b.shape, b.blend_mm))
+    }
+
     /// The compiled shape of every body, in the order of `bodies`.
     pub(crate) fn compiled_shapes(&self) -> Vec<BodyShape> {
         self.bodies
