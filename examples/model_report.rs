@@ -36,6 +36,7 @@ fn main() {
         MuscleId::LongTriceps,
     ];
     println!("model hash {}", model.model_hash());
+    onsets(&set);
     println!("\n| α (°) | long biceps | short biceps | lateral triceps | medial triceps | long triceps | brachialis | brachioradialis |");
     println!("|---|---|---|---|---|---|---|---|");
     for (a, paper) in PAPER {
@@ -108,5 +109,25 @@ fn main() {
             e.wrist_nodes(&model).len(),
             e.support_nodes(&model).len()
         );
+    }
+}
+
+/// Wrap onsets: the first aperture (0.1° steps from 44° up) where the wrap state changes.
+fn onsets(set: &MuscleSet) {
+    for id in [MuscleId::Brachialis, MuscleId::LateralTriceps] {
+        let mut prev = set.path(id, 44.0).unwrap().wrap.is_some();
+        let mut a = 44.0;
+        while a <= 180.0 {
+            let w = set.path(id, a).unwrap().wrap.is_some();
+            if w != prev {
+                println!(
+                    "{}: wrap {} at {a:.1}°",
+                    id.as_str(),
+                    if w { "starts" } else { "ends" }
+                );
+            }
+            prev = w;
+            a += 0.1;
+        }
     }
 }
