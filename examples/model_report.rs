@@ -5,7 +5,7 @@
 //! `cargo run --release --example model_report`
 
 use elbow_effort::model::mesher::quality;
-use elbow_effort::model::{ElbowMeshes, ModelFile, MuscleId, MuscleSet};
+use elbow_effort::model::{ElbowMeshes, ModelFile, Muscle, MuscleSet};
 
 /// The paper's Table 2 lengths (mm) at 44…164°: long biceps, short biceps, lateral, medial and
 /// long triceps.
@@ -29,11 +29,11 @@ fn main() {
     let model = ModelFile::default_model();
     let set = MuscleSet::new(&model);
     let five = [
-        MuscleId::LongBiceps,
-        MuscleId::ShortBiceps,
-        MuscleId::LateralTriceps,
-        MuscleId::MedialTriceps,
-        MuscleId::LongTriceps,
+        Muscle::LongBiceps,
+        Muscle::ShortBiceps,
+        Muscle::LateralTriceps,
+        Muscle::MedialTriceps,
+        Muscle::LongTriceps,
     ];
     println!("model hash {}", model.model_hash());
     onsets(&set);
@@ -45,19 +45,16 @@ fn main() {
             let l = set.length_at(*id, a).unwrap();
             row += &format!(" {l:.1} ({:+.1}) |", l - paper[k]);
         }
-        for id in [MuscleId::Brachialis, MuscleId::Brachioradialis] {
+        for id in [Muscle::Brachialis, Muscle::Brachioradialis] {
             row += &format!(" {:.1} |", set.length_at(id, a).unwrap());
         }
         println!("{row}");
     }
     println!("\nmoment arms dL/dα (mm/rad) and wrap arc (°)");
-    println!(
-        "| α (°) | {} |",
-        MuscleId::ALL.map(|m| m.as_str()).join(" | ")
-    );
+    println!("| α (°) | {} |", Muscle::ALL.map(|m| m.id()).join(" | "));
     for a in [44.0, 64.0, 90.0, 104.0, 124.0, 144.0, 164.0, 180.0] {
         let mut row = format!("| {a:.0} |");
-        for id in MuscleId::ALL {
+        for id in Muscle::ALL {
             let p = set.path(id, a).unwrap();
             let w = p
                 .wrap
@@ -101,8 +98,8 @@ fn main() {
             hinge[1].humerus_nodes.len(),
             hinge[1].forearm_nodes.len()
         );
-        for id in MuscleId::ALL {
-            print!("{}:{} ", id.as_str(), e.insertion_nodes(&model, id).len());
+        for id in Muscle::ALL {
+            print!("{}:{} ", id.id(), e.insertion_nodes(&model, id).len());
         }
         println!(
             "wrist:{} support:{}",
@@ -114,7 +111,7 @@ fn main() {
 
 /// Wrap onsets: the first aperture (0.1° steps from 44° up) where the wrap state changes.
 fn onsets(set: &MuscleSet) {
-    for id in [MuscleId::Brachialis, MuscleId::LateralTriceps] {
+    for id in [Muscle::Brachialis, Muscle::LateralTriceps] {
         let mut prev = set.path(id, 44.0).unwrap().wrap.is_some();
         let mut a = 44.0;
         while a <= 180.0 {
@@ -122,7 +119,7 @@ fn onsets(set: &MuscleSet) {
             if w != prev {
                 println!(
                     "{}: wrap {} at {a:.1}°",
-                    id.as_str(),
+                    id.id(),
                     if w { "starts" } else { "ends" }
                 );
             }

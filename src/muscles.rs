@@ -158,6 +158,11 @@ impl Muscle {
         }
     }
 
+    /// Looks a muscle up by its snake_case id only (model files use ids; aliases are the API's).
+    pub fn from_id(id: &str) -> Option<Muscle> {
+        Muscle::ALL.into_iter().find(|m| m.id() == id)
+    }
+
     /// Looks a muscle up by id or alias, ignoring ASCII case.
     pub fn from_name(name: &str) -> Option<Muscle> {
         Muscle::ALL.into_iter().find(|m| {

@@ -11,7 +11,7 @@ use elbow_effort::model::mesher::{
 };
 use elbow_effort::model::nodesets::{nearest_node, part_index};
 use elbow_effort::model::pose::flexion_rad;
-use elbow_effort::model::{ElbowMeshes, Kinematics, ModelFile, MuscleId};
+use elbow_effort::model::{ElbowMeshes, Kinematics, ModelFile, Muscle};
 use nalgebra::{Point3, Vector3};
 
 fn mesh_one(p: &Primitive, h: f64) -> Tet10Mesh {
@@ -215,7 +215,7 @@ fn attachments_and_wrist_lie_within_one_element_of_their_body_surface() {
         let (m, e) = elbow(h);
         let diag = h * 3f64.sqrt();
         for spec in &m.muscles {
-            let id = MuscleId::from_id(&spec.id).unwrap();
+            let id = Muscle::from_id(&spec.id).unwrap();
             let ins = Point3::from(spec.points.last().unwrap().at);
             let surf = e.forearm.body_surface_nodes(&spec.insertion_body);
             let (_, d) = nearest_node(&e.forearm.mesh.nodes, &surf, ins).unwrap();

@@ -5,7 +5,7 @@ use elbow_effort::model::file::Frame;
 use elbow_effort::model::muscle::wrap_cylinder;
 use elbow_effort::model::pose::flexion_rad;
 use elbow_effort::model::wrap::WrapCylinder;
-use elbow_effort::model::{Kinematics, ModelFile, MuscleGroup, MuscleId, MuscleSet};
+use elbow_effort::model::{Kinematics, ModelFile, Muscle, MuscleGroup, MuscleSet};
 use nalgebra::{Point3, Unit, Vector3};
 
 fn sweep_and_more() -> Vec<f64> {
@@ -103,7 +103,7 @@ fn moment_arm_equals_central_difference_of_length() {
     let set = MuscleSet::new(&m);
     let d_rad: f64 = 1e-5;
     let d_deg = d_rad.to_degrees();
-    for id in MuscleId::ALL {
+    for id in Muscle::ALL {
         for a in sweep_and_more() {
             let r = set.path(id, a).unwrap().moment_arm_mm;
             let l = |x: f64| set.length_at(id, x).unwrap();
@@ -124,7 +124,7 @@ fn straight_moment_arm_is_the_moment_of_a_unit_force_about_the_axis() {
     let e = k.axis.into_inner();
     let mut checked = 0;
     for spec in &m.muscles {
-        let id = MuscleId::from_id(&spec.id).unwrap();
+        let id = Muscle::from_id(&spec.id).unwrap();
         let p_fixed = {
             let q = &spec.points[spec.points.len() - 2];
             k.to_world(q.frame, q.at, 0.0)
@@ -164,8 +164,8 @@ fn flexors_have_positive_and_extensors_negative_moment_arms_over_the_sweep() {
     }
     // Consistently, flexors lengthen and extensors shorten as the elbow opens.
     let l = |id, a| set.length_at(id, a).unwrap();
-    assert!(l(MuscleId::LongBiceps, 164.0) > l(MuscleId::LongBiceps, 44.0) + 50.0);
-    assert!(l(MuscleId::LateralTriceps, 164.0) < l(MuscleId::LateralTriceps, 44.0) - 30.0);
+    assert!(l(Muscle::LongBiceps, 164.0) > l(Muscle::LongBiceps, 44.0) + 50.0);
+    assert!(l(Muscle::LateralTriceps, 164.0) < l(Muscle::LateralTriceps, 44.0) - 30.0);
 }
 
 #[test]
@@ -204,21 +204,17 @@ fn wraps_lie_on_the_cylinder_within_its_length_and_never_cut_it() {
     }
     // Triceps wrap when flexed, the brachialis when extended (DESIGN.md).
     assert!(set
-        .path(MuscleId::LateralTriceps, 44.0)
+        .path(Muscle::LateralTriceps, 44.0)
         .unwrap()
         .wrap
         .is_some());
     assert!(set
-        .path(MuscleId::LateralTriceps, 164.0)
+        .path(Muscle::LateralTriceps, 164.0)
         .unwrap()
         .wrap
         .is_none());
-    assert!(set
-        .path(MuscleId::Brachialis, 164.0)
-        .unwrap()
-        .wrap
-        .is_some());
-    assert!(set.path(MuscleId::Brachialis, 44.0).unwrap().wrap.is_none());
+    assert!(set.path(Muscle::Brachialis, 164.0).unwrap().wrap.is_some());
+    assert!(set.path(Muscle::Brachialis, 44.0).unwrap().wrap.is_none());
     assert!(wraps > 100);
 }
 
@@ -227,7 +223,7 @@ fn length_is_continuous_through_wrap_onset() {
     let m = ModelFile::default_model();
     let set = MuscleSet::new(&m);
     let step = 0.01;
-    for id in [MuscleId::Brachialis, MuscleId::MedialTriceps] {
+    for id in [Muscle::Brachialis, Muscle::MedialTriceps] {
         let mut prev = set.path(id, 44.0).unwrap();
         let mut onsets = 0;
         let mut a = 44.0 + step;

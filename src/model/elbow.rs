@@ -19,7 +19,7 @@ use super::mass::{scale_densities, MassScaling};
 use super::mesher::{
     connected_components, mesh_bodies, CartilageLayer, Implicit, MeshBody, Tet10Mesh, Tissue,
 };
-use super::muscle::MuscleId;
+use super::muscle::Muscle;
 use super::nodesets::{
     body_parts, contact_pairs, insertion_area, nodes_above_y, nodes_within, surface_faces,
     surface_nodes, ContactPair, HingePoint, SurfaceFace,
@@ -122,7 +122,7 @@ impl ElbowMeshes {
     /// The RBE2 spider of a muscle's insertion: forearm surface nodes of the insertion body
     /// within max(`rod.insertion_radius_mm`, 2h) of the insertion point (forearm frame, so the
     /// set is the same at every angle).
-    pub fn insertion_nodes(&self, model: &ModelFile, muscle: MuscleId) -> Vec<usize> {
+    pub fn insertion_nodes(&self, model: &ModelFile, muscle: Muscle) -> Vec<usize> {
         let Some(m) = model.muscle(muscle) else {
             return Vec::new();
         };

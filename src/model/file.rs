@@ -21,7 +21,7 @@ use sha2::{Digest, Sha256};
 
 use super::bones::{BodyShape, Primitive};
 use super::error::ModelError;
-use super::muscle::MuscleId;
+use super::muscle::Muscle;
 
 /// The format version this build reads and writes.
 pub const FORMAT_VERSION: u32 = 1;
@@ -374,8 +374,8 @@ impl ModelFile {
     }
 
     /// The muscle spec with this id.
-    pub fn muscle(&self, id: MuscleId) -> Option<&MuscleSpec> {
-        self.muscles.iter().find(|m| m.id == id.as_str())
+    pub fn muscle(&self, id: Muscle) -> Option<&MuscleSpec> {
+        self.muscles.iter().find(|m| m.id == id.id())
     }
 
     /// Checks everything the rest of `model` relies on; the first problem found is returned.
@@ -529,9 +529,9 @@ impl ModelFile {
         }
         let mut seen = BTreeSet::new();
         for m in &self.muscles {
-            let id = MuscleId::from_id(&m.id).ok_or_else(|| ModelError::UnknownMuscle {
+            let id = Muscle::from_id(&m.id).ok_or_else(|| ModelError::UnknownMuscle {
                 id: m.id.clone(),
-                known: MuscleId::ALL.map(|m| m.as_str()).join(", "),
+                known: Muscle::ALL.map(|m| m.id()).join(", "),
             })?;
             if !seen.insert(id) {
                 return Err(ModelError::DuplicateMuscle { id: m.id.clone() });

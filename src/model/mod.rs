@@ -28,5 +28,5 @@ pub mod wrap;
 pub use elbow::{ElbowMeshes, SegmentMesh};
 pub use error::ModelError;
 pub use file::ModelFile;
-pub use muscle::{MuscleGroup, MuscleId, MusclePath, MuscleSet};
+pub use muscle::{Muscle, MuscleGroup, MusclePath, MuscleSet};
 pub use pose::Kinematics;

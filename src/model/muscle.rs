@@ -21,88 +21,18 @@
 //! Depends on the model file, posing and wrapping only.
 
 use nalgebra::{Point3, Unit, Vector3};
-use serde::{Deserialize, Serialize};
+
+pub use crate::muscles::{Muscle, MuscleGroup};
 
 use super::file::{Frame, ModelFile, MuscleSpec};
 use super::pose::{flexion_rad, Kinematics};
 use super::wrap::{WrapCylinder, WrapPath, Wrapped};
 
-/// The seven muscles of the model (DESIGN.md ids).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum MuscleId {
-    /// Biceps brachii, long head (BIClong).
-    LongBiceps,
-    /// Biceps brachii, short head (BICshort).
-    ShortBiceps,
-    /// Brachialis (BRA).
-    Brachialis,
-    /// Brachioradialis (BRD).
-    Brachioradialis,
-    /// Triceps, long head (TRIlong).
-    LongTriceps,
-    /// Triceps, lateral head (TRIlat).
-    LateralTriceps,
-    /// Triceps, medial head (TRImed).
-    MedialTriceps,
-}
-
-/// Flexors (the paper's biceps model) or extensors (its triceps model).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum MuscleGroup {
-    /// Long and short biceps, brachialis, brachioradialis: load downward.
-    Flexors,
-    /// The three triceps heads: load upward.
-    Extensors,
-}
-
-impl MuscleId {
-    /// All seven, flexors first.
-    pub const ALL: [MuscleId; 7] = [
-        MuscleId::LongBiceps,
-        MuscleId::ShortBiceps,
-        MuscleId::Brachialis,
-        MuscleId::Brachioradialis,
-        MuscleId::LongTriceps,
-        MuscleId::LateralTriceps,
-        MuscleId::MedialTriceps,
-    ];
-
-    /// The snake_case id.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            MuscleId::LongBiceps => "long_biceps",
-            MuscleId::ShortBiceps => "short_biceps",
-            MuscleId::Brachialis => "brachialis",
-            MuscleId::Brachioradialis => "brachioradialis",
-            MuscleId::LongTriceps => "long_triceps",
-            MuscleId::LateralTriceps => "lateral_triceps",
-            MuscleId::MedialTriceps => "medial_triceps",
-        }
-    }
-
-    /// Parses a snake_case id (the model file uses ids only; aliases belong to the API).
-    pub fn from_id(id: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|m| m.as_str() == id)
-    }
-
-    /// The group of the muscle.
-    pub fn group(self) -> MuscleGroup {
-        match self {
-            MuscleId::LongTriceps | MuscleId::LateralTriceps | MuscleId::MedialTriceps => {
-                MuscleGroup::Extensors
-            }
-            _ => MuscleGroup::Flexors,
-        }
-    }
-}
-
 /// A muscle's geometry at one aperture angle (world frame = H, mm).
 #[derive(Debug, Clone, PartialEq)]
 pub struct MusclePath {
     /// The muscle.
-    pub id: MuscleId,
+    pub id: Muscle,
     /// Aperture angle, degrees.
     pub aperture_deg: f64,
     /// Path vertices in order: the fixed points, then T1 and T2 if wrapped, then the insertion.
@@ -150,7 +80,7 @@ pub struct MuscleSet {
 
 #[derive(Debug, Clone)]
 struct Prepared {
-    id: MuscleId,
+    id: Muscle,
     fixed: Vec<Point3<f64>>,
     fixed_length: f64,
     insertion_f: Point3<f64>,
@@ -170,12 +100,12 @@ impl MuscleSet {
     }
 
     /// Ids of the muscles in the model, in file order.
-    pub fn ids(&self) -> Vec<MuscleId> {
+    pub fn ids(&self) -> Vec<Muscle> {
         self.muscles.iter().map(|m| m.id).collect()
     }
 
     /// The path of muscle `id` at aperture α (degrees); None if the model lacks the muscle.
-    pub fn path(&self, id: MuscleId, aperture_deg: f64) -> Option<MusclePath> {
+    pub fn path(&self, id: Muscle, aperture_deg: f64) -> Option<MusclePath> {
         let m = self.muscles.iter().find(|m| m.id == id)?;
         Some(self.compute(m, aperture_deg))
     }
@@ -189,7 +119,7 @@ impl MuscleSet {
     }
 
     /// Whole length only (for finite-difference checks): L(α), mm.
-    pub fn length_at(&self, id: MuscleId, aperture_deg: f64) -> Option<f64> {
+    pub fn length_at(&self, id: Muscle, aperture_deg: f64) -> Option<f64> {
         self.path(id, aperture_deg).map(|p| p.length_mm)
     }
 
@@ -230,7 +160,7 @@ impl MuscleSet {
 }
 
 fn prepare(kin: &Kinematics, m: &MuscleSpec) -> Prepared {
-    let id = MuscleId::from_id(&m.id).expect("validated muscle id");
+    let id = Muscle::from_id(&m.id).expect("validated muscle id");
     let fixed: Vec<Point3<f64>> = m
         .points
         .iter()
