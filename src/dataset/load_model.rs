@@ -48,11 +48,6 @@ impl LoadModel {
             MuscleGroup::Extensors => load_n - self.forearm_at_wrist_n(),
         }
     }
-
-    /// Eq. 8: F(α, W) = F_ref(α) · W / W_ref.
-    pub fn scale_from_reference(&self, force_at_reference_n: f64, wrist_equivalent_n: f64) -> f64 {
-        force_at_reference_n * wrist_equivalent_n / self.reference_load_n
-    }
 }
 
 #[cfg(test)]
@@ -86,6 +81,5 @@ mod tests {
             PAPER.wrist_equivalent_n(100.0, MuscleGroup::Extensors, false),
             100.0
         );
-        assert_eq!(PAPER.scale_from_reference(300.0, 150.0), 300.0);
     }
 }

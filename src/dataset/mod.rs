@@ -1,6 +1,12 @@
 //! Datasets: a sweep table (force, length, moment arm per angle and muscle) together with the
-//! curves (Eq. 4) and surfaces (Eq. 12) fitted to it, and the load model that turns them into
-//! efforts for any load.
+//! curves (Eq. 4) and surfaces (Eq. 12) fitted to it, and the linear load response that turns
+//! them into efforts for any load.
+//!
+//! Every muscle's force is linear in the external wrist load w (the FE model is linear, and the
+//! paper's Eq. 8 says the same): F(α, w) = F_g(α) + w·F_u(α), with F_g the force the forearm's
+//! own weight demands and F_u the force per newton at the wrist. FE sweeps solve the two
+//! separately; for the paper's table, F_u = F₁₅₀/150 and F_g = ±W_s'·F_u (Eq. 10–11). Both
+//! columns are fitted once ([`CurveFamily`]), which gives every load its exact fit and band.
 //!
 //! The paper's own Table 2 is one dataset (`paper`); FE sweeps and job-made sweeps are others.
 //! Depends on `fit` and `muscles`; knows nothing of HTTP or async.
@@ -14,7 +20,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use crate::fit::{FitError, PolynomialCurve, PolynomialSurface, EQ12_TERMS};
+use crate::fit::{CurveFamily, FitError, PolynomialCurve, PolynomialSurface, EQ12_TERMS};
 use crate::muscles::{Muscle, MuscleGroup};
 
 pub use load_model::LoadModel;
@@ -41,13 +47,45 @@ pub const SURFACE_MAX_LOAD_N: f64 = 1000.0;
 #[derive(Debug, Clone, PartialEq)]
 pub struct MuscleSeries {
     pub muscle: Muscle,
-    /// Force at the dataset's reference load, one per angle.
+    /// Force at the dataset's reference load case (the sweep table's force), one per angle.
     pub force_n: Vec<f64>,
+    /// F_g: force with no external load, from the forearm's weight alone.
+    pub gravity_n: Vec<f64>,
+    /// F_u: force per newton of external wrist load.
+    pub per_newton: Vec<f64>,
     pub length_mm: Vec<f64>,
     /// dL/dα in mm per rad, when the geometry is known.
     pub moment_arm_mm: Option<Vec<f64>>,
-    /// Degree of the Eq. 4 curve fitted to `force_n`.
+    /// Degree of the Eq. 4 curves.
     pub curve_degree: usize,
+}
+
+impl MuscleSeries {
+    /// A column of forces at the equivalent wrist load W_ref (the paper's Table 2), read through
+    /// the paper's load model: F_u = F/W_ref, F_g = ±W_s'·F_u (+ for flexors, − for extensors).
+    pub fn from_reference_forces(
+        muscle: Muscle,
+        force_n: Vec<f64>,
+        length_mm: Vec<f64>,
+        curve_degree: usize,
+        load_model: &LoadModel,
+    ) -> Self {
+        let forearm = load_model.wrist_equivalent_n(0.0, muscle.group(), true);
+        let per_newton: Vec<f64> = force_n
+            .iter()
+            .map(|f| f / load_model.reference_load_n)
+            .collect();
+        let gravity_n = per_newton.iter().map(|u| forearm * u).collect();
+        Self {
+            muscle,
+            force_n,
+            gravity_n,
+            per_newton,
+            length_mm,
+            moment_arm_mm: None,
+            curve_degree,
+        }
+    }
 }
 
 /// One solve's statics: the external moment about the elbow axis and who carries it.
@@ -85,10 +123,14 @@ pub struct SweepRow {
     pub moment_arm_mm: Option<f64>,
 }
 
-/// A muscle's fitted curve and surface.
+/// A muscle's fits: the published curve of the table's forces, the load response, the surface.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MuscleFit {
+    /// Eq. 4 fitted to the sweep table's forces (comparable with the paper's Table 3).
     pub curve: PolynomialCurve,
+    /// Columns [F_g, F_u] fitted together: effort(α, w) = F_g(α) + w·F_u(α).
+    pub response: CurveFamily,
+    /// Eq. 12 in the equivalent wrist load W, fitted to samples W·F_u(α).
     pub surface: PolynomialSurface,
 }
 
@@ -232,6 +274,8 @@ fn check_columns(spec: &DatasetSpec, series: &MuscleSeries) -> Result<(), Datase
     let expected = spec.angles_deg.len();
     let columns = [
         ("force_n", series.force_n.len()),
+        ("gravity_n", series.gravity_n.len()),
+        ("per_newton", series.per_newton.len()),
         ("length_mm", series.length_mm.len()),
         (
             "moment_arm_mm",
@@ -252,22 +296,32 @@ fn check_columns(spec: &DatasetSpec, series: &MuscleSeries) -> Result<(), Datase
     Ok(())
 }
 
-/// Eq. 4 on the reference-load forces; Eq. 12 on a grid of W over 0…1000 N, where each sample
-/// is the reference force scaled by W / W_ref (the paper's Eq. 8).
+/// Eq. 4 on the table's forces; the [F_g, F_u] family; Eq. 12 on a grid of W over 0…1000 N with
+/// samples W·F_u(α) — the force at equivalent wrist load W, the forearm's weight included in W.
 fn fit_muscle(spec: &DatasetSpec, series: &MuscleSeries) -> Result<MuscleFit, FitError> {
-    let curve = PolynomialCurve::fit(&spec.angles_deg, &series.force_n, series.curve_degree)?;
+    let angles = &spec.angles_deg;
+    let curve = PolynomialCurve::fit(angles, &series.force_n, series.curve_degree)?;
+    let response = CurveFamily::fit(
+        angles,
+        &[&series.gravity_n, &series.per_newton],
+        series.curve_degree,
+    )?;
     let steps = (SURFACE_MAX_LOAD_N / SURFACE_LOAD_STEP_N).round() as usize;
-    let mut angles = Vec::new();
+    let mut grid_angles = Vec::new();
     let mut loads = Vec::new();
     let mut values = Vec::new();
-    for (&angle, &force) in spec.angles_deg.iter().zip(&series.force_n) {
+    for (&angle, &per_newton) in angles.iter().zip(&series.per_newton) {
         for step in 0..=steps {
             let w = step as f64 * SURFACE_LOAD_STEP_N;
-            angles.push(angle);
+            grid_angles.push(angle);
             loads.push(w);
-            values.push(spec.load_model.scale_from_reference(force, w));
+            values.push(w * per_newton);
         }
     }
-    let surface = PolynomialSurface::fit(&angles, &loads, &values, &EQ12_TERMS)?;
-    Ok(MuscleFit { curve, surface })
+    let surface = PolynomialSurface::fit(&grid_angles, &loads, &values, &EQ12_TERMS)?;
+    Ok(MuscleFit {
+        curve,
+        response,
+        surface,
+    })
 }

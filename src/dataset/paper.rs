@@ -58,6 +58,11 @@ pub fn from_json(text: &str, what: &str) -> Result<Dataset, DatasetError> {
             name: name.to_string(),
         })
     };
+    let load_model = LoadModel {
+        forearm_mass_kg: file.forearm_mass_kg,
+        forearm_com_ratio: file.forearm_com_ratio,
+        reference_load_n: file.reference_load_n,
+    };
     let mut series = Vec::new();
     for (name, column) in &file.muscles {
         let m = muscle(name)?;
@@ -70,13 +75,13 @@ pub fn from_json(text: &str, what: &str) -> Result<Dataset, DatasetError> {
                 })
             }
         };
-        series.push(MuscleSeries {
-            muscle: m,
-            force_n: column.force_n.clone(),
-            length_mm: column.length_mm.clone(),
-            moment_arm_mm: None,
+        series.push(MuscleSeries::from_reference_forces(
+            m,
+            column.force_n.clone(),
+            column.length_mm.clone(),
             curve_degree,
-        });
+            &load_model,
+        ));
     }
     series.sort_by_key(|s| s.muscle);
     Dataset::build(DatasetSpec {
@@ -84,11 +89,7 @@ pub fn from_json(text: &str, what: &str) -> Result<Dataset, DatasetError> {
         title: file.title,
         kind: DatasetKind::Paper,
         source: file.source,
-        load_model: LoadModel {
-            forearm_mass_kg: file.forearm_mass_kg,
-            forearm_com_ratio: file.forearm_com_ratio,
-            reference_load_n: file.reference_load_n,
-        },
+        load_model,
         angles_deg: file.angles_deg,
         series,
         balance: None,

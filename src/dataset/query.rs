@@ -161,6 +161,31 @@ pub struct Effort {
 }
 
 impl Dataset {
+    /// W = load + W_s': the equivalent wrist load. W_s' = F_g/F_u at α (for the paper's table
+    /// exactly ±m·g·a/b; for an FE sweep the forearm's weight as the model distributes it), falling
+    /// back on the load model where F_u vanishes.
+    fn wrist_equivalent_n(
+        &self,
+        fit: &super::MuscleFit,
+        muscle: Muscle,
+        query: &EffortQuery,
+    ) -> f64 {
+        if !query.include_forearm {
+            return query.load_n;
+        }
+        let gravity = fit.response.value(query.angle_deg, &[1.0, 0.0]);
+        let per_newton = fit.response.value(query.angle_deg, &[0.0, 1.0]);
+        let nominal = self
+            .info
+            .load_model
+            .wrist_equivalent_n(0.0, muscle.group(), true);
+        if per_newton.abs() > 1e-9 {
+            query.load_n + gravity / per_newton
+        } else {
+            query.load_n + nominal
+        }
+    }
+
     /// Evaluates every muscle of `selection` that this dataset has (a single muscle it lacks is
     /// an error; a group keeps the members it has).
     pub fn efforts(
@@ -208,22 +233,17 @@ impl Dataset {
                 max,
             });
         }
-        let load_model = &self.info.load_model;
-        let group = muscle.group();
-        let w = load_model.wrist_equivalent_n(query.load_n, group, query.include_forearm);
+        let response = &fit.response;
+        // Weights of [F_g, F_u]: without the forearm, `load` already is W and F_g is not added.
+        let weights = [if query.include_forearm { 1.0 } else { 0.0 }, query.load_n];
+        let w = self.wrist_equivalent_n(fit, muscle, query);
         let (value, ci, pi, outside_loads) = match query.method {
-            Method::Curve => {
-                let scale = |f: f64| load_model.scale_from_reference(f, w);
-                let [clo, chi] = fit.curve.confidence_band(angle);
-                let [plo, phi] = fit.curve.prediction_band(angle);
-                let value = scale(fit.curve.evaluate(angle));
-                (
-                    value,
-                    [scale(clo), scale(chi)],
-                    Some([scale(plo), scale(phi)]),
-                    false,
-                )
-            }
+            Method::Curve => (
+                response.value(angle, &weights),
+                response.confidence_band(angle, &weights),
+                Some(response.prediction_band(angle, &weights)),
+                false,
+            ),
             Method::Surface => {
                 let [wmin, wmax] = self.info.surface_load_range_n;
                 let outside = w < wmin || w > wmax;
@@ -238,6 +258,7 @@ impl Dataset {
                 (value, fit.surface.confidence_band(angle, w), None, outside)
             }
         };
+        let group = muscle.group();
         // Muscles only pull: a non-positive required force means the muscle is slack.
         let slack = value.is_nan() || value <= 0.0;
         let clamp = |band: [f64; 2]| band.map(|v| v.max(0.0));

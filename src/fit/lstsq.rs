@@ -15,19 +15,51 @@ pub(crate) struct LinearFit {
     pub statistics: FitStatistics,
 }
 
+/// Several right-hand sides fitted on one design: one QR, many solutions.
+#[derive(Debug, Clone)]
+pub(crate) struct MultiFit {
+    /// β per column of observations.
+    pub betas: Vec<Vec<f64>>,
+    /// Residuals per column.
+    pub residuals: Vec<Vec<f64>>,
+    /// (XᵀX)⁻¹, row-major p × p.
+    pub unscaled_covariance: Vec<Vec<f64>>,
+}
+
 /// Relative size under which a diagonal entry of R counts as zero (rank deficiency).
 const RANK_TOLERANCE: f64 = 1e-12;
 
 /// Fits y ≈ Xβ where `design` is row-major n × p.
 pub(crate) fn fit(design: &[Vec<f64>], y: &[f64]) -> Result<LinearFit, FitError> {
-    let n = y.len();
+    let multi = fit_columns(design, &[y])?;
+    let p = multi.unscaled_covariance.len();
+    let statistics = FitStatistics::from_residuals(y, &multi.residuals[0], p);
+    let sigma2 = statistics.residual_variance();
+    let covariance = multi
+        .unscaled_covariance
+        .iter()
+        .map(|row| row.iter().map(|c| sigma2 * c).collect())
+        .collect();
+    Ok(LinearFit {
+        beta: multi.betas.into_iter().next().unwrap_or_default(),
+        covariance,
+        statistics,
+    })
+}
+
+/// Fits every column of `columns` on the same design with a single QR factorisation.
+pub(crate) fn fit_columns(design: &[Vec<f64>], columns: &[&[f64]]) -> Result<MultiFit, FitError> {
+    let n = design.len();
     let p = design.first().map_or(0, Vec::len);
-    if design.len() != n {
-        return Err(FitError::LengthMismatch {
-            what: "design rows",
-            expected: n,
-            got: design.len(),
-        });
+    for column in columns {
+        if column.len() != n {
+            return Err(FitError::LengthMismatch {
+                what: "observations",
+                expected: n,
+                got: column.len(),
+            });
+        }
+        check_finite("observations", column)?;
     }
     if n < p + 1 {
         return Err(FitError::TooFewObservations {
@@ -36,35 +68,39 @@ pub(crate) fn fit(design: &[Vec<f64>], y: &[f64]) -> Result<LinearFit, FitError>
             needed: p + 1,
         });
     }
-    check_finite("observations", y)?;
     let x = Mat::from_fn(n, p, |i, j| design[i][j]);
-    let rhs = Mat::from_fn(n, 1, |i, _| y[i]);
+    let rhs = Mat::from_fn(n, columns.len(), |i, k| columns[k][i]);
     let qr = x.qr();
     let r = qr.thin_R();
     check_rank(r)?;
     let solution = qr.solve_lstsq(&rhs);
-    let beta: Vec<f64> = (0..p).map(|j| solution[(j, 0)]).collect();
-
-    let residuals: Vec<f64> = (0..n)
-        .map(|i| y[i] - (0..p).map(|j| design[i][j] * beta[j]).sum::<f64>())
+    let betas: Vec<Vec<f64>> = (0..columns.len())
+        .map(|k| (0..p).map(|j| solution[(j, k)]).collect())
         .collect();
-    let statistics = FitStatistics::from_residuals(y, &residuals, p);
+    let residuals = columns
+        .iter()
+        .zip(&betas)
+        .map(|(y, beta)| {
+            (0..n)
+                .map(|i| y[i] - (0..p).map(|j| design[i][j] * beta[j]).sum::<f64>())
+                .collect()
+        })
+        .collect();
 
     // (XᵀX)⁻¹ = (RᵀR)⁻¹ = R⁻¹R⁻ᵀ.
     let mut r_inv = Mat::<f64>::identity(p, p);
     r.solve_upper_triangular_in_place(&mut r_inv);
-    let sigma2 = statistics.residual_variance();
-    let covariance = (0..p)
+    let unscaled_covariance = (0..p)
         .map(|i| {
             (0..p)
-                .map(|j| sigma2 * (0..p).map(|k| r_inv[(i, k)] * r_inv[(j, k)]).sum::<f64>())
+                .map(|j| (0..p).map(|k| r_inv[(i, k)] * r_inv[(j, k)]).sum::<f64>())
                 .collect()
         })
         .collect();
-    Ok(LinearFit {
-        beta,
-        covariance,
-        statistics,
+    Ok(MultiFit {
+        betas,
+        residuals,
+        unscaled_covariance,
     })
 }
 

@@ -10,12 +10,14 @@
 
 pub mod basis;
 pub mod curve;
+pub mod family;
 mod lstsq;
 pub mod stats;
 pub mod surface;
 
 pub use basis::ScaledAxis;
 pub use curve::PolynomialCurve;
+pub use family::CurveFamily;
 pub use stats::FitStatistics;
 pub use surface::{PolynomialSurface, EQ12_TERMS};
 
