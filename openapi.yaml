@@ -277,6 +277,22 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/Health'
+  /metrics:
+    get:
+      tags:
+      - operations
+      summary: Prometheus metrics
+      description: |-
+        Request counts and latency histograms per route and status, effort evaluations, and (with the
+        job queue) queue depth, jobs by state, job durations and FE stage timings.
+      operationId: metrics
+      responses:
+        '200':
+          description: Prometheus text exposition format 0.0.4
+          content:
+            text/plain:
+              schema:
+                type: string
   /muscles:
     get:
       tags:

@@ -27,6 +27,8 @@ pub enum Command {
     Fit(FitArgs),
     /// Print the OpenAPI document (the committed openapi.yaml is this output).
     Openapi,
+    /// Exit 0 when the service answers /healthz with 200 (a container HEALTHCHECK without a shell).
+    Healthcheck(HealthcheckArgs),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -49,6 +51,51 @@ pub struct ServeConfig {
     /// Log line format on stderr.
     #[arg(long, env = "ELBOW_EFFORT_LOG_FORMAT", value_enum, default_value_t = LogFormat::Text)]
     pub log_format: LogFormat,
+    /// Longest a request may take, in seconds, before it is answered 503 (above the 60 s that a
+    /// job's `?wait=` may ask for).
+    #[arg(long, env = "ELBOW_EFFORT_REQUEST_TIMEOUT_SECS", default_value_t = 90)]
+    pub request_timeout_secs: u64,
+    /// Largest request body accepted, in bytes (413 beyond).
+    #[arg(long, env = "ELBOW_EFFORT_BODY_LIMIT_BYTES", default_value_t = 1 << 20)]
+    pub body_limit_bytes: usize,
+    /// Requests served at once; beyond it new requests are shed with 503 and Retry-After.
+    #[arg(long, env = "ELBOW_EFFORT_CONCURRENCY_LIMIT", default_value_t = 1024)]
+    pub concurrency_limit: usize,
+    /// Origins allowed by CORS, comma-separated ("*" for any); none by default.
+    #[arg(long, env = "ELBOW_EFFORT_CORS_ORIGINS", value_delimiter = ',')]
+    pub cors_origins: Vec<String>,
+    /// Seconds to finish in-flight requests after SIGTERM/SIGINT before closing.
+    #[arg(long, env = "ELBOW_EFFORT_SHUTDOWN_GRACE_SECS", default_value_t = 20)]
+    pub shutdown_grace_secs: u64,
+}
+
+impl ServeConfig {
+    pub fn http_policy(&self) -> crate::http::HttpPolicy {
+        crate::http::HttpPolicy {
+            request_timeout: std::time::Duration::from_secs(self.request_timeout_secs),
+            body_limit_bytes: self.body_limit_bytes,
+            concurrency_limit: self.concurrency_limit.max(1),
+            cors_origins: self
+                .cors_origins
+                .iter()
+                .map(|o| o.trim().to_string())
+                .filter(|o| !o.is_empty())
+                .collect(),
+        }
+    }
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct HealthcheckArgs {
+    /// URL to probe; by default /healthz on the port the service would listen on.
+    #[arg(long)]
+    pub url: Option<String>,
+    /// Port of the default URL.
+    #[arg(long, env = "ELBOW_EFFORT_PORT", default_value_t = 8080)]
+    pub port: u16,
+    /// Seconds to wait for the answer.
+    #[arg(long, default_value_t = 3)]
+    pub timeout_secs: u64,
 }
 
 #[derive(Debug, Clone, Args)]

@@ -23,6 +23,7 @@ fn main() -> ExitCode {
         Command::Effort(args) => cli::effort(&args),
         Command::Fit(args) => cli::fit(&args),
         Command::Openapi => Ok(http::openapi_yaml()),
+        Command::Healthcheck(args) => cli::healthcheck(&args),
     };
     match outcome {
         Ok(text) => {
@@ -77,19 +78,43 @@ async fn run_service(config: ServeConfig) -> Result<(), String> {
         Ok(())
     });
     tracing::info!(%address, data_dir = %config.data_dir.display(), "listening on http://{address}");
-    let server =
-        axum::serve(listener, http::router(state)).with_graceful_shutdown(shutdown_signal());
-    let server = tokio::spawn(server.into_future());
+
+    // One signal, two listeners: the server stops accepting, and a deadline bounds how long
+    // in-flight requests may still take.
+    let (stop_tx, stop_rx) = tokio::sync::watch::channel(false);
+    tokio::spawn(async move {
+        shutdown_signal().await;
+        let _ = stop_tx.send(true);
+    });
+    let app = http::router_with(state, &config.http_policy());
+    let mut server_stop = stop_rx.clone();
+    let server = axum::serve(listener, app).with_graceful_shutdown(async move {
+        let _ = server_stop.wait_for(|stop| *stop).await;
+    });
+    let mut server = tokio::spawn(server.into_future());
+
     // A dataset that cannot be built is a broken installation: stop rather than serve unready.
     loader
         .await
         .map_err(|e| format!("dataset loader crashed: {e}"))?
         .map_err(|e| format!("cannot load the start-up datasets: {e}"))?;
     tracing::info!(datasets = ?registry.ids(), "ready");
-    server
-        .await
-        .map_err(|e| e.to_string())?
-        .map_err(|e| e.to_string())?;
+
+    let grace = std::time::Duration::from_secs(config.shutdown_grace_secs);
+    let mut deadline_stop = stop_rx;
+    let deadline = async move {
+        let _ = deadline_stop.wait_for(|stop| *stop).await;
+        tokio::time::sleep(grace).await;
+    };
+    tokio::select! {
+        served = &mut server => {
+            served.map_err(|e| e.to_string())?.map_err(|e| e.to_string())?;
+        }
+        _ = deadline => {
+            tracing::warn!(grace_secs = grace.as_secs(), "shutdown deadline passed with requests in flight; closing them");
+            server.abort();
+        }
+    }
     tracing::info!("stopped");
     Ok(())
 }

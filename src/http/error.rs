@@ -64,6 +64,9 @@ pub enum ApiError {
     /// 503: the service is starting and has no dataset yet.
     #[error("{0}")]
     NotReady(String),
+    /// 503: too many requests in flight; retry after a moment.
+    #[error("the service is at its concurrency limit: {0}")]
+    Overloaded(String),
     /// 500: a bug; the detail is logged, the client sees a generic message.
     #[error("internal error: {0}")]
     Internal(String),
@@ -100,7 +103,7 @@ impl ApiError {
             Self::MethodNotAllowed => StatusCode::METHOD_NOT_ALLOWED,
             Self::NotAcceptable(_) => StatusCode::NOT_ACCEPTABLE,
             Self::Unprocessable { .. } => StatusCode::UNPROCESSABLE_ENTITY,
-            Self::NotReady(_) => StatusCode::SERVICE_UNAVAILABLE,
+            Self::NotReady(_) | Self::Overloaded(_) => StatusCode::SERVICE_UNAVAILABLE,
             Self::Internal(_) => StatusCode::INTERNAL_SERVER_ERROR,
         }
     }
@@ -113,6 +116,7 @@ impl ApiError {
             Self::NotAcceptable(_) => "urn:elbow-effort:problem:not-acceptable",
             Self::Unprocessable { .. } => "urn:elbow-effort:problem:out-of-range",
             Self::NotReady(_) => "urn:elbow-effort:problem:not-ready",
+            Self::Overloaded(_) => "urn:elbow-effort:problem:overloaded",
             Self::Internal(_) => "urn:elbow-effort:problem:internal",
         }
     }

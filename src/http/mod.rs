@@ -6,20 +6,22 @@
 //! on the async runtime.
 
 pub mod error;
+pub mod middleware;
 pub mod params;
 pub mod routes;
 pub mod state;
+pub mod telemetry;
 
 use axum::extract::Request;
 use axum::http::StatusCode;
 use axum::response::Response;
 use axum::Router;
-use tower_http::trace::TraceLayer;
 use utoipa::OpenApi;
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
 pub use error::{ApiError, Problem};
+pub use middleware::HttpPolicy;
 pub use state::AppState;
 
 #[derive(OpenApi)]
@@ -56,6 +58,7 @@ fn api_router() -> OpenApiRouter<AppState> {
         .routes(routes!(routes::health::healthz))
         .routes(routes!(routes::health::readyz))
         .routes(routes!(routes::health::openapi_yaml))
+        .routes(routes!(routes::health::metrics))
 }
 
 /// The OpenAPI document of the service, as `openapi.yaml` holds it.
@@ -70,18 +73,25 @@ pub fn openapi_yaml() -> String {
         .expect("the OpenAPI document serialises to YAML")
 }
 
-/// The complete service.
-pub fn router(mut state: AppState) -> Router {
+/// The complete service with the default edge policy.
+pub fn router(state: AppState) -> Router {
+    router_with(state, &HttpPolicy::default())
+}
+
+/// The complete service: routes, per-route metrics, and the middleware stack of `policy`.
+pub fn router_with(mut state: AppState, policy: &HttpPolicy) -> Router {
     let (router, api) = api_router().split_for_parts();
     state.openapi_yaml = api
         .to_yaml()
         .expect("the OpenAPI document serialises to YAML")
         .into();
-    router
+    telemetry::handle();
+    let routed = router
         .fallback(not_found)
         .method_not_allowed_fallback(method_not_allowed)
         .with_state(state)
-        .layer(TraceLayer::new_for_http())
+        .layer(axum::middleware::from_fn(telemetry::track_requests));
+    middleware::wrap(routed, policy)
 }
 
 async fn not_found(request: Request) -> Response {

@@ -131,7 +131,16 @@ pub async fn get_effort(
     RawQuery(raw): RawQuery,
 ) -> Result<Json<EffortResponse>, ApiError> {
     let request = parse_query(raw.as_deref())?;
-    evaluate(&state, &request).map(Json)
+    let answer = evaluate(&state, &request)?;
+    let (dataset, count) = match &answer {
+        EffortResponse::One(e) => (e.dataset.as_str(), 1),
+        EffortResponse::Group(g) => (
+            g.results.first().map_or("", |e| e.dataset.as_str()),
+            g.results.len(),
+        ),
+    };
+    crate::http::telemetry::count_efforts(dataset, request.query.method.name(), count);
+    Ok(Json(answer))
 }
 
 /// Parses and checks `/effort`'s query string (400 for form, 422 for range).

@@ -58,3 +58,18 @@ pub async fn openapi_yaml(State(state): State<AppState>) -> Response {
     );
     response
 }
+
+/// Prometheus metrics
+///
+/// Request counts and latency histograms per route and status, effort evaluations, and (with the
+/// job queue) queue depth, jobs by state, job durations and FE stage timings.
+#[utoipa::path(get, path = "/metrics", tag = "operations",
+    responses((status = 200, description = "Prometheus text exposition format 0.0.4", body = String, content_type = "text/plain")))]
+pub async fn metrics() -> Response {
+    let mut response = crate::http::telemetry::handle().render().into_response();
+    response.headers_mut().insert(
+        header::CONTENT_TYPE,
+        HeaderValue::from_static("text/plain; version=0.0.4; charset=utf-8"),
+    );
+    response
+}

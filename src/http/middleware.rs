@@ -1,0 +1,153 @@
+//! The tower stack around the router: panic catching, request ids, tracing spans, load shedding
+//! with a concurrency limit, a request timeout, a body size limit, compression and CORS — and a
+//! last step that turns any bare error status (a timeout, an oversized body, an overload) into an
+//! RFC 9457 problem, so every error a client sees has a body.
+
+use std::any::Any;
+use std::time::Duration;
+
+use axum::error_handling::HandleErrorLayer;
+use axum::extract::Request;
+use axum::http::{header, HeaderName, HeaderValue, StatusCode};
+use axum::middleware::Next;
+use axum::response::{IntoResponse, Response};
+use axum::{BoxError, Router};
+use tower::ServiceBuilder;
+use tower_http::catch_panic::CatchPanicLayer;
+use tower_http::compression::CompressionLayer;
+use tower_http::cors::{AllowOrigin, CorsLayer};
+use tower_http::limit::RequestBodyLimitLayer;
+use tower_http::request_id::{MakeRequestUuid, PropagateRequestIdLayer, SetRequestIdLayer};
+use tower_http::timeout::TimeoutLayer;
+use tower_http::trace::TraceLayer;
+
+use super::error::{problem_response, ApiError, Problem, PROBLEM_JSON};
+
+/// Limits and policies of the HTTP edge.
+#[derive(Debug, Clone)]
+pub struct HttpPolicy {
+    /// Longest a request may take before it is answered 503.
+    pub request_timeout: Duration,
+    /// Largest request body accepted (413 beyond).
+    pub body_limit_bytes: usize,
+    /// Requests served at once; beyond it, new ones are shed with 503 at once.
+    pub concurrency_limit: usize,
+    /// Origins allowed by CORS; empty = no CORS headers; "*" = any origin.
+    pub cors_origins: Vec<String>,
+}
+
+impl Default for HttpPolicy {
+    fn default() -> Self {
+        Self {
+            request_timeout: Duration::from_secs(90),
+            body_limit_bytes: 1 << 20,
+            concurrency_limit: 1024,
+            cors_origins: Vec::new(),
+        }
+    }
+}
+
+const REQUEST_ID: HeaderName = HeaderName::from_static("x-request-id");
+
+/// Wraps the routed service in the whole stack; the result is again a `Router`, so tests keep
+/// driving it with `oneshot`.
+pub fn wrap(inner: Router, policy: &HttpPolicy) -> Router {
+    let stack = ServiceBuilder::new()
+        .layer(CatchPanicLayer::custom(panic_problem))
+        .layer(SetRequestIdLayer::new(REQUEST_ID, MakeRequestUuid))
+        .layer(
+            TraceLayer::new_for_http().make_span_with(|request: &Request| {
+                let id = request
+                    .headers()
+                    .get(REQUEST_ID)
+                    .and_then(|v| v.to_str().ok())
+                    .unwrap_or("-");
+                tracing::info_span!("request", method = %request.method(), uri = %request.uri(), request_id = %id)
+            }),
+        )
+        .layer(PropagateRequestIdLayer::new(REQUEST_ID))
+        .layer(cors(&policy.cors_origins))
+        .layer(CompressionLayer::new())
+        .layer(axum::middleware::from_fn(problem_for_bare_errors))
+        .layer(HandleErrorLayer::new(overloaded))
+        .load_shed()
+        .concurrency_limit(policy.concurrency_limit)
+        .layer(TimeoutLayer::with_status_code(
+            StatusCode::SERVICE_UNAVAILABLE,
+            policy.request_timeout,
+        ))
+        .layer(RequestBodyLimitLayer::new(policy.body_limit_bytes))
+        .service(inner);
+    Router::new().fallback_service(stack)
+}
+
+fn cors(origins: &[String]) -> CorsLayer {
+    if origins.is_empty() {
+        return CorsLayer::new();
+    }
+    let allow = if origins.iter().any(|o| o == "*") {
+        AllowOrigin::any()
+    } else {
+        AllowOrigin::list(origins.iter().filter_map(|o| HeaderValue::from_str(o).ok()))
+    };
+    CorsLayer::new()
+        .allow_origin(allow)
+        .allow_methods(tower_http::cors::Any)
+        .allow_headers(tower_http::cors::Any)
+        .expose_headers([REQUEST_ID, header::LOCATION, header::RETRY_AFTER])
+}
+
+/// Load shedding refused the request: the service is at its concurrency limit.
+async fn overloaded(err: BoxError) -> Response {
+    let mut response = ApiError::Overloaded(err.to_string()).into_response();
+    response
+        .headers_mut()
+        .insert(header::RETRY_AFTER, HeaderValue::from_static("1"));
+    response
+}
+
+/// A panic anywhere below becomes a logged 500 problem; the detail stays in the log.
+fn panic_problem(err: Box<dyn Any + Send + 'static>) -> Response {
+    let detail = err
+        .downcast_ref::<String>()
+        .cloned()
+        .or_else(|| err.downcast_ref::<&str>().map(|s| s.to_string()))
+        .unwrap_or_else(|| "unknown panic".into());
+    ApiError::Internal(format!("panic: {detail}")).into_response()
+}
+
+/// Error responses without a body of their own (timeouts, 413s from the body limit, axum's
+/// rejections) get a problem+json body with their status.
+async fn problem_for_bare_errors(request: Request, next: Next) -> Response {
+    let response = next.run(request).await;
+    let status = response.status();
+    let is_problem = response
+        .headers()
+        .get(header::CONTENT_TYPE)
+        .is_some_and(|v| v.as_bytes().starts_with(PROBLEM_JSON.as_bytes()));
+    if !(status.is_client_error() || status.is_server_error()) || is_problem {
+        return response;
+    }
+    let detail = match status {
+        StatusCode::PAYLOAD_TOO_LARGE => "the request body exceeds the size limit".to_string(),
+        StatusCode::SERVICE_UNAVAILABLE => {
+            "the request took longer than the time limit".to_string()
+        }
+        other => other.canonical_reason().unwrap_or("error").to_string(),
+    };
+    let problem = Problem {
+        kind: format!("urn:elbow-effort:problem:http-{}", status.as_u16()),
+        title: status.canonical_reason().unwrap_or("Error").to_string(),
+        status: status.as_u16(),
+        detail,
+        parameter: None,
+        valid: None,
+    };
+    let mut rebuilt = problem_response(status, &problem);
+    for name in [header::RETRY_AFTER, header::ALLOW, header::LOCATION] {
+        if let Some(v) = response.headers().get(&name) {
+            rebuilt.headers_mut().insert(name, v.clone());
+        }
+    }
+    rebuilt
+}
