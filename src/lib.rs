@@ -18,4 +18,5 @@ pub mod config;
 pub mod dataset;
 pub mod fit;
 pub mod http;
+pub mod jobs;
 pub mod muscles;

@@ -1,0 +1,36 @@
+//! Background jobs: the persistent queue of FE re-solves (`solve`, `sweep`), its store, its
+//! workers, cancellation, limits and recovery — generic over what a job computes.
+//!
+//! - [`record`] — kinds, states, the job record, outputs, list queries, statistics.
+//! - [`store`] — the [`JobStore`] trait: every state change as one atomic operation.
+//! - [`sqlite`] — [`SqliteJobStore`], the embedded store (`jobs.sqlite3` under the data dir).
+//! - [`queue`] — [`JobQueue`], what the HTTP layer holds: submit with back-pressure and
+//!   idempotency, get, list, cancel, wait, results, statistics; start-up recovery.
+//! - [`worker`] — [`WorkerPool`] of std threads calling a [`JobRunner`] with a [`JobContext`]
+//!   (progress, checkpoints), and [`JobHooks`] to learn of successes and run timings.
+//! - [`error`] — [`JobError`].
+//!
+//! Life of a job: `submit` → queued → a worker claims it (oldest first) → running, reporting
+//! progress → succeeded (result and artifacts stored, [`JobHooks::on_success`] called) | failed
+//! (runner error, panic, time limit) | cancelled (before it ran, or at a checkpoint after a
+//! cancel). A graceful shutdown puts running jobs back in the queue; a crash leaves them
+//! running, and the next start's [`JobQueue::open`] queues them again.
+//!
+//! The dependency rule: std, rusqlite, serde, serde_json, sha2, humantime, uuid, thiserror and
+//! tracing. Never axum or tokio (workers are plain threads, so FE work never lands on the async
+//! runtime), never `fem`/`model` directly: the FE runner is plugged in from above as a
+//! [`JobRunner`].
+
+pub mod error;
+pub mod record;
+pub mod sqlite;
+pub mod store;
+
+pub use error::JobError;
+pub use record::{
+    now_timestamp, parse_timestamp, ArtifactInfo, JobKind, JobOutput, JobPage, JobRecord,
+    JobResult, JobState, ListQuery, NewJob, QueueStats, Recovery, Submitted, UnknownName,
+    MAX_LIST_LIMIT, RECENT_RUNS,
+};
+pub use sqlite::{SqliteJobStore, SqliteOptions, DB_FILE, SCHEMA_VERSION};
+pub use store::{JobStore, Outcome, Submission};
