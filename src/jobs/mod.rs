@@ -22,11 +22,14 @@
 //! [`JobRunner`].
 
 pub mod error;
+pub mod queue;
 pub mod record;
 pub mod sqlite;
 pub mod store;
+pub mod worker;
 
 pub use error::JobError;
+pub use queue::{JobQueue, QueueConfig};
 pub use record::{
     now_timestamp, parse_timestamp, ArtifactInfo, JobKind, JobOutput, JobPage, JobRecord,
     JobResult, JobState, ListQuery, NewJob, QueueStats, Recovery, Submitted, UnknownName,
@@ -34,3 +37,7 @@ pub use record::{
 };
 pub use sqlite::{SqliteJobStore, SqliteOptions, DB_FILE, SCHEMA_VERSION};
 pub use store::{JobStore, Outcome, Submission};
+pub use worker::{
+    default_workers, Interrupted, JobContext, JobFailure, JobHooks, JobRunner, NoHooks, PoolConfig,
+    RunSummary, ShutdownReport, WorkerPool,
+};
