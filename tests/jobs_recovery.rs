@@ -32,11 +32,13 @@ fn running_jobs_are_requeued_when_the_store_is_reopened() {
         let store = open_store(dir.path());
         store.submit(&solve(94), 10).unwrap();
         let id = store
-            .claim_next("pid:1/worker-0")
+            .claim_next("dead/worker-0")
             .unwrap()
             .expect("claimed")
             .id;
-        store.update_progress(&id, "solving", 0.4).unwrap();
+        store
+            .update_progress(&id, "dead/worker-0", "solving", 0.4)
+            .unwrap();
         id
         // The store is dropped here with the job still running: the process "died".
     };

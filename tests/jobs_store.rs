@@ -10,8 +10,8 @@ use std::time::Duration;
 use serde_json::json;
 
 use elbow_effort::jobs::{
-    JobError, JobKind, JobState, JobStore, ListQuery, NewJob, NoHooks, QueueConfig, QueueStats,
-    SqliteJobStore, SqliteOptions, WorkerPool, DB_FILE, SCHEMA_VERSION,
+    JobError, JobKind, JobOutput, JobState, JobStore, ListQuery, NewJob, NoHooks, Outcome,
+    QueueConfig, QueueStats, SqliteJobStore, SqliteOptions, WorkerPool, DB_FILE, SCHEMA_VERSION,
 };
 use jobs_support::{open_queue, open_store, pool_config, runner, solve, temp_dir};
 
@@ -68,6 +68,47 @@ fn a_claimed_job_is_not_claimed_twice() {
     for id in &submitted {
         assert_eq!(store.get(id).unwrap().attempts, 1, "{id}");
     }
+}
+
+#[test]
+fn a_worker_that_lost_its_job_can_neither_report_nor_finish_it() {
+    let dir = temp_dir();
+    let store = open_store(dir.path());
+    let id = created(store.submit(&solve(94), 10));
+    store.claim_next("old").unwrap().expect("claimed");
+    // The old worker's lease "expires": recovery puts the job back and a new worker takes it.
+    store.requeue_running(3).unwrap();
+    store.claim_next("new").unwrap().expect("claimed again");
+
+    let late_progress = store.update_progress(&id, "old", "solving", 0.9);
+    let late_heartbeat = store.heartbeat(&id, "old");
+    let late_finish = store.finish(&id, "old", Outcome::Failed("stale"));
+    let late_release = store.release(&id, "old");
+
+    for refused in [
+        late_progress.err(),
+        late_heartbeat.err(),
+        late_finish.err(),
+        late_release.err(),
+    ] {
+        assert!(
+            matches!(&refused, Some(JobError::LeaseLost { worker, .. }) if worker == "old"),
+            "{refused:?}"
+        );
+    }
+    let output = JobOutput::new(json!({"ok": true}));
+    let done = store
+        .finish(&id, "new", Outcome::Succeeded(&output))
+        .unwrap();
+    assert_eq!(done.state, JobState::Succeeded);
+    assert_eq!(done.attempts, 2);
+    assert!(matches!(
+        store.finish(&id, "new", Outcome::Cancelled),
+        Err(JobError::LeaseLost {
+            state: JobState::Succeeded,
+            ..
+        })
+    ));
 }
 
 #[test]

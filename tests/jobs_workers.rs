@@ -383,21 +383,27 @@ impl JobStore for CountingStore {
     fn claim_next(&self, worker: &str) -> Result<Option<JobRecord>, JobError> {
         self.inner.claim_next(worker)
     }
-    fn update_progress(&self, id: &str, stage: &str, fraction: f64) -> Result<(), JobError> {
+    fn update_progress(
+        &self,
+        id: &str,
+        worker: &str,
+        stage: &str,
+        fraction: f64,
+    ) -> Result<(), JobError> {
         self.progress_writes.fetch_add(1, Ordering::SeqCst);
-        self.inner.update_progress(id, stage, fraction)
+        self.inner.update_progress(id, worker, stage, fraction)
     }
-    fn heartbeat(&self, id: &str) -> Result<bool, JobError> {
-        self.inner.heartbeat(id)
+    fn heartbeat(&self, id: &str, worker: &str) -> Result<bool, JobError> {
+        self.inner.heartbeat(id, worker)
     }
     fn request_cancel(&self, id: &str) -> Result<JobRecord, JobError> {
         self.inner.request_cancel(id)
     }
-    fn finish(&self, id: &str, outcome: Outcome<'_>) -> Result<JobRecord, JobError> {
-        self.inner.finish(id, outcome)
+    fn finish(&self, id: &str, worker: &str, outcome: Outcome<'_>) -> Result<JobRecord, JobError> {
+        self.inner.finish(id, worker, outcome)
     }
-    fn release(&self, id: &str) -> Result<JobRecord, JobError> {
-        self.inner.release(id)
+    fn release(&self, id: &str, worker: &str) -> Result<JobRecord, JobError> {
+        self.inner.release(id, worker)
     }
     fn requeue_running(&self, max_attempts: u32) -> Result<Recovery, JobError> {
         self.inner.requeue_running(max_attempts)

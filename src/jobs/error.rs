@@ -40,13 +40,22 @@ pub enum JobError {
     )]
     IdempotencyConflict { key: String, existing: String },
 
-    /// 409: the operation needs the job in another state (a result of a job that has not
-    /// succeeded, finishing a job that is not running).
+    /// 409: the operation needs the job in another state (the result of a job that has not
+    /// succeeded).
     #[error("job '{id}' is {state}; this needs it {expected}")]
     InvalidState {
         id: String,
         state: JobState,
         expected: &'static str,
+    },
+
+    /// 500 (a worker's own, never a client's): the job is no longer running under this worker
+    /// — finished, or recovered and taken by another worker after its lease expired.
+    #[error("job '{id}' is no longer held by worker '{worker}' (it is {state})")]
+    LeaseLost {
+        id: String,
+        worker: String,
+        state: JobState,
     },
 
     /// 400: a list cursor that no page of ours handed out.

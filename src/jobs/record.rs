@@ -137,7 +137,7 @@ pub struct JobRecord {
     pub request: serde_json::Value,
     #[serde(skip)]
     pub idempotency_key: Option<String>,
-    /// Who runs it now (`pid:…/worker-…`), while it runs.
+    /// Who runs it now (`<process token>/worker-N`), while it runs.
     #[serde(skip)]
     pub worker: Option<String>,
 }

@@ -254,14 +254,28 @@ fn fetch(conn: &Connection, id: &str) -> Result<JobRecord, JobError> {
     .ok_or_else(|| JobError::NotFound { id: id.to_string() })
 }
 
-/// The error for an update that matched no running job: unknown id, or the wrong state.
-fn not_running(conn: &Connection, id: &str) -> JobError {
-    match fetch(conn, id) {
-        Ok(job) => JobError::InvalidState {
-            id: id.to_string(),
-            state: job.state,
-            expected: "running",
-        },
+/// The job, if `worker` holds it (it is running under that worker's name).
+fn held(conn: &Connection, id: &str, worker: &str) -> Result<JobRecord, JobError> {
+    let job = fetch(conn, id)?;
+    if job.state == JobState::Running && job.worker.as_deref() == Some(worker) {
+        Ok(job)
+    } else {
+        Err(lease_lost(job, worker))
+    }
+}
+
+fn lease_lost(job: JobRecord, worker: &str) -> JobError {
+    JobError::LeaseLost {
+        id: job.id,
+        worker: worker.to_string(),
+        state: job.state,
+    }
+}
+
+/// The error for a worker's update that matched no row: unknown id, or not held by it.
+fn not_held(conn: &Connection, id: &str, worker: &str) -> JobError {
+    match held(conn, id, worker) {
+        Ok(job) => lease_lost(job, worker),
         Err(err) => err,
     }
 }
@@ -423,7 +437,13 @@ impl JobStore for SqliteJobStore {
         Ok(claimed)
     }
 
-    fn update_progress(&self, id: &str, stage: &str, fraction: f64) -> Result<(), JobError> {
+    fn update_progress(
+        &self,
+        id: &str,
+        worker: &str,
+        stage: &str,
+        fraction: f64,
+    ) -> Result<(), JobError> {
         let fraction = if fraction.is_finite() {
             fraction.clamp(0.0, 1.0)
         } else {
@@ -432,26 +452,27 @@ impl JobStore for SqliteJobStore {
         let conn = self.conn();
         let changed = conn.execute(
             "UPDATE jobs SET progress = ?1, stage = ?2, heartbeat_at = ?3
-             WHERE id = ?4 AND state = 'running'",
-            params![fraction, stage, now_timestamp(), id],
+             WHERE id = ?4 AND state = 'running' AND worker = ?5",
+            params![fraction, stage, now_timestamp(), id, worker],
         )?;
         if changed == 0 {
-            return Err(not_running(&conn, id));
+            return Err(not_held(&conn, id, worker));
         }
         Ok(())
     }
 
-    fn heartbeat(&self, id: &str) -> Result<bool, JobError> {
+    fn heartbeat(&self, id: &str, worker: &str) -> Result<bool, JobError> {
         let conn = self.conn();
         let cancel = conn
             .query_row(
-                "UPDATE jobs SET heartbeat_at = ?1 WHERE id = ?2 AND state = 'running'
+                "UPDATE jobs SET heartbeat_at = ?1
+                 WHERE id = ?2 AND state = 'running' AND worker = ?3
                  RETURNING cancel_requested",
-                params![now_timestamp(), id],
+                params![now_timestamp(), id, worker],
                 |r| r.get::<_, bool>(0),
             )
             .optional()?;
-        cancel.ok_or_else(|| not_running(&conn, id))
+        cancel.ok_or_else(|| not_held(&conn, id, worker))
     }
 
     fn request_cancel(&self, id: &str) -> Result<JobRecord, JobError> {
@@ -471,17 +492,10 @@ impl JobStore for SqliteJobStore {
         Ok(job)
     }
 
-    fn finish(&self, id: &str, outcome: Outcome<'_>) -> Result<JobRecord, JobError> {
+    fn finish(&self, id: &str, worker: &str, outcome: Outcome<'_>) -> Result<JobRecord, JobError> {
         let mut conn = self.conn();
         let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
-        let job = fetch(&tx, id)?;
-        if job.state != JobState::Running {
-            return Err(JobError::InvalidState {
-                id: id.to_string(),
-                state: job.state,
-                expected: "running",
-            });
-        }
+        let job = held(&tx, id, worker)?;
         let now = SystemTime::now();
         let finished_at = humantime::format_rfc3339_millis(now).to_string();
         let run_secs = seconds_since(job.started_at.as_deref(), now);
@@ -525,17 +539,10 @@ impl JobStore for SqliteJobStore {
         Ok(job)
     }
 
-    fn release(&self, id: &str) -> Result<JobRecord, JobError> {
+    fn release(&self, id: &str, worker: &str) -> Result<JobRecord, JobError> {
         let mut conn = self.conn();
         let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
-        let job = fetch(&tx, id)?;
-        if job.state != JobState::Running {
-            return Err(JobError::InvalidState {
-                id: id.to_string(),
-                state: job.state,
-                expected: "running",
-            });
-        }
+        let job = held(&tx, id, worker)?;
         if job.cancel_requested {
             tx.execute(
                 "UPDATE jobs SET state = 'cancelled', finished_at = ?1, worker = NULL

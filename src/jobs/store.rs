@@ -39,6 +39,11 @@ pub enum Outcome<'a> {
 ///
 /// Ids are the UUID strings of [`JobRecord::id`]. Methods naming an unknown id answer
 /// [`JobError::NotFound`].
+///
+/// The methods a worker calls on a running job take the `worker` name it claimed the job with
+/// and act only while that worker still holds it: [`JobError::LeaseLost`] otherwise. With one
+/// process that never happens; with a shared store it fences off a worker whose lease expired
+/// and whose job another replica has taken since (`docs/SCALING.md`).
 pub trait JobStore: Send + Sync {
     /// Enqueues `job` unless `capacity` jobs are already queued. With an idempotency key: the
     /// same key with the same kind and request (compared by a hash of their canonical JSON)
@@ -56,24 +61,29 @@ pub trait JobStore: Send + Sync {
     fn claim_next(&self, worker: &str) -> Result<Option<JobRecord>, JobError>;
 
     /// Records a running job's stage and fraction done (0–1; clamped). Also a heartbeat.
-    fn update_progress(&self, id: &str, stage: &str, fraction: f64) -> Result<(), JobError>;
+    fn update_progress(
+        &self,
+        id: &str,
+        worker: &str,
+        stage: &str,
+        fraction: f64,
+    ) -> Result<(), JobError>;
 
     /// Tells the store the running job's worker is alive (a lease renewal for shared stores)
     /// and answers whether a cancel has been requested meanwhile.
-    fn heartbeat(&self, id: &str) -> Result<bool, JobError>;
+    fn heartbeat(&self, id: &str, worker: &str) -> Result<bool, JobError>;
 
     /// Cancels a job: a queued one becomes cancelled at once and never runs; a running one gets
     /// its `cancel_requested` flag and stays running until its worker reaches a checkpoint; a
     /// finished one is left as it is. Returns the job afterwards.
     fn request_cancel(&self, id: &str) -> Result<JobRecord, JobError>;
 
-    /// Ends a running job. [`JobError::InvalidState`] when it is not running (it was already
-    /// finished, or recovered by another process).
-    fn finish(&self, id: &str, outcome: Outcome<'_>) -> Result<JobRecord, JobError>;
+    /// Ends a running job.
+    fn finish(&self, id: &str, worker: &str, outcome: Outcome<'_>) -> Result<JobRecord, JobError>;
 
     /// Hands a running job back to the queue without counting the attempt (graceful
     /// shutdown). A job whose cancel was requested is cancelled instead.
-    fn release(&self, id: &str) -> Result<JobRecord, JobError>;
+    fn release(&self, id: &str, worker: &str) -> Result<JobRecord, JobError>;
 
     /// Start-up recovery of jobs whose worker is gone: back to queued, or failed once they were
     /// started `max_attempts` times (a job that kills its process must not loop forever), or

@@ -80,6 +80,10 @@ pub enum Interrupted {
     /// The pool is shutting down: the job goes back to the queue, to run again later.
     #[error("the worker pool is shutting down")]
     ShuttingDown,
+    /// The job is no longer this worker's (finished elsewhere, or its lease expired and another
+    /// worker took it): the run is abandoned and nothing is recorded.
+    #[error("the job is no longer held by this worker")]
+    LeaseLost,
 }
 
 /// What the owner of the pool learns about runs. Every method has an empty default; hooks run
@@ -209,6 +213,10 @@ impl WorkerPool {
             current: Mutex::new(HashMap::new()),
             requeued: Mutex::new(Vec::new()),
         });
+        // Worker names must be unique across processes and replicas (in a container every
+        // process is pid 1), because a shared store fences a worker's updates by its name.
+        let process = uuid::Uuid::new_v4().simple().to_string();
+        let process = &process[..12];
         let (exited_tx, exited) = mpsc::channel();
         let mut pool = Self {
             queue: queue.clone(),
@@ -219,7 +227,7 @@ impl WorkerPool {
         for index in 0..workers {
             let worker = Worker {
                 index,
-                name: format!("pid:{}/worker-{index}", std::process::id()),
+                name: format!("{process}/worker-{index}"),
                 queue: queue.clone(),
                 runner: Arc::clone(&runner),
                 hooks: Arc::clone(&hooks),
@@ -349,6 +357,7 @@ impl Worker {
         let cancel = self.queue.register_running(&job.id);
         let ctx = JobContext::new(
             &job,
+            &self.name,
             self.queue.clone(),
             cancel,
             Arc::clone(&self.shared.stopping),
@@ -400,26 +409,25 @@ impl Worker {
     /// Stores the outcome; `None` if the store refused (the job then stays running there and
     /// start-up recovery takes it).
     fn record(&self, job: &JobRecord, decision: Decision, ctx: &JobContext) -> Option<JobRecord> {
+        let store = self.queue.store();
+        let (id, worker) = (job.id.as_str(), self.name.as_str());
         let stored = match &decision {
-            Decision::Succeed(output) => self
-                .queue
-                .store()
-                .finish(&job.id, Outcome::Succeeded(output)),
-            Decision::Fail(message) => self.queue.store().finish(&job.id, Outcome::Failed(message)),
-            Decision::Stop(Interrupted::Cancelled) => {
-                self.queue.store().finish(&job.id, Outcome::Cancelled)
-            }
+            Decision::Succeed(output) => store.finish(id, worker, Outcome::Succeeded(output)),
+            Decision::Fail(message) => store.finish(id, worker, Outcome::Failed(message)),
+            Decision::Stop(Interrupted::Cancelled) => store.finish(id, worker, Outcome::Cancelled),
             Decision::Stop(Interrupted::TimedOut { limit }) => {
                 let stage = ctx.stage().unwrap_or_else(|| "none".to_string());
                 let message = format!(
                     "time limit of {} exceeded (stage: {stage})",
                     humantime::format_duration(*limit)
                 );
-                self.queue
-                    .store()
-                    .finish(&job.id, Outcome::Failed(&message))
+                store.finish(id, worker, Outcome::Failed(&message))
             }
-            Decision::Stop(Interrupted::ShuttingDown) => self.queue.store().release(&job.id),
+            Decision::Stop(Interrupted::ShuttingDown) => store.release(id, worker),
+            Decision::Stop(Interrupted::LeaseLost) => {
+                tracing::warn!(worker, "job lost to another worker; its run is abandoned");
+                return None;
+            }
         };
         match stored {
             Ok(after) => {
@@ -472,6 +480,7 @@ fn panic_message(payload: &(dyn Any + Send)) -> String {
 /// so a runner may report from several threads of its own.
 pub struct JobContext {
     job_id: String,
+    worker: String,
     queue: JobQueue,
     cancel: Arc<AtomicBool>,
     stopping: Arc<AtomicBool>,
@@ -507,6 +516,7 @@ impl std::fmt::Debug for JobContext {
 impl JobContext {
     fn new(
         job: &JobRecord,
+        worker: &str,
         queue: JobQueue,
         cancel: Arc<AtomicBool>,
         stopping: Arc<AtomicBool>,
@@ -515,6 +525,7 @@ impl JobContext {
         let now = Instant::now();
         Self {
             job_id: job.id.clone(),
+            worker: worker.to_string(),
             queue,
             cancel,
             stopping,
@@ -614,16 +625,15 @@ impl JobContext {
             .is_none_or(|t| now - t >= self.heartbeat_interval);
         if heartbeat_due {
             state.last_heartbeat = Some(now);
-            match self.queue.store().heartbeat(&self.job_id) {
+            match self.queue.store().heartbeat(&self.job_id, &self.worker) {
                 Ok(true) => {
                     self.cancel.store(true, Ordering::SeqCst);
                     return Some(Interrupted::Cancelled);
                 }
                 Ok(false) => {}
-                // Someone else ended or took the job: there is no one to report to.
-                Err(JobError::InvalidState { state, .. }) => {
-                    tracing::warn!(%state, "job is no longer running here; stopping it");
-                    return Some(Interrupted::Cancelled);
+                Err(JobError::LeaseLost { state, .. }) => {
+                    tracing::warn!(%state, "job is no longer held here; stopping it");
+                    return Some(Interrupted::LeaseLost);
                 }
                 Err(err) => tracing::warn!(error = %err, "job heartbeat failed"),
             }
@@ -652,7 +662,7 @@ impl JobContext {
         match self
             .queue
             .store()
-            .update_progress(&self.job_id, stage, fraction)
+            .update_progress(&self.job_id, &self.worker, stage, fraction)
         {
             Ok(()) => {
                 state.written = Some((fraction, now));
@@ -669,7 +679,10 @@ impl JobContext {
     /// A cancel seen in-process, or one the store holds (asked now, whatever the interval).
     fn cancel_seen(&self) -> bool {
         self.cancel.load(Ordering::SeqCst)
-            || matches!(self.queue.store().heartbeat(&self.job_id), Ok(true))
+            || matches!(
+                self.queue.store().heartbeat(&self.job_id, &self.worker),
+                Ok(true)
+            )
     }
 
     fn stage(&self) -> Option<String> {
