@@ -300,14 +300,16 @@ impl JobQueue {
             .unwrap_or_else(PoisonError::into_inner);
     }
 
-    /// Wakes every idle worker (a submit, or a pool shutting down).
-    pub(crate) fn wake_workers(&self) {
+    /// Wakes every idle worker: called on submit and shutdown, and public for a shared store's
+    /// change listener (a job queued by another replica).
+    pub fn wake_workers(&self) {
         self.signals().work += 1;
         self.inner.work.notify_all();
     }
 
-    /// Wakes every waiter of [`Self::wait`]: some job has finished.
-    pub(crate) fn notify_finished(&self) {
+    /// Wakes every waiter of [`Self::wait`]: some job has finished (here, or — told by a
+    /// shared store's change listener — on another replica).
+    pub fn notify_finished(&self) {
         self.signals().finished += 1;
         self.inner.finished.notify_all();
     }
