@@ -18,5 +18,6 @@ pub mod config;
 pub mod dataset;
 pub mod fit;
 pub mod http;
+pub mod jobs;
 pub mod model;
 pub mod muscles;
