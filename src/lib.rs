@@ -12,3 +12,4 @@
 //! - [`http`] — the axum service: routes, problem+json errors, OpenAPI.
 //!
 //! `fem` and `fit` are plain numerics: no HTTP, no async, no I/O beyond what a caller hands them.
+pub mod fem;

@@ -1,0 +1,576 @@
+//! The linear static solve K·u = f: [`System`] owns the DOF map, the constraint reduction, the
+//! sparsity pattern, the fill-reducing ordering and the symbolic Cholesky factorization (all
+//! built once), and the numeric factor (rebuilt by [`System::update`] when geometry or
+//! properties change but connectivity does not). [`System::solve`] takes any number of load
+//! cases as one multi-column right-hand side and reports ‖K_r u_r − f_r‖/‖f_r‖ for each.
+//!
+//! Depends on [`crate::fem::assembly`], [`crate::fem::constraint`], [`crate::fem::ordering`],
+//! [`crate::fem::dofs`], [`crate::fem::mesh`] and faer 0.24's supernodal sparse Cholesky
+//! (`factorize_symbolic_cholesky`, then `factorize_numeric_llt` into a reused buffer).
+//!
+//! Singularity: before factorizing, every body must be held ([`crate::fem::constraint::restraint`])
+//! and every unknown must have stiffness (a zero diagonal is reported at once); after, every
+//! pivot must satisfy L_kk² ≥ tol·K_kk, which catches mechanisms inside a held body. Each failure
+//! is a typed [`FemError`] naming the DOFs, never a NaN result.
+
+use crate::fem::assembly::{self, ElemRef, Pattern};
+use crate::fem::constraint::{restraint, Reduction, Role};
+use crate::fem::dofs::DofMap;
+use crate::fem::error::{FemError, FreeDof};
+use crate::fem::mesh::{Dof, LoadCase, Model, Point};
+use crate::fem::ordering;
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::llt::factor::{LltError, LltRegularization};
+use faer::perm::PermRef;
+use faer::sparse::linalg::cholesky::{
+    factorize_symbolic_cholesky, supernodal::SupernodalLltRef, CholeskySymbolicParams, LltRef,
+    SymbolicCholesky, SymbolicCholeskyRaw, SymmetricOrdering,
+};
+use faer::sparse::linalg::SupernodalThreshold;
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+use faer::{Conj, Mat, Par, Side};
+use serde::Serialize;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// Fill-reducing ordering.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum OrderingChoice {
+    /// faer's approximate minimum degree.
+    Amd,
+    /// METIS nested dissection on the node graph (default: best on 3D meshes).
+    NestedDissection,
+    /// No reordering (tests only).
+    Identity,
+}
+
+/// Solver settings.
+#[derive(Clone, Copy, Debug)]
+pub struct SolverOptions {
+    /// Ordering.
+    pub ordering: OrderingChoice,
+    /// Parallel assembly and factorization (rayon).
+    pub parallel: bool,
+    /// A pivot with L_kk² < tol·K_kk marks the DOF as free (mechanism).
+    pub pivot_tolerance: f64,
+    /// A solve whose relative residual exceeds this is an error.
+    pub residual_limit: f64,
+}
+
+impl Default for SolverOptions {
+    fn default() -> Self {
+        SolverOptions {
+            ordering: OrderingChoice::NestedDissection,
+            parallel: true,
+            pivot_tolerance: 1e-10,
+            residual_limit: 1e-6,
+        }
+    }
+}
+
+/// Wall-clock seconds spent in each phase (the last time it ran).
+#[derive(Clone, Copy, Debug, Default, Serialize)]
+pub struct Timings {
+    /// DOF map, constraints, restraint check, pattern.
+    pub setup_s: f64,
+    /// Filling K_r's values.
+    pub assembly_s: f64,
+    /// Computing the fill-reducing ordering (METIS; AMD runs inside `symbolic_s`).
+    pub ordering_s: f64,
+    /// Symbolic factorization.
+    pub symbolic_s: f64,
+    /// Numeric factorization.
+    pub numeric_s: f64,
+    /// Last `solve` (all right-hand sides).
+    pub solve_s: f64,
+}
+
+/// Size figures of a system.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct SystemStats {
+    /// Full DOFs (before constraints).
+    pub n_full: usize,
+    /// Free unknowns.
+    pub n_free: usize,
+    /// Fixed DOFs.
+    pub n_fixed: usize,
+    /// Stored entries of K_r's upper triangle.
+    pub nnz_k: usize,
+    /// Stored entries of the Cholesky factor L.
+    pub nnz_l: usize,
+    /// Smallest det J over the solid quadrature points at the last assembly.
+    pub min_det_j: f64,
+    /// Timings.
+    pub timings: Timings,
+}
+
+/// The solution of one load case.
+#[derive(Clone, Debug)]
+pub struct Solution {
+    /// Load case name.
+    pub load_case: String,
+    /// Full DOF vector (translations `3n + c` first; see [`crate::fem::dofs`]).
+    pub u: Vec<f64>,
+    /// ‖K_r u_r − f_r‖ / ‖f_r‖ (absolute when f_r = 0).
+    pub relative_residual: f64,
+}
+
+impl Solution {
+    /// Displacement of node `n`, mm.
+    pub fn displacement(&self, n: usize) -> Point {
+        [self.u[3 * n], self.u[3 * n + 1], self.u[3 * n + 2]]
+    }
+    /// Number of nodes.
+    pub fn n_nodes(&self, dofs: &DofMap) -> usize {
+        dofs.n_nodes()
+    }
+}
+
+/// A model's assembled, factorized system.
+pub struct System {
+    opts: SolverOptions,
+    dofs: DofMap,
+    red: Reduction,
+    elems: Vec<ElemRef>,
+    pat: Arc<Pattern>,
+    values: Vec<f64>,
+    symbolic: Arc<SymbolicCholesky<usize>>,
+    l_values: Vec<f64>,
+    factorized: bool,
+    min_det_j: f64,
+    timings: Timings,
+}
+
+impl System {
+    /// Build everything for `model`: numbering, constraints, restraint check, pattern, ordering,
+    /// symbolic and numeric factorization.
+    pub fn new(model: &Model, opts: SolverOptions) -> Result<System, FemError> {
+        let t0 = Instant::now();
+        model.validate()?;
+        let dofs = DofMap::new(model);
+        let red = Reduction::new(model, &dofs)?;
+        restraint::check(model, &dofs)?;
+        let elems = assembly::elements(model);
+        let pat = assembly::build_pattern(model, &dofs, &red, &elems);
+        let setup_s = t0.elapsed().as_secs_f64();
+        if pat.n == 0 {
+            return Err(FemError::InvalidModel("the model has no free DOF".into()));
+        }
+        let t1 = Instant::now();
+        let perm = match opts.ordering {
+            OrderingChoice::NestedDissection => {
+                let (g, ng) = assembly::free_groups(&dofs, &red);
+                Some(ordering::nested_dissection(&pat, &g, ng)?)
+            }
+            OrderingChoice::Identity => Some((0..pat.n).collect()),
+            OrderingChoice::Amd => None,
+        };
+        let ordering_s = t1.elapsed().as_secs_f64();
+        let t2 = Instant::now();
+        let symbolic = symbolic_factor(&pat, perm.as_deref())?;
+        let symbolic_s = t2.elapsed().as_secs_f64();
+        let mut sys = System {
+            opts,
+            dofs,
+            red,
+            elems,
+            values: vec![0.0; pat.nnz()],
+            pat: Arc::new(pat),
+            l_values: Vec::new(),
+            symbolic: Arc::new(symbolic),
+            factorized: false,
+            min_det_j: f64::INFINITY,
+            timings: Timings {
+                setup_s,
+                ordering_s,
+                symbolic_s,
+                ..Timings::default()
+            },
+        };
+        sys.assemble_and_factorize(model)?;
+        Ok(sys)
+    }
+
+    /// A system for `model` that shares this one's pattern and symbolic factorization (the
+    /// connectivity must be the same; geometry and properties may differ). Cheap: no ordering,
+    /// no symbolic analysis. Use one per thread to solve several poses in parallel.
+    pub fn with_same_structure(&self, model: &Model) -> Result<System, FemError> {
+        let mut s = System {
+            opts: self.opts,
+            dofs: self.dofs.clone(),
+            red: self.red.clone(),
+            elems: self.elems.clone(),
+            pat: Arc::clone(&self.pat),
+            values: vec![0.0; self.pat.nnz()],
+            symbolic: Arc::clone(&self.symbolic),
+            l_values: Vec::new(),
+            factorized: false,
+            min_det_j: f64::INFINITY,
+            timings: self.timings,
+        };
+        s.update(model)?;
+        Ok(s)
+    }
+
+    /// Re-assemble and refactorize for new geometry or properties, reusing the pattern and the
+    /// symbolic factorization. Fails with [`FemError::StructureChanged`] if the connectivity
+    /// (elements, constraints, spider ranks) differs.
+    pub fn update(&mut self, model: &Model) -> Result<(), FemError> {
+        model.validate()?;
+        let dofs = DofMap::new(model);
+        if dofs.n_full() != self.dofs.n_full() {
+            return Err(FemError::StructureChanged(format!(
+                "{} full DOFs, the system has {}",
+                dofs.n_full(),
+                self.dofs.n_full()
+            )));
+        }
+        let red = Reduction::new(model, &dofs)?;
+        if !red.same_structure(&self.red) || assembly::elements(model) != self.elems {
+            return Err(FemError::StructureChanged(
+                "elements or constraints differ".into(),
+            ));
+        }
+        self.dofs = dofs;
+        self.red = red;
+        self.assemble_and_factorize(model)
+    }
+
+    fn assemble_and_factorize(&mut self, model: &Model) -> Result<(), FemError> {
+        self.factorized = false;
+        let t = Instant::now();
+        let info = assembly::fill(
+            model,
+            &self.dofs,
+            &self.red,
+            &self.elems,
+            &self.pat,
+            &mut self.values,
+            self.opts.parallel,
+        );
+        self.min_det_j = info.min_det_j;
+        self.timings.assembly_s = t.elapsed().as_secs_f64();
+        if info.min_det_j <= 0.0 {
+            return Err(FemError::InvalidModel(format!(
+                "an element is inverted or degenerate (det J = {:.3e})",
+                info.min_det_j
+            )));
+        }
+        let diag = self.diagonal();
+        let zero: Vec<usize> = (0..diag.len())
+            .filter(|&r| diag[r].is_nan() || diag[r] <= 0.0)
+            .collect();
+        if !zero.is_empty() {
+            return Err(FemError::Singular {
+                dofs: self.free_dofs(model, &zero),
+            });
+        }
+        let t = Instant::now();
+        self.numeric(model, &diag)?;
+        self.timings.numeric_s = t.elapsed().as_secs_f64();
+        self.factorized = true;
+        Ok(())
+    }
+
+    fn par(&self) -> Par {
+        if self.opts.parallel {
+            Par::rayon(0)
+        } else {
+            Par::Seq
+        }
+    }
+
+    fn matrix(&self) -> SparseColMatRef<'_, usize, f64> {
+        let n = self.pat.n;
+        let symb =
+            SymbolicSparseColMatRef::new_checked(n, n, &self.pat.col_ptr, None, &self.pat.row_idx);
+        SparseColMatRef::new(symb, &self.values)
+    }
+
+    fn numeric(&mut self, model: &Model, diag: &[f64]) -> Result<(), FemError> {
+        let sym = Arc::clone(&self.symbolic);
+        let par = self.par();
+        let mut l = std::mem::take(&mut self.l_values);
+        l.resize(sym.len_val(), 0.0);
+        let req = sym.factorize_numeric_llt_scratch::<f64>(par, Default::default());
+        let mut mem = MemBuffer::try_new(req)
+            .map_err(|_| FemError::Factorization("out of memory for the factorization".into()))?;
+        let perm_fwd: Vec<usize> = match sym.perm() {
+            Some(p) => p.arrays().0.to_vec(),
+            None => (0..self.pat.n).collect(),
+        };
+        let res = sym.factorize_numeric_llt::<f64>(
+            &mut l,
+            self.matrix(),
+            Side::Upper,
+            LltRegularization::default(),
+            par,
+            MemStack::new(&mut mem),
+            Default::default(),
+        );
+        if let Err(LltError::NonPositivePivot { index }) = res {
+            let r = perm_fwd.get(index).copied().unwrap_or(0);
+            return Err(FemError::Singular {
+                dofs: self.free_dofs(model, &[r]),
+            });
+        }
+        // Pivot check: L_kk² is the Schur-complement pivot; compared with K_kk it measures how
+        // much stiffness the DOF keeps once everything before it is eliminated.
+        let mut bad = Vec::new();
+        if let SymbolicCholeskyRaw::Supernodal(s) = sym.raw() {
+            let lr = SupernodalLltRef::<usize, f64>::new(s, &l);
+            for sn in 0..s.n_supernodes() {
+                let node = lr.supernode(sn);
+                let v = node.val();
+                for c in 0..v.ncols() {
+                    let k = node.start() + c;
+                    let piv = v[(c, c)] * v[(c, c)];
+                    let orig = perm_fwd[k];
+                    if piv.is_nan() || piv < self.opts.pivot_tolerance * diag[orig] {
+                        bad.push(orig);
+                    }
+                }
+            }
+        }
+        self.l_values = l;
+        if !bad.is_empty() {
+            bad.sort_unstable();
+            return Err(FemError::Singular {
+                dofs: self.free_dofs(model, &bad),
+            });
+        }
+        Ok(())
+    }
+
+    /// Diagonal of K_r.
+    fn diagonal(&self) -> Vec<f64> {
+        (0..self.pat.n)
+            .map(|j| {
+                let e = self.pat.col_ptr[j + 1] - 1;
+                if self.pat.row_idx[e] == j {
+                    self.values[e]
+                } else {
+                    0.0
+                }
+            })
+            .collect()
+    }
+
+    fn free_dofs(&self, model: &Model, reduced: &[usize]) -> Vec<FreeDof> {
+        reduced
+            .iter()
+            .enumerate()
+            .map(|(i, &r)| {
+                let full = self.red.free_to_full[r];
+                let (node, c) = self.dofs.describe(full);
+                let owners = if i < 12 {
+                    node.map(|n| model.owners_of(n)).unwrap_or_else(|| {
+                        model
+                            .rbe2s
+                            .get(c)
+                            .map(|s| vec![format!("rbe2 {}", s.name)])
+                            .unwrap_or_default()
+                    })
+                } else {
+                    Vec::new()
+                };
+                FreeDof {
+                    node,
+                    rbe2: if node.is_none() { Some(c) } else { None },
+                    component: if node.is_some() {
+                        Dof::ALL[c].label().to_string()
+                    } else {
+                        "spider rotation".to_string()
+                    },
+                    owners,
+                }
+            })
+            .collect()
+    }
+
+    /// Full-space load vector of a load case (nodal forces and moments, gravity), without the
+    /// prescribed-value lifting.
+    pub fn load_vector(&self, model: &Model, load: &LoadCase) -> Result<Vec<f64>, FemError> {
+        load_vector_full(model, &self.dofs, load)
+    }
+
+    /// Solve every load case; one multi-column right-hand side through the cached factor.
+    pub fn solve(&mut self, model: &Model, loads: &[LoadCase]) -> Result<Vec<Solution>, FemError> {
+        if !self.factorized {
+            return Err(FemError::NotFactorized);
+        }
+        let t = Instant::now();
+        let n = self.pat.n;
+        let nfix = self.red.n_fixed();
+        let mut rhs = Mat::<f64>::zeros(n, loads.len());
+        let mut ups = Vec::with_capacity(loads.len());
+        for (c, lc) in loads.iter().enumerate() {
+            let mut f = load_vector_full(model, &self.dofs, lc)?;
+            let mut up = vec![0.0; nfix];
+            for &(node, d, v) in &lc.prescribed {
+                let full = match d.index() {
+                    k @ 0..=2 => Some(self.dofs.translation(node, k)),
+                    k => self.dofs.rotation(node, k - 3),
+                };
+                match full.map(|x| self.red.roles[x]) {
+                    Some(Role::Fixed(p)) => up[p] = v,
+                    _ => {
+                        return Err(FemError::InvalidModel(format!(
+                            "load case {}: prescribed {} at node {node} is not a supported DOF",
+                            lc.name,
+                            d.label()
+                        )))
+                    }
+                }
+            }
+            if up.iter().any(|&v| v != 0.0) {
+                let lift = self.red.expand(&vec![0.0; n], &up);
+                let kl = assembly::apply_full(model, &self.dofs, &self.elems, &lift);
+                for (fi, ki) in f.iter_mut().zip(&kl) {
+                    *fi -= ki;
+                }
+            }
+            let fr = self.red.restrict(&f);
+            for (i, v) in fr.into_iter().enumerate() {
+                rhs[(i, c)] = v;
+            }
+            ups.push(up);
+        }
+        let b = rhs.clone();
+        let par = self.par();
+        let req = self
+            .symbolic
+            .solve_in_place_scratch::<f64>(loads.len(), par);
+        let mut mem = MemBuffer::try_new(req)
+            .map_err(|_| FemError::Factorization("out of memory for the solve".into()))?;
+        LltRef::<usize, f64>::new(&self.symbolic, &self.l_values).solve_in_place_with_conj(
+            Conj::No,
+            rhs.as_mut(),
+            par,
+            MemStack::new(&mut mem),
+        );
+        let mut out = Vec::with_capacity(loads.len());
+        let mut ku = vec![0.0; n];
+        for (c, lc) in loads.iter().enumerate() {
+            let ur: Vec<f64> = (0..n).map(|i| rhs[(i, c)]).collect();
+            if ur.iter().any(|v| !v.is_finite()) {
+                return Err(FemError::Singular { dofs: Vec::new() });
+            }
+            assembly::sym_matvec(&self.pat, &self.values, &ur, &mut ku);
+            let (mut num, mut den) = (0.0, 0.0);
+            for i in 0..n {
+                num += (ku[i] - b[(i, c)]).powi(2);
+                den += b[(i, c)].powi(2);
+            }
+            let res = if den > 0.0 {
+                (num / den).sqrt()
+            } else {
+                num.sqrt()
+            };
+            if res.is_nan() || res > self.opts.residual_limit {
+                return Err(FemError::Inaccurate {
+                    residual: res,
+                    limit: self.opts.residual_limit,
+                });
+            }
+            out.push(Solution {
+                load_case: lc.name.clone(),
+                u: self.red.expand(&ur, &ups[c]),
+                relative_residual: res,
+            });
+        }
+        self.timings.solve_s = t.elapsed().as_secs_f64();
+        Ok(out)
+    }
+
+    /// The DOF numbering.
+    pub fn dofs(&self) -> &DofMap {
+        &self.dofs
+    }
+    /// The constraint reduction.
+    pub fn reduction(&self) -> &Reduction {
+        &self.red
+    }
+    /// The element list (assembly order).
+    pub fn elements(&self) -> &[ElemRef] {
+        &self.elems
+    }
+    /// The reduced matrix' pattern and values (upper triangle, CSC).
+    pub fn matrix_parts(&self) -> (&Pattern, &[f64]) {
+        (&self.pat, &self.values)
+    }
+    /// Rotation of node `n` in a solution, if the node has rotational DOFs.
+    pub fn rotation(&self, sol: &Solution, n: usize) -> Option<Point> {
+        let b = self.dofs.rotation(n, 0)?;
+        Some([sol.u[b], sol.u[b + 1], sol.u[b + 2]])
+    }
+    /// Sizes and timings.
+    pub fn stats(&self) -> SystemStats {
+        SystemStats {
+            n_full: self.dofs.n_full(),
+            n_free: self.red.n_free,
+            n_fixed: self.red.n_fixed(),
+            nnz_k: self.pat.nnz(),
+            nnz_l: self.symbolic.len_val(),
+            min_det_j: self.min_det_j,
+            timings: self.timings,
+        }
+    }
+}
+
+/// Symbolic supernodal Cholesky of the pattern with the given permutation (new → old) or AMD.
+pub fn symbolic_factor(
+    pat: &Pattern,
+    perm: Option<&[usize]>,
+) -> Result<SymbolicCholesky<usize>, FemError> {
+    let n = pat.n;
+    let symb = SymbolicSparseColMatRef::new_checked(n, n, &pat.col_ptr, None, &pat.row_idx);
+    let params = CholeskySymbolicParams {
+        // Supernodal always: its blocks are what the pivot check reads, and on 3D meshes it is
+        // the faster variant anyway.
+        supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SUPERNODAL,
+        ..Default::default()
+    };
+    let inv;
+    let ord = match perm {
+        Some(p) => {
+            inv = ordering::inverse(p);
+            SymmetricOrdering::Custom(PermRef::new_checked(p, &inv, n))
+        }
+        None => SymmetricOrdering::Amd,
+    };
+    factorize_symbolic_cholesky(symb, Side::Upper, ord, params)
+        .map_err(|e| FemError::Factorization(format!("symbolic: {e:?}")))
+}
+
+/// Full-space load vector: nodal forces on translations, moments on rotations, gravity.
+pub fn load_vector_full(
+    model: &Model,
+    dofs: &DofMap,
+    load: &LoadCase,
+) -> Result<Vec<f64>, FemError> {
+    let mut f = match load.gravity {
+        Some(g) => assembly::gravity_full(model, dofs, g),
+        None => vec![0.0; dofs.n_full()],
+    };
+    for nl in &load.nodal {
+        if nl.node >= model.nodes.len() || !dofs.is_used(nl.node) {
+            return Err(FemError::InvalidModel(format!(
+                "load case {}: node {} carries a load but no element or constraint",
+                load.name, nl.node
+            )));
+        }
+        for c in 0..3 {
+            f[dofs.translation(nl.node, c)] += nl.force[c];
+        }
+        if nl.moment.iter().any(|&m| m != 0.0) {
+            for c in 0..3 {
+                let d = dofs
+                    .rotation(nl.node, c)
+                    .ok_or(FemError::NoRotationalDof { node: nl.node })?;
+                f[d] += nl.moment[c];
+            }
+        }
+    }
+    Ok(f)
+}
