@@ -32,6 +32,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod assembly;
+pub mod condense;
 pub mod constraint;
 pub mod dofs;
 pub mod element;
@@ -41,8 +42,11 @@ pub mod material;
 pub mod mesh;
 pub mod ordering;
 pub mod quadrature;
+pub mod quality;
+pub mod recover;
 pub mod shape;
 pub mod solve;
+pub mod vtk;
 
 pub use error::{FemError, FreeDof};
 pub use material::Material;

@@ -1,0 +1,340 @@
+//! Recovery from a solution: support reactions, forces through each RBE2, rod axial forces,
+//! strains and stresses at Gauss points and averaged to nodes, von Mises, per-block maxima, and
+//! resultants (force and moment about a point) for equilibrium checks.
+//!
+//! Depends on [`crate::fem::solve`], [`crate::fem::assembly`], [`crate::fem::element`],
+//! [`crate::fem::material`], [`crate::fem::mesh`].
+//!
+//! Reactions come from the full-space residual r = K·u − f evaluated element by element: at a
+//! fixed DOF r is the support reaction; at an RBE2 dependent it is the force the spider applies
+//! to that node (Lagrange multiplier of the eliminated constraint). Sign convention: a reaction
+//! is the force the support (or spider) exerts on the structure.
+
+use crate::fem::assembly;
+use crate::fem::constraint::Role;
+use crate::fem::element::{rod, solid};
+use crate::fem::error::FemError;
+use crate::fem::material::von_mises;
+use crate::fem::mesh::{LoadCase, Model, Point};
+use crate::fem::quadrature::QPoint;
+use crate::fem::shape;
+use crate::fem::solve::{Solution, System};
+use serde::Serialize;
+
+/// Force and moment (about a stated point).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Wrench {
+    /// Force, N.
+    pub force: Point,
+    /// Moment about `about`, N·mm.
+    pub moment: Point,
+    /// Reference point of the moment.
+    pub about: Point,
+}
+
+impl Wrench {
+    /// Add a force `f` acting at `x` (and a couple `m`).
+    pub fn add(&mut self, x: Point, f: Point, m: Point) {
+        let r = [
+            x[0] - self.about[0],
+            x[1] - self.about[1],
+            x[2] - self.about[2],
+        ];
+        let c = cross(r, f);
+        for k in 0..3 {
+            self.force[k] += f[k];
+            self.moment[k] += c[k] + m[k];
+        }
+    }
+}
+
+fn cross(a: Point, b: Point) -> Point {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+/// Full-space residual r = K u − f of a solution (reactions at fixed DOFs and RBE2 dependents,
+/// ≈ 0 elsewhere).
+pub fn residual_forces(
+    model: &Model,
+    sys: &System,
+    load: &LoadCase,
+    sol: &Solution,
+) -> Result<Vec<f64>, FemError> {
+    let mut r = assembly::apply_full(model, sys.dofs(), sys.elements(), &sol.u);
+    let f = sys.load_vector(model, load)?;
+    for (ri, fi) in r.iter_mut().zip(&f) {
+        *ri -= fi;
+    }
+    Ok(r)
+}
+
+/// Reaction at one supported node.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct SupportReaction {
+    /// Node.
+    pub node: usize,
+    /// Reaction force (zero in free components), N.
+    pub force: Point,
+    /// Reaction moment (nodes with rotations), N·mm.
+    pub moment: Point,
+}
+
+/// Reactions at every supported node, from the residual `r` ([`residual_forces`]).
+pub fn support_reactions(model: &Model, sys: &System, r: &[f64]) -> Vec<SupportReaction> {
+    let dofs = sys.dofs();
+    let red = sys.reduction();
+    let mut nodes: Vec<usize> = model.supports.iter().map(|s| s.node).collect();
+    nodes.sort_unstable();
+    nodes.dedup();
+    nodes
+        .into_iter()
+        .map(|n| {
+            let mut force = [0.0; 3];
+            let mut moment = [0.0; 3];
+            for c in 0..3 {
+                let d = dofs.translation(n, c);
+                if matches!(red.roles[d], Role::Fixed(_)) {
+                    force[c] = r[d];
+                }
+                if let Some(d) = dofs.rotation(n, c) {
+                    if matches!(red.roles[d], Role::Fixed(_)) {
+                        moment[c] = r[d];
+                    }
+                }
+            }
+            SupportReaction {
+                node: n,
+                force,
+                moment,
+            }
+        })
+        .collect()
+}
+
+/// Resultant of all support reactions about `about`.
+pub fn total_reaction(model: &Model, reactions: &[SupportReaction], about: Point) -> Wrench {
+    let mut w = Wrench {
+        about,
+        ..Wrench::default()
+    };
+    for s in reactions {
+        w.add(model.nodes[s.node], s.force, s.moment);
+    }
+    w
+}
+
+/// Resultant of the applied loads of a load case (nodal loads and gravity) about `about`,
+/// computed from the consistent load vector so it is exactly what the solve saw.
+pub fn applied_resultant(
+    model: &Model,
+    sys: &System,
+    load: &LoadCase,
+    about: Point,
+) -> Result<Wrench, FemError> {
+    let f = sys.load_vector(model, load)?;
+    let dofs = sys.dofs();
+    let mut w = Wrench {
+        about,
+        ..Wrench::default()
+    };
+    for n in 0..model.nodes.len() {
+        let fv = [f[3 * n], f[3 * n + 1], f[3 * n + 2]];
+        let m = match dofs.rotation(n, 0) {
+            Some(b) => [f[b], f[b + 1], f[b + 2]],
+            None => [0.0; 3],
+        };
+        if fv != [0.0; 3] || m != [0.0; 3] {
+            w.add(model.nodes[n], fv, m);
+        }
+    }
+    Ok(w)
+}
+
+/// What an RBE2 transmits to its dependent nodes (i.e. into the body they belong to).
+#[derive(Clone, Debug, Serialize)]
+pub struct Rbe2Force {
+    /// RBE2 name.
+    pub name: String,
+    /// Resultant on the dependents, moment about the independent node.
+    pub on_dependents: Wrench,
+}
+
+/// Forces each RBE2 applies to its dependents, from the residual `r`.
+pub fn rbe2_forces(model: &Model, r: &[f64]) -> Vec<Rbe2Force> {
+    model
+        .rbe2s
+        .iter()
+        .map(|s| {
+            let mut w = Wrench {
+                about: model.nodes[s.independent],
+                ..Wrench::default()
+            };
+            for &j in &s.dependents {
+                w.add(
+                    model.nodes[j],
+                    [r[3 * j], r[3 * j + 1], r[3 * j + 2]],
+                    [0.0; 3],
+                );
+            }
+            Rbe2Force {
+                name: s.name.clone(),
+                on_dependents: w,
+            }
+        })
+        .collect()
+}
+
+/// Axial force of one rod.
+#[derive(Clone, Debug, Serialize)]
+pub struct RodForce {
+    /// Rod name.
+    pub name: String,
+    /// Axial force, N: positive = tension, negative = compression.
+    pub force: f64,
+    /// Current node distance, mm.
+    pub length: f64,
+    /// Elongation n·(u₂ − u₁), mm.
+    pub elongation: f64,
+    /// True for a tension-only rod in compression (the solve is linear: the caller decides
+    /// whether to disable the rod and re-solve).
+    pub violates_tension_only: bool,
+}
+
+/// Axial forces of all rods.
+pub fn rod_forces(model: &Model, sol: &Solution) -> Vec<RodForce> {
+    model
+        .rods
+        .iter()
+        .map(|r| {
+            let (x1, x2) = (model.nodes[r.nodes[0]], model.nodes[r.nodes[1]]);
+            let (u1, u2) = (sol.displacement(r.nodes[0]), sol.displacement(r.nodes[1]));
+            let (n, l) = rod::axis(x1, x2);
+            let elong = (0..3).map(|k| (u2[k] - u1[k]) * n[k]).sum::<f64>();
+            let force = if r.enabled {
+                rod::axial_force(x1, x2, &r.section, u1, u2)
+            } else {
+                0.0
+            };
+            RodForce {
+                name: r.name.clone(),
+                force,
+                length: l,
+                elongation: elong,
+                violates_tension_only: r.section.tension_only && force < 0.0,
+            }
+        })
+        .collect()
+}
+
+/// Stresses of all solid blocks.
+#[derive(Clone, Debug, Serialize)]
+pub struct StressField {
+    /// Per block, per element, per stiffness quadrature point: σ (Voigt, MPa).
+    pub gauss: Vec<Vec<Vec<[f64; 6]>>>,
+    /// σ averaged to nodes over the elements sharing them (evaluated at the nodes, then averaged);
+    /// zero at nodes outside every solid.
+    pub nodal: Vec<[f64; 6]>,
+    /// von Mises of `nodal`.
+    pub nodal_von_mises: Vec<f64>,
+    /// Per block maxima.
+    pub block_max: Vec<BlockMax>,
+}
+
+/// Maximum von Mises of a block.
+#[derive(Clone, Debug, Serialize)]
+pub struct BlockMax {
+    /// Block name.
+    pub name: String,
+    /// Body id.
+    pub body: usize,
+    /// Largest von Mises over the block's Gauss points, MPa.
+    pub max_gauss: f64,
+    /// Largest nodal-averaged von Mises over the block's nodes, MPa.
+    pub max_nodal: f64,
+    /// Node where `max_nodal` occurs.
+    pub max_nodal_node: usize,
+}
+
+/// Strains and stresses at Gauss points, nodal averages and von Mises.
+pub fn stresses(model: &Model, sol: &Solution) -> StressField {
+    let nn = model.nodes.len();
+    let mut nodal = vec![[0.0; 6]; nn];
+    let mut count = vec![0u32; nn];
+    let mut gauss = Vec::with_capacity(model.solids.len());
+    let mut block_max = Vec::with_capacity(model.solids.len());
+    for b in &model.solids {
+        let k = b.kind.nodes_per_element();
+        let rule: Vec<QPoint<3>> = solid::stiffness_rule(b.kind);
+        let node_xi = shape::tet_node_coords(b.kind);
+        let mut bg = Vec::with_capacity(b.len());
+        let mut max_gauss: f64 = 0.0;
+        for e in 0..b.len() {
+            let x = solid::element_coords(model, b, e);
+            let conn = b.element(e);
+            let mut u = [0.0; 30];
+            for (a, &n) in conn.iter().enumerate() {
+                u[3 * a..3 * a + 3].copy_from_slice(&sol.displacement(n));
+            }
+            let sg: Vec<[f64; 6]> = rule
+                .iter()
+                .map(|q| {
+                    b.material
+                        .stress(&solid::strain_at(b.kind, &x[..k], &u, q.xi))
+                })
+                .collect();
+            for s in &sg {
+                max_gauss = max_gauss.max(von_mises(s));
+            }
+            bg.push(sg);
+            for (a, &n) in conn.iter().enumerate() {
+                let s = b
+                    .material
+                    .stress(&solid::strain_at(b.kind, &x[..k], &u, node_xi[a]));
+                for c in 0..6 {
+                    nodal[n][c] += s[c];
+                }
+                count[n] += 1;
+            }
+        }
+        gauss.push(bg);
+        block_max.push(BlockMax {
+            name: b.name.clone(),
+            body: b.body,
+            max_gauss,
+            max_nodal: 0.0,
+            max_nodal_node: 0,
+        });
+    }
+    for n in 0..nn {
+        if count[n] > 0 {
+            for c in 0..6 {
+                nodal[n][c] /= count[n] as f64;
+            }
+        }
+    }
+    let vm: Vec<f64> = nodal.iter().map(von_mises).collect();
+    for (bi, b) in model.solids.iter().enumerate() {
+        for &n in &b.connectivity {
+            if vm[n] > block_max[bi].max_nodal {
+                block_max[bi].max_nodal = vm[n];
+                block_max[bi].max_nodal_node = n;
+            }
+        }
+    }
+    StressField {
+        gauss,
+        nodal,
+        nodal_von_mises: vm,
+        block_max,
+    }
+}
+
+/// Strain energy ½ uᵀ K u of a solution (full space), N·mm.
+pub fn strain_energy(model: &Model, sys: &System, sol: &Solution) -> f64 {
+    let ku = assembly::apply_full(model, sys.dofs(), sys.elements(), &sol.u);
+    0.5 * ku.iter().zip(&sol.u).map(|(a, b)| a * b).sum::<f64>()
+}
