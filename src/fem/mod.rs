@@ -31,6 +31,7 @@
 // rewrites would hide that correspondence.
 #![allow(clippy::needless_range_loop)]
 
+pub mod analytical;
 pub mod assembly;
 pub mod condense;
 pub mod constraint;
@@ -46,6 +47,7 @@ pub mod quality;
 pub mod recover;
 pub mod shape;
 pub mod solve;
+pub mod verification;
 pub mod vtk;
 
 pub use error::{FemError, FreeDof};
