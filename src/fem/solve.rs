@@ -226,6 +226,8 @@ impl System {
             )));
         }
         let red = Reduction::new(model, &dofs)?;
+        // Cheap next to a factorization, and a disabled rod can set a body free.
+        restraint::check(model, &dofs)?;
         if !red.same_structure(&self.red) || assembly::elements(model) != self.elems {
             return Err(FemError::StructureChanged(
                 "elements or constraints differ".into(),
@@ -481,6 +483,12 @@ impl System {
         }
         self.timings.solve_s = t.elapsed().as_secs_f64();
         Ok(out)
+    }
+
+    /// Whether this system and `other` share one symbolic factorization (the same allocation):
+    /// true for systems made by [`System::with_same_structure`] and after [`System::update`].
+    pub fn shares_symbolic_with(&self, other: &System) -> bool {
+        Arc::ptr_eq(&self.symbolic, &other.symbolic)
     }
 
     /// The DOF numbering.

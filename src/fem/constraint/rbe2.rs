@@ -72,10 +72,9 @@ pub fn equations(model: &Model, dofs: &DofMap) -> Result<Vec<Equation>, FemError
                 rots.iter().map(|&(d, e)| (d, cross(e, off))).collect();
             for c in 0..3 {
                 let mut terms = vec![(dofs.translation(r.independent, c), 1.0)];
+                // zero arms are kept: the structure of T must not depend on the pose
                 for &(d, a) in &arms {
-                    if a[c] != 0.0 {
-                        terms.push((d, a[c]));
-                    }
+                    terms.push((d, a[c]));
                 }
                 out.push(Equation {
                     dependent: dofs.translation(j, c),

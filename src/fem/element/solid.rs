@@ -109,14 +109,25 @@ fn load_rule(kind: SolidKind, x: &[Point]) -> Vec<QPoint<3>> {
     }
 }
 
+/// Six times the signed volume of the corner tetrahedron, (x₁ − x₀) × (x₂ − x₀) · (x₃ − x₀):
+/// negative for corners numbered the wrong way round.
+pub fn corner_det(x: &[Point]) -> f64 {
+    let a = [x[1][0] - x[0][0], x[1][1] - x[0][1], x[1][2] - x[0][2]];
+    let b = [x[2][0] - x[0][0], x[2][1] - x[0][1], x[2][2] - x[0][2]];
+    let c = [x[3][0] - x[0][0], x[3][1] - x[0][1], x[3][2] - x[0][2]];
+    a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0])
+        + a[2] * (b[0] * c[1] - b[1] * c[0])
+}
+
 /// Element stiffness, row-major `(3n) × (3n)` into `k` (DOF order: node a, component i → 3a + i).
-/// Returns the smallest det J met at the quadrature points (≤ 0 means an inverted element).
+/// Returns the smallest of det J at the quadrature points and the corner tetrahedron's
+/// [`corner_det`] (≤ 0 means an inverted or misnumbered element).
 pub fn stiffness(kind: SolidKind, x: &[Point], mat: &Material, k: &mut [f64]) -> f64 {
     let nn = kind.nodes_per_element();
     let nd = 3 * nn;
     k[..nd * nd].fill(0.0);
     let (lam, mu) = (mat.lambda(), mat.mu());
-    let mut min_det = f64::INFINITY;
+    let mut min_det = corner_det(x);
     for q in stiffness_rule(kind) {
         let g = point_geometry(kind, x, q.xi);
         min_det = min_det.min(g.det);
