@@ -1,0 +1,117 @@
+//! Axial members: a solid bar and ROD trusses.
+//!
+//! Reference: PL/(EA); Timoshenko, *Strength of Materials* I, §2.8 (the statically
+//! indeterminate 3-bar truss; closed form in `fem::analytical::ThreeBarTruss`).
+//!
+//! ```text
+//!   (−a, h) o        o (0, h)       o (a, h)     supports (fixed)
+//!            \       |            /
+//!             \      |  middle   /
+//!         left \     |          / right
+//!               \    |         /
+//!                \   |        /
+//!                  \ |      /
+//!                    o (0, 0)   ↓ P = 150 N     free node (uz held: planar)
+//! ```
+
+use elbow_effort::fem::mesh::{DofSet, LoadCase, Model, RodSection};
+use elbow_effort::fem::recover;
+use elbow_effort::fem::verification;
+use elbow_effort::fem::{SolverOptions, System};
+
+fn check(c: verification::Case) {
+    assert!(
+        c.passed,
+        "{}: computed {:e}, expected {:e}, rel_error {:e} > {:e} ({})",
+        c.name, c.computed, c.expected, c.rel_error, c.tolerance, c.what
+    );
+}
+
+#[test]
+fn solid_bar_stretches_by_pl_over_ea() {
+    check(verification::bar_axial());
+}
+
+#[test]
+fn three_bar_truss_deflects_as_hand_solved() {
+    check(verification::truss_3bar());
+}
+
+#[test]
+fn three_bar_truss_bar_forces_match_compatibility_solution() {
+    check(verification::truss_3bar_forces());
+}
+
+fn single_rod(stiffness_length: Option<f64>, tension_only: bool) -> Model {
+    let mut m = Model::new(vec![[0.0, 0.0, 0.0], [30.0, 40.0, 0.0]]);
+    m.add_rod(
+        "r",
+        [0, 1],
+        RodSection {
+            youngs_modulus: 2000.0,
+            area: 100.0,
+            stiffness_length,
+            tension_only,
+        },
+    );
+    m.fix(0, DofSet::TRANSLATIONS);
+    // The free end is held across the rod by a perpendicular "guide" rod and in z by a support,
+    // so the rod alone resists motion along its axis.
+    m.nodes.push([30.0 + 40.0, 40.0 - 30.0, 0.0]);
+    m.add_rod(
+        "guide",
+        [1, 2],
+        RodSection {
+            youngs_modulus: 2000.0,
+            area: 100.0,
+            stiffness_length: None,
+            tension_only: false,
+        },
+    );
+    m.fix(2, DofSet::TRANSLATIONS);
+    m.fix(1, DofSet::from_nastran("3").unwrap());
+    m
+}
+
+#[test]
+fn rod_stiffness_uses_the_path_length_when_given() {
+    // Axial load P along the rod (unit axis (0.6, 0.8)): the guide rod is perpendicular, so it
+    // carries nothing and the elongation is P·L_s/(EA) with L_s = 120 (not the 50 mm chord).
+    let m = single_rod(Some(120.0), true);
+    let p = 300.0;
+    let lc = LoadCase::named("P").with_force(1, [0.6 * p, 0.8 * p, 0.0]);
+    let mut s = System::new(&m, SolverOptions::default()).unwrap();
+    let sol = s.solve(&m, &[lc]).unwrap().remove(0);
+    let f = recover::rod_forces(&m, &sol);
+    assert!((f[0].force - p).abs() < 1e-9 * p, "force {}", f[0].force);
+    let expected = p * 120.0 / (2000.0 * 100.0);
+    assert!(
+        (f[0].elongation - expected).abs() < 1e-12,
+        "elongation {} vs {expected}",
+        f[0].elongation
+    );
+    assert!(f[1].force.abs() < 1e-9, "guide carries {}", f[1].force);
+    assert!(!f[0].violates_tension_only);
+}
+
+#[test]
+fn a_tension_only_rod_in_compression_is_flagged_and_a_disabled_rod_carries_nothing() {
+    let mut m = single_rod(None, true);
+    let p = -300.0;
+    let lc = LoadCase::named("push").with_force(1, [0.6 * p, 0.8 * p, 0.0]);
+    let mut s = System::new(&m, SolverOptions::default()).unwrap();
+    let sol = s.solve(&m, std::slice::from_ref(&lc)).unwrap().remove(0);
+    let f = recover::rod_forces(&m, &sol);
+    assert!((f[0].force - p).abs() < 1e-9 * p.abs());
+    assert!(f[0].violates_tension_only, "compression must be flagged");
+    // Disabling it keeps the pattern (same structure); the guide rod alone then swings about
+    // its fixed end (a rigid rotation about z): a typed error naming it, not NaN.
+    m.rods[0].enabled = false;
+    match s.update(&m) {
+        Err(elbow_effort::fem::FemError::Unrestrained { owners, modes, .. }) => {
+            assert!(owners.contains(&"rod guide".to_string()), "{owners:?}");
+            assert_eq!(modes.len(), 1, "{modes:?}");
+        }
+        other => panic!("expected Unrestrained, got {:?}", other.err()),
+    }
+}
