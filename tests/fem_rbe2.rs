@@ -151,3 +151,38 @@ fn a_node_dependent_in_two_spiders_is_a_modelling_error() {
         other => panic!("expected InvalidModel, got {:?}", other.err()),
     }
 }
+
+#[test]
+fn spider_forces_on_the_dependents_add_up_to_the_independent_load() {
+    // the paper's eq. (1): Σ dependent reactions = F at the independent node; and, for `123`,
+    // the resultant acts through x_i, so its moment about any p is (x_i − p) × F
+    let (m, ind, _) = block(Rbe2Dofs::Translations);
+    let f = [5.0, -80.0, 12.0];
+    let lc = LoadCase::named("F").with_force(ind, f);
+    let mut s = System::new(&m, SolverOptions::default()).unwrap();
+    let sol = s.solve(&m, std::slice::from_ref(&lc)).unwrap().remove(0);
+    let r = elbow_effort::fem::recover::residual_forces(&m, &s, &lc, &sol).unwrap();
+    let w = elbow_effort::fem::recover::rbe2_forces(&m, &r)[0].on_dependents;
+    for (got, want) in w.force.iter().zip(&f) {
+        assert!((got - want).abs() < 1e-9 * 80.0, "{:?}", w.force);
+    }
+    let p = [0.0, 5.0, 5.0];
+    let wp = w.moved_to(p);
+    let e = [
+        m.nodes[ind][0] - p[0],
+        m.nodes[ind][1] - p[1],
+        m.nodes[ind][2] - p[2],
+    ];
+    let want = [
+        e[1] * f[2] - e[2] * f[1],
+        e[2] * f[0] - e[0] * f[2],
+        e[0] * f[1] - e[1] * f[0],
+    ];
+    for (got, w) in wp.moment.iter().zip(&want) {
+        assert!(
+            (got - w).abs() < 1e-8 * 4000.0,
+            "{:?} vs {want:?}",
+            wp.moment
+        );
+    }
+}

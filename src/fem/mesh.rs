@@ -595,6 +595,33 @@ impl Model {
         out
     }
 
+    /// Names of every block, rod, spring and RBE2 that references a node with `mask[node]`
+    /// (one pass over the model).
+    pub fn owners_of_nodes(&self, mask: &[bool]) -> Vec<String> {
+        let mut out = Vec::new();
+        for b in &self.solids {
+            if b.connectivity.iter().any(|&i| mask[i]) {
+                out.push(b.name.clone());
+            }
+        }
+        for r in &self.rods {
+            if r.nodes.iter().any(|&i| mask[i]) {
+                out.push(format!("rod {}", r.name));
+            }
+        }
+        for s in &self.springs {
+            if mask[s.node] || s.other.is_some_and(|o| mask[o]) {
+                out.push(format!("spring {}", s.name));
+            }
+        }
+        for r in &self.rbe2s {
+            if mask[r.independent] || r.dependents.iter().any(|&j| mask[j]) {
+                out.push(format!("rbe2 {}", r.name));
+            }
+        }
+        out
+    }
+
     /// Total mass of the solid blocks, t (density in t/mm³ × volume in mm³).
     pub fn mass(&self) -> f64 {
         self.solids

@@ -33,6 +33,25 @@ pub struct Wrench {
 }
 
 impl Wrench {
+    /// The same wrench with its moment taken about `p`: M_p = M + (about − p) × F.
+    pub fn moved_to(&self, p: Point) -> Wrench {
+        let d = [
+            self.about[0] - p[0],
+            self.about[1] - p[1],
+            self.about[2] - p[2],
+        ];
+        let c = cross(d, self.force);
+        Wrench {
+            force: self.force,
+            moment: [
+                self.moment[0] + c[0],
+                self.moment[1] + c[1],
+                self.moment[2] + c[2],
+            ],
+            about: p,
+        }
+    }
+
     /// Add a force `f` acting at `x` (and a couple `m`).
     pub fn add(&mut self, x: Point, f: Point, m: Point) {
         let r = [
@@ -235,6 +254,8 @@ pub fn rod_forces(model: &Model, sol: &Solution) -> Vec<RodForce> {
 pub struct StressField {
     /// Per block, per element, per stiffness quadrature point: σ (Voigt, MPa).
     pub gauss: Vec<Vec<Vec<[f64; 6]>>>,
+    /// Per block, per element, per stiffness quadrature point: ε (Voigt, engineering shear).
+    pub gauss_strain: Vec<Vec<Vec<[f64; 6]>>>,
     /// σ averaged to nodes over the elements sharing them (evaluated at the nodes, then averaged);
     /// zero at nodes outside every solid.
     pub nodal: Vec<[f64; 6]>,
@@ -265,12 +286,14 @@ pub fn stresses(model: &Model, sol: &Solution) -> StressField {
     let mut nodal = vec![[0.0; 6]; nn];
     let mut count = vec![0u32; nn];
     let mut gauss = Vec::with_capacity(model.solids.len());
+    let mut gauss_strain = Vec::with_capacity(model.solids.len());
     let mut block_max = Vec::with_capacity(model.solids.len());
     for b in &model.solids {
         let k = b.kind.nodes_per_element();
         let rule: Vec<QPoint<3>> = solid::stiffness_rule(b.kind);
         let node_xi = shape::tet_node_coords(b.kind);
         let mut bg = Vec::with_capacity(b.len());
+        let mut be = Vec::with_capacity(b.len());
         let mut max_gauss: f64 = 0.0;
         for e in 0..b.len() {
             let x = solid::element_coords(model, b, e);
@@ -279,13 +302,12 @@ pub fn stresses(model: &Model, sol: &Solution) -> StressField {
             for (a, &n) in conn.iter().enumerate() {
                 u[3 * a..3 * a + 3].copy_from_slice(&sol.displacement(n));
             }
-            let sg: Vec<[f64; 6]> = rule
+            let eg: Vec<[f64; 6]> = rule
                 .iter()
-                .map(|q| {
-                    b.material
-                        .stress(&solid::strain_at(b.kind, &x[..k], &u, q.xi))
-                })
+                .map(|q| solid::strain_at(b.kind, &x[..k], &u, q.xi))
                 .collect();
+            let sg: Vec<[f64; 6]> = eg.iter().map(|e| b.material.stress(e)).collect();
+            be.push(eg);
             for s in &sg {
                 max_gauss = max_gauss.max(von_mises(s));
             }
@@ -301,6 +323,7 @@ pub fn stresses(model: &Model, sol: &Solution) -> StressField {
             }
         }
         gauss.push(bg);
+        gauss_strain.push(be);
         block_max.push(BlockMax {
             name: b.name.clone(),
             body: b.body,
@@ -327,6 +350,7 @@ pub fn stresses(model: &Model, sol: &Solution) -> StressField {
     }
     StressField {
         gauss,
+        gauss_strain,
         nodal,
         nodal_von_mises: vm,
         block_max,

@@ -120,10 +120,6 @@ impl Solution {
     pub fn displacement(&self, n: usize) -> Point {
         [self.u[3 * n], self.u[3 * n + 1], self.u[3 * n + 2]]
     }
-    /// Number of nodes.
-    pub fn n_nodes(&self, dofs: &DofMap) -> usize {
-        dofs.n_nodes()
-    }
 }
 
 /// A model's assembled, factorized system.

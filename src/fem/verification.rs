@@ -169,8 +169,9 @@ fn opts() -> SolverOptions {
 // Patch tests
 
 /// Patch test: on an irregular mesh of a box, prescribe the linear field u = a + B x on the
-/// boundary; every interior node must reproduce it and every Gauss-point stress must equal D·ε(B).
-/// `computed` = worst relative error (displacements over max|u|, stresses over max|σ|).
+/// boundary; every interior node must reproduce it and every Gauss-point strain and stress must
+/// equal ε(B) and D·ε(B). `computed` = worst relative error (displacements over max|u|, strains
+/// over max|ε|, stresses over max|σ|).
 fn patch(kind: SolidKind, name: &str) -> Case {
     let what = format!(
         "{kind:?} patch: irregular box, linear u prescribed on the boundary; worst interior error"
@@ -228,17 +229,19 @@ fn patch(kind: SolidKind, name: &str) -> Case {
     let se = mat.stress(&eps);
     let smax = se.iter().fold(0.0f64, |a, v| a.max(v.abs()));
     let st = recover::stresses(&m, &sol);
+    let emax = eps.iter().fold(0.0f64, |a, v| a.max(v.abs()));
     let mut serr: f64 = 0.0;
-    for el in &st.gauss[0] {
-        for s in el {
+    for (el, el_eps) in st.gauss[0].iter().zip(&st.gauss_strain[0]) {
+        for (s, e) in el.iter().zip(el_eps) {
             for c in 0..6 {
-                serr = serr.max((s[c] - se[c]).abs());
+                serr = serr.max((s[c] - se[c]).abs() / smax);
+                serr = serr.max((e[c] - eps[c]).abs() / emax);
             }
         }
     }
     let interior = m.nodes.len() - surface.len();
     let what = format!("{what} ({interior} interior nodes)");
-    Case::new(name, &what, (uerr / umax).max(serr / smax), 0.0, 1e-10)
+    Case::new(name, &what, (uerr / umax).max(serr), 0.0, 1e-10)
 }
 
 /// Tet4 patch test.
@@ -619,7 +622,8 @@ pub fn rbe2_123_transmits_no_moment() -> Case {
         let r = recover::residual_forces(&m, &s, &lc, &sol)?;
         let w = &recover::rbe2_forces(&m, &r)[0].on_dependents;
         let mm = w.moment.iter().map(|v| v * v).sum::<f64>().sqrt();
-        let scale = 111.8 * 44.7;
+        let norm = |v: Point| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let scale = norm(f) * norm([40.0, 0.0, 20.0]);
         let refused = matches!(
             s.solve(
                 &m,

@@ -11,7 +11,7 @@
 
 use crate::fem::dofs::DofMap;
 use crate::fem::error::FemError;
-use crate::fem::mesh::{Dof, Model};
+use crate::fem::mesh::Model;
 use nalgebra::{DMatrix, Matrix6, SymmetricEigen};
 
 fn find(p: &mut [usize], mut i: usize) -> usize {
@@ -150,17 +150,11 @@ pub fn check(model: &Model, dofs: &DofMap) -> Result<(), FemError> {
             }
         }
         if !modes.is_empty() {
-            let mut owners: Vec<String> = Vec::new();
-            for &i in nodes.iter().take(2000) {
-                for o in model.owners_of(i) {
-                    if !owners.contains(&o) {
-                        owners.push(o);
-                    }
-                }
-                if owners.len() > 8 {
-                    break;
-                }
+            let mut mask = vec![false; n];
+            for &i in nodes {
+                mask[i] = true;
             }
+            let mut owners = model.owners_of_nodes(&mask);
             if owners.is_empty() {
                 owners.push(format!("node {}", nodes[0]));
             }
@@ -171,7 +165,6 @@ pub fn check(model: &Model, dofs: &DofMap) -> Result<(), FemError> {
             });
         }
     }
-    let _ = Dof::ALL;
     Ok(())
 }
 
