@@ -408,3 +408,64 @@ pub fn gravity_full(model: &Model, dofs: &DofMap, g: Point) -> Vec<f64> {
     }
     f
 }
+
+/// Stiffness couplings with selected fixed DOFs: for every fixed DOF p with `wanted[p]`, the
+/// entries K[m, p] of T_allᵀ K T_all, where m runs over free unknowns and fixed DOFs alike (master
+/// indices, [`Reduction`]). Returned per wanted column as (master, value) lists, summed.
+/// Elements that touch no wanted DOF are skipped before their matrix is computed.
+pub fn fixed_coupling(
+    model: &Model,
+    dofs: &DofMap,
+    red: &Reduction,
+    elems: &[ElemRef],
+    wanted: &[bool],
+) -> std::collections::HashMap<usize, std::collections::HashMap<usize, f64>> {
+    let nf = red.n_free;
+    let mut out: std::collections::HashMap<usize, std::collections::HashMap<usize, f64>> =
+        Default::default();
+    let mut eds = Vec::new();
+    let mut k = Vec::new();
+    for &e in elems {
+        element_dofs(model, dofs, e, &mut eds);
+        let touches = eds
+            .iter()
+            .any(|&d| red.row(d).any(|(m, _)| m >= nf && wanted[m - nf]));
+        if !touches {
+            continue;
+        }
+        let (nd, _) = element_matrix(model, e, &mut k);
+        let mut ms: Vec<usize> = eds
+            .iter()
+            .flat_map(|&d| red.row(d).map(|(m, _)| m))
+            .collect();
+        ms.sort_unstable();
+        ms.dedup();
+        let nm = ms.len();
+        let mut t = vec![0.0; nd * nm];
+        for (a, &d) in eds.iter().enumerate() {
+            for (m, c) in red.row(d) {
+                t[a * nm + ms.binary_search(&m).expect("master")] += c;
+            }
+        }
+        for (q, &mq) in ms.iter().enumerate() {
+            if mq < nf || !wanted[mq - nf] {
+                continue;
+            }
+            // column q of Tᵀ K T
+            let mut kt = vec![0.0; nd];
+            for a in 0..nd {
+                for b in 0..nd {
+                    kt[a] += k[a * nd + b] * t[b * nm + q];
+                }
+            }
+            let col = out.entry(mq - nf).or_default();
+            for (p, &mp) in ms.iter().enumerate() {
+                let v: f64 = (0..nd).map(|a| t[a * nm + p] * kt[a]).sum();
+                if v != 0.0 {
+                    *col.entry(mp).or_insert(0.0) += v;
+                }
+            }
+        }
+    }
+    out
+}

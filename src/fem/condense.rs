@@ -4,23 +4,26 @@
 //! K* = K_RR − K_RC K_CC⁻¹ K_CR,    f* = f_R − K_RC K_CC⁻¹ f_C
 //! ```
 //!
-//! Depends on [`crate::fem::solve`], [`crate::fem::recover`], [`crate::fem::mesh`]. Computed
-//! with the solver itself: the retained translations are made supports, so K_CC is the reduced
-//! matrix; a unit prescribed value on retained DOF q gives, as support reactions, column q of K*;
-//! a load case with retained DOFs held at zero gives reactions −f*. One factorization, one
-//! multi-column solve. [`Condensed::recover`] re-solves with the retained displacements
-//! prescribed to get the full field back.
+//! Depends on [`crate::fem::solve`], [`crate::fem::assembly`], [`crate::fem::mesh`]. The
+//! retained translations are made supports of a copy of the model, so the solver's reduced
+//! matrix is K_CC (factorized once); the couplings K_CR and K_RR come from one pass over the
+//! elements that touch retained nodes; K_CC⁻¹ [K_CR | f_C] is one multi-column solve, done in
+//! column blocks to bound memory. [`Condensed::recover`] re-solves with the retained
+//! displacements prescribed to get the whole field back. Use: a bone that only moves rigidly
+//! between poses is condensed once in its own frame; each pose is then a small dense solve.
 
+use crate::fem::assembly;
+use crate::fem::constraint::Role;
 use crate::fem::error::FemError;
 use crate::fem::mesh::{Dof, DofSet, LoadCase, Model};
-use crate::fem::recover;
-use crate::fem::solve::{Solution, SolverOptions, System};
+use crate::fem::solve::{load_vector_full, Solution, SolverOptions, System};
+use faer::Mat;
 
 /// A condensed model.
 pub struct Condensed {
     /// Retained DOFs, in the order of `stiffness`'s rows: (node, component).
     pub retained: Vec<(usize, Dof)>,
-    /// Dense condensed stiffness K*, row-major (n × n, n = `retained.len()`).
+    /// Dense condensed stiffness K*, row-major (n × n, n = `retained.len()`), symmetric.
     pub stiffness: Vec<f64>,
     /// Condensed load vectors f*, one per load case given to [`condense`].
     pub loads: Vec<Vec<f64>>,
@@ -28,9 +31,10 @@ pub struct Condensed {
     system: System,
 }
 
-/// Condense `model` onto the translations of `retained` nodes. The model's own supports stay
-/// (a body may also be free: then K* is singular, as it should be). Retained nodes must not be
-/// supported or RBE2 dependents.
+/// Condense `model` onto the translations of the `retained` nodes. The model's own supports
+/// stay (a free body is fine: then K* is singular with its rigid modes, as it should be).
+/// Retained nodes must not be supported already nor be RBE2 dependents; load cases must not
+/// prescribe support values.
 pub fn condense(
     model: &Model,
     retained: &[usize],
@@ -46,32 +50,100 @@ pub fn condense(
         }
         m.fix(n, DofSet::TRANSLATIONS);
     }
-    let mut system = System::new(&m, opts)?;
+    if loads.iter().any(|l| !l.prescribed.is_empty()) {
+        return Err(FemError::InvalidModel(
+            "condense: load cases may not prescribe support values".into(),
+        ));
+    }
+    let system = System::new(&m, opts)?;
+    let dofs = system.dofs();
+    let red = system.reduction();
+    let nf = red.n_free;
     let rdofs: Vec<(usize, Dof)> = retained
         .iter()
         .flat_map(|&n| [(n, Dof::Ux), (n, Dof::Uy), (n, Dof::Uz)])
         .collect();
     let nr = rdofs.len();
-    let mut cases: Vec<LoadCase> = rdofs
-        .iter()
-        .map(|&(n, d)| LoadCase {
-            name: format!("unit {n} {}", d.label()),
-            prescribed: vec![(n, d, 1.0)],
-            ..LoadCase::default()
-        })
-        .collect();
-    cases.extend(loads.iter().cloned());
-    let sols = system.solve(&m, &cases)?;
-    let column = |sol: &Solution, lc: &LoadCase| -> Result<Vec<f64>, FemError> {
-        let r = recover::residual_forces(&m, &system, lc, sol)?;
-        Ok(rdofs.iter().map(|&(n, d)| r[3 * n + d.index()]).collect())
-    };
-    let mut k = vec![0.0; nr * nr];
-    for q in 0..nr {
-        let col = column(&sols[q], &cases[q])?;
-        for p in 0..nr {
-            k[p * nr + q] = col[p];
+    // fixed index of each retained DOF, and the reverse map
+    let mut col_of_fixed = vec![usize::MAX; red.n_fixed()];
+    let mut wanted = vec![false; red.n_fixed()];
+    for (j, &(n, d)) in rdofs.iter().enumerate() {
+        match red.roles[dofs.translation(n, d.index())] {
+            Role::Fixed(p) => {
+                wanted[p] = true;
+                col_of_fixed[p] = j;
+            }
+            _ => {
+                return Err(FemError::InvalidModel(format!(
+                    "retained node {n} is an RBE2 dependent"
+                )))
+            }
         }
+    }
+    let coupling = assembly::fixed_coupling(&m, dofs, red, system.elements(), &wanted);
+    // K_CR as per-column sparse lists over free unknowns; K_RR dense
+    let mut kcr: Vec<Vec<(usize, f64)>> = vec![Vec::new(); nr];
+    let mut k = vec![0.0; nr * nr];
+    for (p, col) in &coupling {
+        let j = col_of_fixed[*p];
+        for (&mrow, &v) in col {
+            if mrow < nf {
+                kcr[j].push((mrow, v));
+            } else if col_of_fixed[mrow - nf] != usize::MAX {
+                k[col_of_fixed[mrow - nf] * nr + j] += v;
+            }
+        }
+    }
+    // loads: f_C = T_fᵀ f, f_R = T_Rᵀ f
+    let mut f_c = Vec::with_capacity(loads.len());
+    let mut f_r = Vec::with_capacity(loads.len());
+    for lc in loads {
+        let f = load_vector_full(&m, dofs, lc)?;
+        let mut fr = vec![0.0; nr];
+        for (d, &fd) in f.iter().enumerate() {
+            if fd == 0.0 {
+                continue;
+            }
+            for (mm, c) in red.row(d) {
+                if mm >= nf && col_of_fixed[mm - nf] != usize::MAX {
+                    fr[col_of_fixed[mm - nf]] += c * fd;
+                }
+            }
+        }
+        f_c.push(red.restrict(&f));
+        f_r.push(fr);
+    }
+    // Y = K_CC⁻¹ [K_CR | f_C], column blocks of ≈ 64 M entries; then subtract K_RC·Y.
+    let ncol = nr + loads.len();
+    let block = (64_000_000 / nf.max(1)).clamp(1, ncol.max(1));
+    let mut fl: Vec<Vec<f64>> = f_r.clone();
+    let mut start = 0;
+    while start < ncol {
+        let end = (start + block).min(ncol);
+        let mut y = Mat::<f64>::zeros(nf, end - start);
+        for c in start..end {
+            if c < nr {
+                for &(r, v) in &kcr[c] {
+                    y[(r, c - start)] = v;
+                }
+            } else {
+                for (r, &v) in f_c[c - nr].iter().enumerate() {
+                    y[(r, c - start)] = v;
+                }
+            }
+        }
+        system.solve_reduced_in_place(y.as_mut())?;
+        for c in start..end {
+            for (i, col) in kcr.iter().enumerate() {
+                let s: f64 = col.iter().map(|&(r, v)| v * y[(r, c - start)]).sum();
+                if c < nr {
+                    k[i * nr + c] -= s;
+                } else {
+                    fl[c - nr][i] -= s;
+                }
+            }
+        }
+        start = end;
     }
     // symmetrize the round-off
     for p in 0..nr {
@@ -80,11 +152,6 @@ pub fn condense(
             k[p * nr + q] = s;
             k[q * nr + p] = s;
         }
-    }
-    let mut fl = Vec::with_capacity(loads.len());
-    for (i, lc) in loads.iter().enumerate() {
-        let col = column(&sols[nr + i], lc)?;
-        fl.push(col.into_iter().map(|v| -v).collect());
     }
     Ok(Condensed {
         retained: rdofs,

@@ -392,6 +392,28 @@ impl System {
         load_vector_full(model, &self.dofs, load)
     }
 
+    /// Solve K_r X = B in place for reduced right-hand sides (columns of `rhs`, length
+    /// `stats().n_free`), without lifting, expansion or residual check (for condensation and
+    /// other block algorithms).
+    pub fn solve_reduced_in_place(&self, rhs: faer::MatMut<'_, f64>) -> Result<(), FemError> {
+        if !self.factorized {
+            return Err(FemError::NotFactorized);
+        }
+        let par = self.par();
+        let req = self
+            .symbolic
+            .solve_in_place_scratch::<f64>(rhs.ncols(), par);
+        let mut mem = MemBuffer::try_new(req)
+            .map_err(|_| FemError::Factorization("out of memory for the solve".into()))?;
+        LltRef::<usize, f64>::new(&self.symbolic, &self.l_values).solve_in_place_with_conj(
+            Conj::No,
+            rhs,
+            par,
+            MemStack::new(&mut mem),
+        );
+        Ok(())
+    }
+
     /// Solve every load case; one multi-column right-hand side through the cached factor.
     pub fn solve(&mut self, model: &Model, loads: &[LoadCase]) -> Result<Vec<Solution>, FemError> {
         if !self.factorized {
