@@ -457,18 +457,7 @@ impl System {
             ups.push(up);
         }
         let b = rhs.clone();
-        let par = self.par();
-        let req = self
-            .symbolic
-            .solve_in_place_scratch::<f64>(loads.len(), par);
-        let mut mem = MemBuffer::try_new(req)
-            .map_err(|_| FemError::Factorization("out of memory for the solve".into()))?;
-        LltRef::<usize, f64>::new(&self.symbolic, &self.l_values).solve_in_place_with_conj(
-            Conj::No,
-            rhs.as_mut(),
-            par,
-            MemStack::new(&mut mem),
-        );
+        self.solve_reduced_in_place(rhs.as_mut())?;
         let mut out = Vec::with_capacity(loads.len());
         let mut ku = vec![0.0; n];
         for (c, lc) in loads.iter().enumerate() {
