@@ -161,3 +161,49 @@ fn an_inverted_element_is_refused() {
     let r = System::new(&m, SolverOptions::default());
     assert!(matches!(r, Err(FemError::InvalidModel(_))), "{:?}", r.err());
 }
+
+#[test]
+fn poses_solve_in_parallel_threads_with_one_shared_symbolic_factorization() {
+    let (m0, hub) = model();
+    let lc = LoadCase::named("F").with_force(hub, [0.0, -150.0, 0.0]);
+    let base = System::new(&m0, SolverOptions::default()).unwrap();
+    let poses: Vec<Model> = [0.3f64, 0.7]
+        .iter()
+        .map(|a| {
+            let mut m = m0.clone();
+            for p in &mut m.nodes {
+                *p = rotate(*p, a.cos(), a.sin());
+            }
+            m
+        })
+        .collect();
+    // serial reference
+    let serial: Vec<Vec<f64>> = poses
+        .iter()
+        .map(|m| {
+            let mut s = System::new(m, SolverOptions::default()).unwrap();
+            s.solve(m, std::slice::from_ref(&lc)).unwrap().remove(0).u
+        })
+        .collect();
+    let parallel: Vec<Vec<f64>> = std::thread::scope(|sc| {
+        let hs: Vec<_> = poses
+            .iter()
+            .map(|m| {
+                let base = &base;
+                let lc = &lc;
+                sc.spawn(move || {
+                    let mut s = base.with_same_structure(m).unwrap();
+                    assert!(s.shares_symbolic_with(base));
+                    s.solve(m, std::slice::from_ref(lc)).unwrap().remove(0).u
+                })
+            })
+            .collect();
+        hs.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    for (a, b) in serial.iter().zip(&parallel) {
+        let scale = a.iter().fold(0.0f64, |x, v| x.max(v.abs()));
+        for (x, y) in a.iter().zip(b) {
+            assert!((x - y).abs() <= 1e-10 * scale);
+        }
+    }
+}
