@@ -27,6 +27,53 @@
 //! - [`analytical`] — closed-form answers the verification cases compare against.
 //! - [`verification`] — the named verification cases shared by `verify` and the tests.
 
+//! # A model builder's round trip
+//!
+//! ```
+//! use elbow_effort::fem::{generate, recover, DofSet, LoadCase, Material, Model, Rbe2Dofs};
+//! use elbow_effort::fem::{RodSection, SolidBlock, SolidKind, SolverOptions, System};
+//!
+//! // a Tet10 bone, clamped at z = 0
+//! let g = generate::cylinder(SolidKind::Tet10, 10.0, 100.0, 4, 10);
+//! let mut m = Model::new(g.nodes);
+//! let bone = m.add_solid(SolidBlock {
+//!     name: "bone".into(),
+//!     body: 0,
+//!     kind: SolidKind::Tet10,
+//!     material: Material::new(17_200.0, 0.41, 1790.0),
+//!     connectivity: g.connectivity,
+//! });
+//! for n in m.block_nodes(bone) {
+//!     if m.nodes[n][2] == 0.0 {
+//!         m.fix(n, DofSet::TRANSLATIONS);
+//!     }
+//! }
+//! // a muscle: rod from a fixed origin to an RBE2 spider on the bone surface near z = 90
+//! let area = m.surface_nodes_within(bone, [10.0, 0.0, 90.0], 4.0);
+//! let insertion = m.add_node([12.0, 0.0, 90.0]);
+//! m.add_rbe2("insertion", insertion, area, Rbe2Dofs::Translations);
+//! let origin = m.add_node([40.0, 0.0, 150.0]);
+//! m.fix(origin, DofSet::TRANSLATIONS);
+//! let section = RodSection { youngs_modulus: 2000.0, area: 100.0,
+//!                            stiffness_length: Some(250.0), tension_only: true };
+//! m.add_rod("muscle", [insertion, origin], section);
+//!
+//! let tip = m.nearest_node(&m.block_nodes(bone), [0.0, 0.0, 100.0]).unwrap();
+//! let mut sys = System::new(&m, SolverOptions::default())?;   // pattern, ordering, factor
+//! let cases = [
+//!     LoadCase::named("gravity").with_gravity([0.0, -9810.0, 0.0]),
+//!     LoadCase::named("unit").with_force(tip, [0.0, -1.0, 0.0]),
+//! ];
+//! let sols = sys.solve(&m, &cases)?;                            // one multi-column solve
+//! let rods = recover::rod_forces(&m, &sols[1]);
+//! assert!(sols[1].relative_residual < 1e-8 && rods[0].force.is_finite());
+//!
+//! // a new pose: same connectivity, nodes moved — pattern and symbolic factorization reused
+//! for p in &mut m.nodes { p[0] += 1e-3 * p[2]; }
+//! sys.update(&m)?;
+//! # Ok::<(), elbow_effort::fem::FemError>(())
+//! ```
+
 // Index loops over i, j, a, b mirror the formulas they implement (K_ab[i][j], B_a, …); iterator
 // rewrites would hide that correspondence.
 #![allow(clippy::needless_range_loop)]
@@ -51,6 +98,7 @@ pub mod verification;
 pub mod vtk;
 
 pub use error::{FemError, FreeDof};
+pub use generate::GridMesh;
 pub use material::Material;
 pub use mesh::{
     Dof, DofSet, LoadCase, Model, NodalLoad, Point, Rbe2, Rbe2Dofs, Rod, RodSection, SolidBlock,
