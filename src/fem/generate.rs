@@ -40,7 +40,7 @@ fn vol6(a: Point, b: Point, c: Point, d: Point) -> f64 {
         + u[2] * (v[0] * w[1] - v[1] * w[0])
 }
 
-/// Mesh the unit cube [0,1]³ with `n = [nx, ny, nz]` cells, then map every node through `map`.
+/// Mesh the unit cube `[0, 1]³` with `n = [nx, ny, nz]` cells, then map every node through `map`.
 /// `straight`: Tet10 midnodes at the midpoints of the mapped corners (straight edges) instead
 /// of mapped finer-grid points (curved).
 pub fn grid(
