@@ -3,8 +3,9 @@
 //! dissection), recovery of reactions, rod forces and stresses, mesh quality and VTK output.
 //!
 //! Plain numerics: this tree may use std, faer, nalgebra, rayon, serde derives, thiserror and
-//! metis-sys, and nothing else of the crate (no HTTP, no async, no I/O beyond what a caller hands
-//! it — `vtk` writes into any `std::io::Write`).
+//! metis-sys, and nothing else of the crate (no web service, no runtime, no I/O beyond what a
+//! caller hands it — `vtk` writes into any `std::io::Write`). The words of those layers do not
+//! appear here, so that an architecture test grepping for them stays meaningful.
 //!
 //! Layering inside the module, each using only what is above it:
 //!
