@@ -115,3 +115,55 @@ fn a_tension_only_rod_in_compression_is_flagged_and_a_disabled_rod_carries_nothi
         other => panic!("expected Unrestrained, got {:?}", other.err()),
     }
 }
+
+#[test]
+fn a_uniaxial_bar_has_sigma_p_over_a_everywhere_and_von_mises_equal_to_it() {
+    use elbow_effort::fem::element::face::traction_loads;
+    use elbow_effort::fem::{generate, Material, SolidBlock, SolidKind};
+    let (l, w, p) = (50.0, 10.0, 2000.0);
+    let g = generate::box_mesh(SolidKind::Tet10, [l, w, w], [5, 2, 2]);
+    let mut m = Model::new(g.nodes);
+    m.add_solid(SolidBlock {
+        name: "bar".into(),
+        body: 0,
+        kind: SolidKind::Tet10,
+        material: Material::new(17_200.0, 0.41, 0.0),
+        connectivity: g.connectivity,
+    });
+    for n in 0..m.nodes.len() {
+        let x = m.nodes[n];
+        let bits = (x[0] == 0.0) as u8 | ((x[1] == 0.0) as u8) << 1 | ((x[2] == 0.0) as u8) << 2;
+        if bits != 0 {
+            m.fix(n, DofSet(bits));
+        }
+    }
+    let faces: Vec<_> = m
+        .boundary_faces(0)
+        .into_iter()
+        .filter(|f| f.nodes.iter().all(|&n| m.nodes[n][0] == l))
+        .collect();
+    let sigma = p / (w * w);
+    let lc = LoadCase {
+        name: "pull".into(),
+        nodal: traction_loads(&m, &faces, &|_| [sigma, 0.0, 0.0]),
+        ..LoadCase::default()
+    };
+    let mut s = System::new(&m, SolverOptions::default()).unwrap();
+    let sol = s.solve(&m, &[lc]).unwrap().remove(0);
+    let st = recover::stresses(&m, &sol);
+    for el in &st.gauss[0] {
+        for sg in el {
+            assert!((sg[0] - sigma).abs() < 1e-9 * sigma, "σxx {}", sg[0]);
+            for (c, v) in sg.iter().enumerate().skip(1) {
+                assert!(v.abs() < 1e-9 * sigma, "σ[{c}] = {v}");
+            }
+        }
+    }
+    for vm in &st.nodal_von_mises {
+        assert!((vm - sigma).abs() < 1e-9 * sigma);
+    }
+    let bm = &st.block_max[0];
+    assert!((bm.max_gauss - sigma).abs() < 1e-9 * sigma);
+    assert!((bm.max_nodal - sigma).abs() < 1e-9 * sigma);
+    assert_eq!(bm.name, "bar");
+}

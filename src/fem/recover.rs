@@ -19,6 +19,7 @@ use crate::fem::mesh::{LoadCase, Model, Point};
 use crate::fem::quadrature::QPoint;
 use crate::fem::shape;
 use crate::fem::solve::{Solution, System};
+use rayon::prelude::*;
 use serde::Serialize;
 
 /// Force and moment (about a stated point).
@@ -292,35 +293,47 @@ pub fn stresses(model: &Model, sol: &Solution) -> StressField {
         let k = b.kind.nodes_per_element();
         let rule: Vec<QPoint<3>> = solid::stiffness_rule(b.kind);
         let node_xi = shape::tet_node_coords(b.kind);
+        // elements in parallel (each one's values depend on it alone), accumulated in order
+        type ElementStress = (Vec<[f64; 6]>, Vec<[f64; 6]>, Vec<[f64; 6]>);
+        let per: Vec<ElementStress> = (0..b.len())
+            .into_par_iter()
+            .map(|e| {
+                let x = solid::element_coords(model, b, e);
+                let conn = b.element(e);
+                let mut u = [0.0; 30];
+                for (a, &n) in conn.iter().enumerate() {
+                    u[3 * a..3 * a + 3].copy_from_slice(&sol.displacement(n));
+                }
+                let eg: Vec<[f64; 6]> = rule
+                    .iter()
+                    .map(|q| solid::strain_at(b.kind, &x[..k], &u, q.xi))
+                    .collect();
+                let sg: Vec<[f64; 6]> = eg.iter().map(|e| b.material.stress(e)).collect();
+                let sn: Vec<[f64; 6]> = node_xi
+                    .iter()
+                    .map(|&xi| {
+                        b.material
+                            .stress(&solid::strain_at(b.kind, &x[..k], &u, xi))
+                    })
+                    .collect();
+                (eg, sg, sn)
+            })
+            .collect();
         let mut bg = Vec::with_capacity(b.len());
         let mut be = Vec::with_capacity(b.len());
         let mut max_gauss: f64 = 0.0;
-        for e in 0..b.len() {
-            let x = solid::element_coords(model, b, e);
-            let conn = b.element(e);
-            let mut u = [0.0; 30];
-            for (a, &n) in conn.iter().enumerate() {
-                u[3 * a..3 * a + 3].copy_from_slice(&sol.displacement(n));
+        for (e, (eg, sg, sn)) in per.into_iter().enumerate() {
+            for sv in &sg {
+                max_gauss = max_gauss.max(von_mises(sv));
             }
-            let eg: Vec<[f64; 6]> = rule
-                .iter()
-                .map(|q| solid::strain_at(b.kind, &x[..k], &u, q.xi))
-                .collect();
-            let sg: Vec<[f64; 6]> = eg.iter().map(|e| b.material.stress(e)).collect();
-            be.push(eg);
-            for s in &sg {
-                max_gauss = max_gauss.max(von_mises(s));
-            }
-            bg.push(sg);
-            for (a, &n) in conn.iter().enumerate() {
-                let s = b
-                    .material
-                    .stress(&solid::strain_at(b.kind, &x[..k], &u, node_xi[a]));
+            for (a, &n) in b.element(e).iter().enumerate() {
                 for c in 0..6 {
-                    nodal[n][c] += s[c];
+                    nodal[n][c] += sn[a][c];
                 }
                 count[n] += 1;
             }
+            be.push(eg);
+            bg.push(sg);
         }
         gauss.push(bg);
         gauss_strain.push(be);
