@@ -90,3 +90,26 @@ fn a_load_on_a_node_nothing_uses_is_refused() {
     let lc = LoadCase::named("x").with_force(orphan, [1.0, 0.0, 0.0]);
     assert!(matches!(s.solve(&m, &[lc]), Err(FemError::InvalidModel(_))));
 }
+
+#[test]
+fn a_rod_between_coincident_nodes_is_refused() {
+    let mut m = cube();
+    for i in 0..4 {
+        m.fix(i, DofSet::TRANSLATIONS);
+    }
+    let twin = m.add_node(m.nodes[5]);
+    m.add_rod(
+        "zero",
+        [5, twin],
+        elbow_effort::fem::RodSection {
+            youngs_modulus: 1.0,
+            area: 1.0,
+            stiffness_length: Some(10.0),
+            tension_only: false,
+        },
+    );
+    match System::new(&m, SolverOptions::default()) {
+        Err(FemError::InvalidModel(msg)) => assert!(msg.contains("zero"), "{msg}"),
+        other => panic!("expected InvalidModel, got {:?}", other.err()),
+    }
+}

@@ -443,10 +443,11 @@ impl Model {
                     r.name
                 )));
             }
-            if r.nodes[0] == r.nodes[1] {
+            if dist(self.nodes[r.nodes[0]], self.nodes[r.nodes[1]]) == 0.0 {
+                // its axis — the direction of its force — would be undefined
                 return Err(FemError::InvalidModel(format!(
-                    "rod {}: both ends on node {}",
-                    r.name, r.nodes[0]
+                    "rod {}: its end nodes {} and {} coincide",
+                    r.name, r.nodes[0], r.nodes[1]
                 )));
             }
         }
