@@ -16,6 +16,7 @@
 pub mod cli;
 pub mod config;
 pub mod dataset;
+pub mod fem;
 pub mod fit;
 pub mod http;
 pub mod jobs;
