@@ -183,6 +183,22 @@ pub fn sig4(v: f64) -> String {
     }
 }
 
+/// `elbow-effort verify`: the FE verification cases (the same functions the tests assert on);
+/// an error — so a non-zero exit — when any fails, with the report still printed.
+pub fn verify(args: &crate::config::VerifyArgs) -> Result<String, String> {
+    let report = crate::fem::verification::run_all();
+    let text = if args.json {
+        serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?
+    } else {
+        crate::fem::verification::render_table(&report)
+    };
+    if report.all_passed() {
+        Ok(text)
+    } else {
+        Err(format!("{text}\nverification failed"))
+    }
+}
+
 /// `elbow-effort healthcheck`: a plain HTTP/1.1 GET over a TCP socket, so the container image
 /// needs neither a shell nor curl. Ok when the status is 200.
 pub fn healthcheck(args: &crate::config::HealthcheckArgs) -> Result<String, String> {

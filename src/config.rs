@@ -25,6 +25,9 @@ pub enum Command {
     Effort(EffortArgs),
     /// Print a dataset's fitted curves the way the paper's Table 3 lays them out.
     Fit(FitArgs),
+    /// Run the FE verification manual (patch tests, bars, cantilever, RBE2, equilibrium, …)
+    /// against closed-form answers; exit non-zero if any case fails.
+    Verify(VerifyArgs),
     /// Print the OpenAPI document (the committed openapi.yaml is this output).
     Openapi,
     /// Exit 0 when the service answers /healthz with 200 (a container HEALTHCHECK without a shell).
@@ -135,6 +138,14 @@ pub struct FitArgs {
     #[arg(long, default_value = "paper")]
     pub dataset: String,
     /// Print the coefficients JSON the API returns instead of the table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct VerifyArgs {
+    /// Print the report as JSON: {"cases": [{"name", "computed", "expected", "rel_error",
+    /// "tolerance", "passed"}, …]}.
     #[arg(long)]
     pub json: bool,
 }

@@ -24,6 +24,7 @@ fn main() -> ExitCode {
         Command::Fit(args) => cli::fit(&args),
         Command::Openapi => Ok(http::openapi_yaml()),
         Command::Healthcheck(args) => cli::healthcheck(&args),
+        Command::Verify(args) => cli::verify(&args),
     };
     match outcome {
         Ok(text) => {

@@ -100,6 +100,14 @@ async fn the_binary_answers_the_papers_worked_example_over_a_socket() {
         .unwrap();
     assert_eq!(bad.status(), 422);
     assert_eq!(bad.headers()["content-type"], "application/problem+json");
+    let probe = Command::new(env!("CARGO_BIN_EXE_elbow-effort"))
+        .args(["healthcheck", "--url", &format!("{}/healthz", server.base)])
+        .status()
+        .unwrap();
+    assert!(
+        probe.success(),
+        "the container HEALTHCHECK command passes against a live server"
+    );
     let status = server.terminate();
     assert!(status.success(), "graceful shutdown exits 0, got {status}");
 }
