@@ -113,8 +113,8 @@ paths:
               schema:
                 type: string
               example: |
-                angle_deg,load_case,muscle,force_n,length_mm,moment_arm_mm
-                44,flexors,long_biceps,244,373,
+                angle_deg,load_case,muscle,force_n,length_mm,moment_arm_mm,gravity_n,per_newton
+                44,flexors,long_biceps,244,373,,17.15,1.627
         '400':
           description: Unknown parameter or format
           content:
@@ -342,7 +342,10 @@ components:
   schemas:
     BalanceRow:
       type: object
-      description: 'One solve''s statics: the external moment about the elbow axis and who carries it.'
+      description: |-
+        One solve's statics: the external moment about the elbow axis (flexing positive: what the
+        muscles and the joint must supply against the load and the forearm's weight) and who
+        carries it; FE solves add the joint reaction, wrist displacement and peak stresses.
       required:
       - angle_deg
       - load_case
@@ -359,11 +362,38 @@ components:
         joint_moment_nmm:
           type: number
           format: double
+        joint_reaction_n:
+          type:
+          - array
+          - 'null'
+          items:
+            type: number
+            format: double
+          description: Force the humerus applies to the forearm through the joint, N (world frame).
         load_case:
           $ref: '#/components/schemas/MuscleGroup'
+        max_von_mises_mpa:
+          type:
+          - object
+          - 'null'
+          description: Largest nodal von Mises stress per body, MPa.
+          additionalProperties:
+            type: number
+            format: double
+          propertyNames:
+            type: string
         muscle_moment_nmm:
           type: number
           format: double
+          description: Σ F_i·r_i.
+        wrist_displacement_mm:
+          type:
+          - array
+          - 'null'
+          items:
+            type: number
+            format: double
+          description: Displacement of the wrist point, mm (world frame).
     Coefficients:
       type: object
       description: Every muscle's fits, in DESIGN.md's shape.
@@ -858,6 +888,8 @@ components:
       - muscle
       - force_n
       - length_mm
+      - gravity_n
+      - per_newton
       properties:
         angle_deg:
           type: number
@@ -865,6 +897,12 @@ components:
         force_n:
           type: number
           format: double
+        gravity_n:
+          type: number
+          format: double
+          description: |-
+            The part of `force_n` due to the forearm's weight, N (for the paper's table, Eq. 10's
+            ±W_s'·F/150).
         length_mm:
           type: number
           format: double
@@ -877,6 +915,10 @@ components:
           format: double
         muscle:
           $ref: '#/components/schemas/Muscle'
+        per_newton:
+          type: number
+          format: double
+          description: Force per newton of external wrist load, N/N.
     Units:
       type: object
       description: Units of every number in an [`Effort`].

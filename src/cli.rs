@@ -12,11 +12,22 @@ use crate::http::routes::datasets::coefficients_of;
 use crate::http::routes::effort::{evaluate, parse_query, EffortResponse};
 use crate::http::{ApiError, AppState};
 
-/// The datasets available without a server: the paper's (and, once computed, the FE ones).
+/// The datasets available without a server: the paper's, and the `fe` sweep when the shipped
+/// fixture matches the default model (offline commands never start a sweep behind your back).
 pub fn offline_registry() -> Result<Arc<DatasetRegistry>, String> {
     let registry = DatasetRegistry::new();
     registry.insert(paper_dataset().map_err(|e| e.to_string())?);
+    if let Some(sweep) = shipped_fe_sweep() {
+        registry.insert(crate::dataset::fe::fe_dataset(&sweep).map_err(|e| e.to_string())?);
+    }
     Ok(Arc::new(registry))
+}
+
+/// The shipped `fe` sweep, if it is the default model's under the current engine.
+pub fn shipped_fe_sweep() -> Option<crate::sweep::SweepResult> {
+    let file = crate::model::ModelFile::default_model();
+    let key = crate::sweep::SweepSettings::of_model(&file).cache_key(&file);
+    crate::dataset::fe::matching_sweep(crate::dataset::fe::FE_FIXTURE_JSON, &key)
 }
 
 /// `elbow-effort effort …`: the answer `GET /effort` would give, as a table or as its JSON.
@@ -181,6 +192,117 @@ pub fn sig4(v: f64) -> String {
         let m = m.trim_end_matches('0').trim_end_matches('.');
         format!("{m}e{exponent:+03}")
     }
+}
+
+/// `elbow-effort sweep`: the FE sweep offline, with a progress bar on a terminal.
+pub fn sweep(args: &crate::config::SweepArgs) -> Result<String, String> {
+    use crate::model::file::JointModel;
+    use crate::sweep::{run, SweepSettings};
+
+    let file = match &args.model {
+        Some(path) => crate::model::ModelFile::load(path).map_err(|e| e.to_string())?,
+        None => crate::model::ModelFile::default_model(),
+    };
+    let mut settings = SweepSettings::of_model(&file);
+    if let Some(h) = args.h {
+        crate::model::file::check_h(h).map_err(|e| e.to_string())?;
+        settings.h_mm = h;
+    }
+    if let Some(angles) = &args.angles {
+        settings.angles_deg = angles.clone();
+    }
+    if let Some(joint) = args.joint {
+        settings.joint = match joint {
+            crate::config::JointArg::Hinge => JointModel::Hinge,
+            crate::config::JointArg::CartilageTies => JointModel::CartilageTies,
+        };
+    }
+    let bar = indicatif::ProgressBar::new(1000);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{spinner} [{elapsed_precise}] {bar:40} {percent:>3}% {msg}",
+        )
+        .map_err(|e| e.to_string())?,
+    );
+    let progress = |stage: &str, fraction: f64| -> Result<(), String> {
+        bar.set_message(stage.to_string());
+        bar.set_position((fraction * 1000.0) as u64);
+        Ok(())
+    };
+    let result = run(&file, &settings, &progress).map_err(|e| e.to_string())?;
+    bar.finish_and_clear();
+    if let Some(out) = &args.out {
+        let text = crate::dataset::fe::fixture_json(&result).map_err(|e| e.to_string())?;
+        crate::dataset::fe::write_atomically(out, &text)
+            .map_err(|e| format!("cannot write {}: {e}", out.display()))?;
+    }
+    if args.json {
+        return serde_json::to_string_pretty(&result).map_err(|e| e.to_string());
+    }
+    Ok(sweep_table(&result))
+}
+
+/// The sweep as a table: forces per angle and muscle, then statics and timings.
+fn sweep_table(r: &crate::sweep::SweepResult) -> String {
+    let mut out = String::new();
+    let muscles: Vec<crate::muscles::Muscle> = {
+        let mut m: Vec<_> = r.rows.iter().map(|row| row.muscle).collect();
+        m.sort();
+        m.dedup();
+        m
+    };
+    let _ = write!(out, "{:>6}", "angle");
+    for m in &muscles {
+        let _ = write!(out, "{:>17}", m.id());
+    }
+    let _ = writeln!(out, "{:>13}{:>13}", "muscle share", "wrist |u| mm");
+    for &angle in &r.settings.angles_deg {
+        for group in crate::muscles::MuscleGroup::ALL {
+            let Some(solve) = r
+                .solves
+                .iter()
+                .find(|s| s.angle_deg == angle && s.load_case == group)
+            else {
+                continue;
+            };
+            let _ = write!(out, "{angle:>6}");
+            for m in &muscles {
+                let cell = r
+                    .rows
+                    .iter()
+                    .find(|row| {
+                        row.angle_deg == angle && row.muscle == *m && row.load_case == group
+                    })
+                    .map(|row| format!("{:.1} N / {:.0} mm", row.force_n, row.length_mm))
+                    .unwrap_or_default();
+                let _ = write!(out, "{cell:>17}");
+            }
+            let u = solve.wrist_displacement_mm;
+            let _ = writeln!(
+                out,
+                "{:>12.4}{:>13.2}",
+                solve.muscle_moment_nmm / solve.external_moment_nmm,
+                (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt()
+            );
+        }
+    }
+    let t = r.timings;
+    let _ = write!(
+        out,
+        "mesh h = {} mm: {} nodes, {} tet10 ({} over the 0.6 Jacobian limit); joint {:?}; \
+         meshing {:.2} s, factorizing {:.2} s, solving {:.3} s, recovering {:.2} s, total {:.2} s",
+        r.mesh.h_mm,
+        r.mesh.nodes,
+        r.mesh.tet10_elements,
+        r.mesh.elements_over_quality_limit,
+        r.settings.joint,
+        t.meshing_s,
+        t.factorizing_s,
+        t.solving_s,
+        t.recovering_s,
+        t.total_s
+    );
+    out
 }
 
 /// `elbow-effort verify`: the FE verification cases (the same functions the tests assert on);

@@ -25,6 +25,9 @@ pub enum Command {
     Effort(EffortArgs),
     /// Print a dataset's fitted curves the way the paper's Table 3 lays them out.
     Fit(FitArgs),
+    /// Run the FE sweep (angles × both load cases) offline, with a progress bar, and write it
+    /// in the fixture format.
+    Sweep(SweepArgs),
     /// Run the FE verification manual (patch tests, bars, cantilever, RBE2, equilibrium, …)
     /// against closed-form answers; exit non-zero if any case fails.
     Verify(VerifyArgs),
@@ -146,6 +149,36 @@ pub struct FitArgs {
 pub struct VerifyArgs {
     /// Print the report as JSON: {"cases": [{"name", "computed", "expected", "rel_error",
     /// "tolerance", "passed"}, …]}.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum JointArg {
+    /// Ideal hinge: two ball joints on the elbow axis (the default model's).
+    Hinge,
+    /// The paper's cartilage ties: RBE2 links between facing cartilage nodes.
+    CartilageTies,
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct SweepArgs {
+    /// Model file (JSON); default: the shipped default model.
+    #[arg(long)]
+    pub model: Option<std::path::PathBuf>,
+    /// Mesh size in mm (default: the model's).
+    #[arg(long)]
+    pub h: Option<f64>,
+    /// Apertures in degrees, comma-separated (default: the model's, 44…164 every 10).
+    #[arg(long, value_delimiter = ',')]
+    pub angles: Option<Vec<f64>>,
+    /// Joint model (default: the model's).
+    #[arg(long, value_enum)]
+    pub joint: Option<JointArg>,
+    /// Write the sweep and its fits here (the format of fixtures/fe_sweep.json).
+    #[arg(long)]
+    pub out: Option<std::path::PathBuf>,
+    /// Print the sweep JSON instead of the table.
     #[arg(long)]
     pub json: bool,
 }

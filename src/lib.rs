@@ -22,3 +22,4 @@ pub mod http;
 pub mod jobs;
 pub mod model;
 pub mod muscles;
+pub mod sweep;

@@ -12,6 +12,7 @@ use tokio::net::TcpListener;
 
 use elbow_effort::cli;
 use elbow_effort::config::{Cli, Command, LogFormat, ServeConfig};
+use elbow_effort::dataset::fe;
 use elbow_effort::dataset::paper::paper_dataset;
 use elbow_effort::dataset::DatasetRegistry;
 use elbow_effort::http::{self, AppState};
@@ -25,6 +26,7 @@ fn main() -> ExitCode {
         Command::Openapi => Ok(http::openapi_yaml()),
         Command::Healthcheck(args) => cli::healthcheck(&args),
         Command::Verify(args) => cli::verify(&args),
+        Command::Sweep(args) => cli::sweep(&args),
     };
     match outcome {
         Ok(text) => {
@@ -72,9 +74,9 @@ async fn run_service(config: ServeConfig) -> Result<(), String> {
 
     // Datasets load off the async runtime; the socket answers /healthz meanwhile.
     let loader_state = state.clone();
+    let data_dir = config.data_dir.clone();
     let loader = tokio::task::spawn_blocking(move || -> Result<(), String> {
-        let paper = paper_dataset().map_err(|e| e.to_string())?;
-        loader_state.registry.insert(paper);
+        load_startup_datasets(&loader_state, &data_dir)?;
         loader_state.mark_ready();
         Ok(())
     });
@@ -117,6 +119,39 @@ async fn run_service(config: ServeConfig) -> Result<(), String> {
         }
     }
     tracing::info!("stopped");
+    Ok(())
+}
+
+/// The paper's dataset, then the `fe` sweep of the default model: from the shipped fixture when
+/// its key matches, else from the data-dir cache, else computed now (progress in the log).
+fn load_startup_datasets(state: &AppState, data_dir: &std::path::Path) -> Result<(), String> {
+    let start = std::time::Instant::now();
+    state
+        .registry
+        .insert(paper_dataset().map_err(|e| e.to_string())?);
+    let last_logged = std::sync::Mutex::new((String::new(), -1.0_f64));
+    let log_progress = |stage: &str, fraction: f64| -> Result<(), String> {
+        let mut last = last_logged.lock().unwrap_or_else(|e| e.into_inner());
+        if last.0 != stage || fraction - last.1 >= 0.1 {
+            tracing::info!(
+                stage,
+                percent = (100.0 * fraction).round(),
+                "computing the fe sweep"
+            );
+            *last = (stage.to_string(), fraction);
+        }
+        Ok(())
+    };
+    let (sweep, origin) = fe::startup_sweep(data_dir, &log_progress).map_err(|e| e.to_string())?;
+    state
+        .registry
+        .insert(fe::fe_dataset(&sweep).map_err(|e| e.to_string())?);
+    tracing::info!(
+        origin = ?origin,
+        seconds = start.elapsed().as_secs_f64(),
+        key = %sweep.key,
+        "start-up datasets loaded"
+    );
     Ok(())
 }
 

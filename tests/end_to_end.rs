@@ -121,7 +121,9 @@ async fn the_router_serves_over_a_loopback_socket() {
     tokio::spawn(async move { axum::serve(listener, elbow_effort::http::router(state)).await });
     let client = reqwest::Client::new();
     let body: serde_json::Value = client
-        .get(format!("{base}/effort?muscle=extensors&angle=119&load=235"))
+        .get(format!(
+            "{base}/effort?muscle=extensors&angle=119&load=235&dataset=paper"
+        ))
         .send()
         .await
         .unwrap()

@@ -127,7 +127,12 @@ async fn not_found_problems_list_the_valid_ids() {
     );
     let dataset = get(&app, "/datasets/nope/sweep").await;
     assert_eq!(dataset.status, StatusCode::NOT_FOUND);
-    assert_eq!(dataset.json()["valid"][0], "paper");
+    let ids = dataset.json()["valid"].clone();
+    assert!(
+        ids.as_array().unwrap().iter().any(|v| v == "paper")
+            && ids.as_array().unwrap().iter().any(|v| v == "fe"),
+        "{ids}"
+    );
     let lacking = get(
         &app,
         "/effort?muscle=brachialis&angle=90&load=100&dataset=paper",

@@ -198,7 +198,7 @@ async fn metrics_parse_as_prometheus_text_and_counters_move_with_traffic() {
     let efforts = r#"effort_evaluations_total{dataset="paper",method="curve"}"#;
     let before = scrape(app.clone()).await;
     for _ in 0..3 {
-        let r = common::get(&app, "/effort?muscle=all&angle=90&load=50").await;
+        let r = common::get(&app, "/effort?muscle=all&angle=90&load=50&dataset=paper").await;
         assert_eq!(r.status, StatusCode::OK);
     }
     let after = scrape(app.clone()).await;

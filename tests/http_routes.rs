@@ -100,9 +100,12 @@ async fn efforts_scale_linearly_with_the_equivalent_wrist_load() {
 #[tokio::test]
 async fn extensors_subtract_the_forearm_and_go_slack_under_it() {
     let app = app();
-    let body = get(&app, "/effort?muscle=long_triceps&angle=100&load=5")
-        .await
-        .json();
+    let body = get(
+        &app,
+        "/effort?muscle=long_triceps&angle=100&load=5&dataset=paper",
+    )
+    .await
+    .json();
     let w = body["wrist_equivalent_load_n"].as_f64().unwrap();
     assert!((w - (5.0 - FOREARM_AT_WRIST_N)).abs() < 1e-9);
     assert_eq!(body["slack"], true);
@@ -167,7 +170,7 @@ async fn surface_method_agrees_with_the_curve_where_the_paper_data_lie() {
         .unwrap();
     let body = get(
         &app,
-        "/effort?muscle=long_biceps&angle=84&load=150&include_forearm=false&method=surface",
+        "/effort?muscle=long_biceps&angle=84&load=150&include_forearm=false&method=surface&dataset=paper",
     )
     .await
     .json();
@@ -199,21 +202,24 @@ async fn muscles_lists_all_seven_with_fmax_and_datasets() {
     let biceps = &muscles[0];
     assert_eq!(biceps["id"], "long_biceps");
     assert_eq!(biceps["fmax_n"].as_f64().unwrap(), 624.3);
-    assert_eq!(biceps["datasets"][0], "paper");
+    assert_eq!(biceps["datasets"], serde_json::json!(["fe", "paper"]));
     let brachialis = muscles.iter().find(|m| m["id"] == "brachialis").unwrap();
-    assert_eq!(brachialis["datasets"].as_array().unwrap().len(), 0);
+    assert_eq!(
+        brachialis["datasets"],
+        serde_json::json!(["fe"]),
+        "the paper has no brachialis"
+    );
 }
 
 #[tokio::test]
 async fn datasets_list_and_detail() {
     let app = app();
     let list = get(&app, "/datasets").await.json();
-    assert_eq!(list["default"], "paper");
-    assert_eq!(list["datasets"][0]["id"], "paper");
-    assert_eq!(
-        list["datasets"][0]["angle_range_deg"][0].as_f64().unwrap(),
-        44.0
-    );
+    // The FE sweep is the best dataset, so it is the default.
+    assert_eq!(list["default"], "fe");
+    let datasets = list["datasets"].as_array().unwrap();
+    let paper = datasets.iter().find(|d| d["id"] == "paper").unwrap();
+    assert_eq!(paper["angle_range_deg"][0].as_f64().unwrap(), 44.0);
     let detail = get(&app, "/datasets/paper").await.json();
     assert_eq!(detail["curve_degrees"]["long_biceps"], 5);
     assert_eq!(detail["curve_degrees"]["long_triceps"], 6);
@@ -254,11 +260,18 @@ async fn sweep_csv_by_accept_header_and_by_format() {
     let lines: Vec<&str> = text.lines().collect();
     assert_eq!(
         lines[0],
-        "angle_deg,load_case,muscle,force_n,length_mm,moment_arm_mm"
+        "angle_deg,load_case,muscle,force_n,length_mm,moment_arm_mm,gravity_n,per_newton"
     );
     assert_eq!(lines.len(), 1 + 65);
+    let row = lines
+        .iter()
+        .find(|l| l.starts_with("44,flexors,long_biceps,244,373,,"))
+        .expect("Table 2's first row");
+    // Eq. 8 and 10: F_u = 244/150 N/N, F_g = W_s'·F_u with W_s' = 2.5·9.81·0.43 N.
+    let cells: Vec<f64> = row.split(',').skip(6).map(|c| c.parse().unwrap()).collect();
+    assert!((cells[1] - 244.0 / 150.0).abs() < 1e-12);
     assert!(
-        lines.contains(&"44,flexors,long_biceps,244,373,"),
+        (cells[0] - 2.5 * 9.81 * 0.43 * 244.0 / 150.0).abs() < 1e-9,
         "{}",
         lines[1]
     );
@@ -297,7 +310,7 @@ async fn health_readiness_and_the_spec() {
     assert_eq!(get(&app, "/healthz").await.json()["status"], "ok");
     let ready = get(&app, "/readyz").await;
     assert_eq!(ready.status, StatusCode::OK);
-    assert_eq!(ready.json()["datasets"][0], "paper");
+    assert_eq!(ready.json()["datasets"], serde_json::json!(["fe", "paper"]));
     let spec = get(&app, "/openapi.yaml").await;
     assert_eq!(spec.content_type, "application/yaml");
     assert!(spec.text().starts_with("openapi: 3.1"));

@@ -36,7 +36,8 @@ fn default_model_parses_with_the_design_figures() {
     assert_eq!(m.segments.upper_arm.mass_kg, 4.3);
     assert_eq!(m.rod.area_mm2, 100.0);
     assert_eq!(m.gravity_mm_s2, [0.0, -9810.0, 0.0]);
-    assert_eq!(m.joint.model, JointModel::CartilageTies);
+    assert_eq!(m.joint.model, JointModel::Hinge);
+    assert_eq!(m.mesh.h_mm, 4.0);
     let expected: Vec<f64> = (0..13).map(|i| 44.0 + 10.0 * i as f64).collect();
     assert_eq!(m.sweep.angles_deg, expected);
 }

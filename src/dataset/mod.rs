@@ -11,6 +11,7 @@
 //! The paper's own Table 2 is one dataset (`paper`); FE sweeps and job-made sweeps are others.
 //! Depends on `fit` and `muscles`; knows nothing of HTTP or async.
 
+pub mod fe;
 pub mod load_model;
 pub mod paper;
 pub mod query;
@@ -88,14 +89,26 @@ impl MuscleSeries {
     }
 }
 
-/// One solve's statics: the external moment about the elbow axis and who carries it.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+/// One solve's statics: the external moment about the elbow axis (flexing positive: what the
+/// muscles and the joint must supply against the load and the forearm's weight) and who
+/// carries it; FE solves add the joint reaction, wrist displacement and peak stresses.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct BalanceRow {
     pub angle_deg: f64,
     pub load_case: MuscleGroup,
     pub external_moment_nmm: f64,
+    /// Σ F_i·r_i.
     pub muscle_moment_nmm: f64,
     pub joint_moment_nmm: f64,
+    /// Force the humerus applies to the forearm through the joint, N (world frame).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub joint_reaction_n: Option<[f64; 3]>,
+    /// Displacement of the wrist point, mm (world frame).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wrist_displacement_mm: Option<[f64; 3]>,
+    /// Largest nodal von Mises stress per body, MPa.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_von_mises_mpa: Option<BTreeMap<String, f64>>,
 }
 
 /// Everything needed to build a dataset.
@@ -121,6 +134,11 @@ pub struct SweepRow {
     pub force_n: f64,
     pub length_mm: f64,
     pub moment_arm_mm: Option<f64>,
+    /// The part of `force_n` due to the forearm's weight, N (for the paper's table, Eq. 10's
+    /// ±W_s'·F/150).
+    pub gravity_n: f64,
+    /// Force per newton of external wrist load, N/N.
+    pub per_newton: f64,
 }
 
 /// A muscle's fits: the published curve of the table's forces, the load response, the surface.
@@ -223,6 +241,8 @@ impl Dataset {
                 force_n: series.force_n[i],
                 length_mm: series.length_mm[i],
                 moment_arm_mm: series.moment_arm_mm.as_ref().map(|r| r[i]),
+                gravity_n: series.gravity_n[i],
+                per_newton: series.per_newton[i],
             }));
         }
         // Table order: by load case, then angle, then muscle (how the paper's models run).

@@ -31,8 +31,10 @@ pub struct Condensed {
     system: System,
 }
 
-/// Condense `model` onto the translations of the `retained` nodes. The model's own supports
-/// stay (a free body is fine: then K* is singular with its rigid modes, as it should be).
+/// Condense `model` onto the translations of the `retained` nodes — and their rotations too,
+/// for retained nodes that carry rotational DOFs (independent nodes of `123456` RBE2s), so a
+/// rigid frame node keeps all six. The model's own supports stay (a free body is fine: then K*
+/// is singular with its rigid modes, as it should be).
 /// Retained nodes must not be supported already nor be RBE2 dependents; load cases must not
 /// prescribe support values.
 pub fn condense(
@@ -42,13 +44,19 @@ pub fn condense(
     opts: SolverOptions,
 ) -> Result<Condensed, FemError> {
     let mut m = model.clone();
+    let numbering = crate::fem::dofs::DofMap::new(model);
     for &n in retained {
         if model.supports.iter().any(|s| s.node == n) {
             return Err(FemError::InvalidModel(format!(
                 "retained node {n} is already supported"
             )));
         }
-        m.fix(n, DofSet::TRANSLATIONS);
+        let fixed = if numbering.has_rotations(n) {
+            DofSet::ALL
+        } else {
+            DofSet::TRANSLATIONS
+        };
+        m.fix(n, fixed);
     }
     if loads.iter().any(|l| !l.prescribed.is_empty()) {
         return Err(FemError::InvalidModel(
@@ -61,14 +69,24 @@ pub fn condense(
     let nf = red.n_free;
     let rdofs: Vec<(usize, Dof)> = retained
         .iter()
-        .flat_map(|&n| [(n, Dof::Ux), (n, Dof::Uy), (n, Dof::Uz)])
+        .flat_map(|&n| {
+            let mut v = vec![(n, Dof::Ux), (n, Dof::Uy), (n, Dof::Uz)];
+            if dofs.has_rotations(n) {
+                v.extend([(n, Dof::Rx), (n, Dof::Ry), (n, Dof::Rz)]);
+            }
+            v
+        })
         .collect();
     let nr = rdofs.len();
     // fixed index of each retained DOF, and the reverse map
     let mut col_of_fixed = vec![usize::MAX; red.n_fixed()];
     let mut wanted = vec![false; red.n_fixed()];
     for (j, &(n, d)) in rdofs.iter().enumerate() {
-        match red.roles[dofs.translation(n, d.index())] {
+        let full = match d.index() {
+            k @ 0..=2 => dofs.translation(n, k),
+            k => dofs.rotation(n, k - 3).expect("listed only where present"),
+        };
+        match red.roles[full] {
             Role::Fixed(p) => {
                 wanted[p] = true;
                 col_of_fixed[p] = j;
@@ -93,6 +111,12 @@ pub fn condense(
                 k[col_of_fixed[mrow - nf] * nr + j] += v;
             }
         }
+    }
+    // The coupling comes out of hash maps; fix the summation order so that condensing the
+    // same model twice gives bit-identical K* (a free body's K* is nearly singular, and
+    // reordered round-off would show up as 1e-9 differences in its solutions).
+    for col in &mut kcr {
+        col.sort_unstable_by_key(|&(row, _)| row);
     }
     // loads: f_C = T_fᵀ f, f_R = T_Rᵀ f
     let mut f_c = Vec::with_capacity(loads.len());
@@ -175,5 +199,30 @@ impl Condensed {
         );
         let mut s = self.system.solve(&self.model, &[lc])?;
         Ok(s.remove(0))
+    }
+
+    /// [`Self::recover`] for many (retained displacements, load case) pairs at once: one
+    /// multi-column solve with the one factorization, much cheaper than one solve each.
+    pub fn recover_many(
+        &mut self,
+        cases: &[(Vec<f64>, LoadCase)],
+    ) -> Result<Vec<Solution>, FemError> {
+        let lcs: Vec<LoadCase> = cases
+            .iter()
+            .map(|(u_retained, load)| {
+                let mut lc = load.clone();
+                lc.prescribed.extend(
+                    self.retained
+                        .iter()
+                        .zip(u_retained)
+                        .map(|(&(n, d), &v)| (n, d, v)),
+                );
+                lc
+            })
+            .collect();
+        if lcs.is_empty() {
+            return Ok(Vec::new());
+        }
+        self.system.solve(&self.model, &lcs)
     }
 }

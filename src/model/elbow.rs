@@ -67,6 +67,29 @@ impl SegmentMesh {
         surface_nodes(&self.mesh, &self.surface, |p| parts.contains(&p))
     }
 
+    /// Surface nodes of one body's bone (its cartilage excluded): where tendons attach.
+    pub fn bone_surface_nodes(&self, body: &str) -> Vec<usize> {
+        let m = &self.mesh;
+        surface_nodes(m, &self.surface, |p| {
+            m.parts[p].body == body && m.parts[p].tissue == Tissue::Bone
+        })
+    }
+
+    /// Every node of a bone element of the segment (surface and interior), sorted.
+    pub fn bone_nodes(&self) -> Vec<usize> {
+        let m = &self.mesh;
+        let mut nodes: Vec<usize> = m
+            .tets
+            .iter()
+            .zip(&m.tet_part)
+            .filter(|(_, &p)| m.parts[p].tissue == Tissue::Bone)
+            .flat_map(|(t, _)| t.iter().copied())
+            .collect();
+        nodes.sort_unstable();
+        nodes.dedup();
+        nodes
+    }
+
     /// Surface nodes of the cartilage of one body (empty if it has none).
     pub fn cartilage_surface_nodes(&self, body: &str) -> Vec<usize> {
         let m = &self.mesh;
@@ -119,30 +142,31 @@ impl ElbowMeshes {
             .pose_nodes(&self.forearm.mesh.nodes, flexion_rad(aperture_deg))
     }
 
-    /// The RBE2 spider of a muscle's insertion: forearm surface nodes of the insertion body
-    /// within max(`rod.insertion_radius_mm`, 2h) of the insertion point (forearm frame, so the
-    /// set is the same at every angle).
+    /// The RBE2 spider of a muscle's insertion: forearm bone surface nodes of the insertion
+    /// body within max(`rod.insertion_radius_mm`, 2h) of the insertion point (forearm frame, so
+    /// the set is the same at every angle). Bone only: a tendon inserts into bone, and a spider
+    /// on soft cartilage would carry the muscle force through an 8 MPa layer.
     pub fn insertion_nodes(&self, model: &ModelFile, muscle: Muscle) -> Vec<usize> {
         let Some(m) = model.muscle(muscle) else {
             return Vec::new();
         };
         let p = Point3::from(m.points.last().expect("validated path").at);
-        let surface = self.forearm.body_surface_nodes(&m.insertion_body);
+        let surface = self.forearm.bone_surface_nodes(&m.insertion_body);
         let r = model.rod.insertion_radius_mm.max(2.0 * self.h_mm);
         insertion_area(&self.forearm.mesh.nodes, &surface, p, r)
     }
 
-    /// Humerus surface nodes within max(`rod.insertion_radius_mm`, 2h) of a humerus-frame
+    /// Humerus bone surface nodes within max(`rod.insertion_radius_mm`, 2h) of a humerus-frame
     /// point (the humerus end of a rod), or the nearest one if none is that close.
     pub fn humerus_nodes_near(&self, model: &ModelFile, point_h: Point3<f64>) -> Vec<usize> {
-        let surface = self.upper_arm.body_surface_nodes("humerus");
+        let surface = self.upper_arm.bone_surface_nodes("humerus");
         let r = model.rod.insertion_radius_mm.max(2.0 * self.h_mm);
         insertion_area(&self.upper_arm.mesh.nodes, &surface, point_h, r)
     }
 
-    /// Radius surface nodes around the wrist point (where the load goes), same radius rule.
+    /// Radius bone surface nodes around the wrist point (where the load goes), same radius rule.
     pub fn wrist_nodes(&self, model: &ModelFile) -> Vec<usize> {
-        let surface = self.forearm.body_surface_nodes("radius");
+        let surface = self.forearm.bone_surface_nodes("radius");
         let r = model.rod.insertion_radius_mm.max(2.0 * self.h_mm);
         insertion_area(
             &self.forearm.mesh.nodes,
@@ -166,12 +190,14 @@ impl ElbowMeshes {
         )
     }
 
-    /// The two hinge points (medial, lateral) on the elbow axis with the articular surface
-    /// nodes of each side within `joint.hinge_radius_mm`.
+    /// The two hinge points (medial, lateral) on the elbow axis with the bone nodes of each
+    /// side within `joint.hinge_radius_mm`. Bone, not cartilage: an ideal hinge joins the bones
+    /// on the axis; spiders on the 8 MPa cartilage would make the "ideal" joint the softest part
+    /// of the arm (measured: 23 mm of wrist travel under 150 N at 94°).
     pub fn hinge_points(&self, model: &ModelFile) -> [HingePoint; 2] {
         let j = &model.joint;
-        let hum = self.upper_arm.all_cartilage_surface_nodes();
-        let fore = self.forearm.all_cartilage_surface_nodes();
+        let hum = self.upper_arm.bone_nodes();
+        let fore = self.forearm.bone_nodes();
         let make = |name: &'static str, offset: f64| {
             let along = self.kin.axis.into_inner() * offset;
             let world = self.kin.centre + along;

@@ -145,4 +145,21 @@ pub enum ModelError {
         /// Number of connected parts found.
         components: usize,
     },
+
+    /// The FE engine refused or failed a solve of the elbow (a mechanism, a bad spider, …).
+    #[error("FE solve of the elbow failed: {0}")]
+    Fem(#[from] crate::fem::FemError),
+
+    /// A spider (RBE2) found no free surface nodes to hold on to.
+    #[error("spider {spider:?} at {point:?} found no free surface nodes to attach to")]
+    EmptySpider {
+        /// Spider name.
+        spider: String,
+        /// Its independent point, segment frame, mm.
+        point: [f64; 3],
+    },
+
+    /// The requested computation needs another joint model.
+    #[error("{0}")]
+    JointModel(String),
 }

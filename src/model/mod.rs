@@ -17,6 +17,7 @@
 pub mod bones;
 pub mod elbow;
 pub mod error;
+pub mod fe;
 pub mod file;
 pub mod mass;
 pub mod mesher;

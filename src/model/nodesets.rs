@@ -227,9 +227,9 @@ pub struct HingePoint {
     /// Position: elbow centre + offset · axis (world = H; the same point in F coordinates is
     /// offset · axis, and it does not move with the pose).
     pub world: Point3<f64>,
-    /// Humeral cartilage surface nodes within the hinge radius.
+    /// Humerus bone nodes within the hinge radius.
     pub humerus_nodes: Vec<usize>,
-    /// Forearm cartilage surface nodes within the hinge radius (forearm-frame coordinates:
+    /// Forearm bone nodes within the hinge radius (forearm-frame coordinates:
     /// the distance to a point on the axis does not change with the pose).
     pub forearm_nodes: Vec<usize>,
 }

@@ -109,7 +109,7 @@ pub enum SweepFormat {
     responses(
         (status = 200, description = "The sweep table", content(
             (Sweep = "application/json"),
-            (String = "text/csv", example = "angle_deg,load_case,muscle,force_n,length_mm,moment_arm_mm\n44,flexors,long_biceps,244,373,\n"),
+            (String = "text/csv", example = "angle_deg,load_case,muscle,force_n,length_mm,moment_arm_mm,gravity_n,per_newton\n44,flexors,long_biceps,244,373,,17.15,1.627\n"),
         )),
         (status = 400, description = "Unknown parameter or format", body = Problem, content_type = "application/problem+json"),
         (status = 404, description = "Unknown dataset", body = Problem, content_type = "application/problem+json"),
@@ -159,13 +159,22 @@ fn accepts_csv(headers: &HeaderMap) -> bool {
 }
 
 fn sweep_csv(dataset: &Dataset) -> String {
-    let mut out = String::from("angle_deg,load_case,muscle,force_n,length_mm,moment_arm_mm\n");
+    let mut out = String::from(
+        "angle_deg,load_case,muscle,force_n,length_mm,moment_arm_mm,gravity_n,per_newton\n",
+    );
     for r in &dataset.rows {
         let arm = r.moment_arm_mm.map(|v| v.to_string()).unwrap_or_default();
         let _ = writeln!(
             out,
-            "{},{},{},{},{},{}",
-            r.angle_deg, r.load_case, r.muscle, r.force_n, r.length_mm, arm
+            "{},{},{},{},{},{},{},{}",
+            r.angle_deg,
+            r.load_case,
+            r.muscle,
+            r.force_n,
+            r.length_mm,
+            arm,
+            r.gravity_n,
+            r.per_newton
         );
     }
     out

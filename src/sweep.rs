@@ -1,0 +1,376 @@
+//! The design of experiment: a list of apertures × the paper's two load cases → a table of
+//! muscle forces (with gravity and per-newton parts), lengths and moment arms, plus the statics,
+//! joint reaction, wrist displacement and peak von Mises stress of every solve.
+//!
+//! With the hinge joint each segment is condensed once ([`crate::model::fe::CondensedElbow`])
+//! and every pose is then a small dense solve; the full stress fields of all poses come back in
+//! one multi-column solve per segment. With the paper's cartilage-tie joint every pose is a
+//! full sparse solve (the tie pairs change with the pose). Long work reports progress through
+//! [`Progress`], which may also stop it.
+//!
+//! Depends on `model` (and through it `fem`); never on HTTP, jobs or datasets.
+
+use std::collections::BTreeMap;
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+
+use crate::fem;
+use crate::model::fe::{CondensedPose, ElbowFe, PoseSolution, REFERENCE_LOAD_N};
+use crate::model::file::JointModel;
+use crate::model::{ModelError, ModelFile, MuscleGroup};
+use crate::muscles::Muscle;
+
+/// Bumped whenever the engine's results for the same inputs would change, so cached sweeps
+/// keyed by [`SweepSettings::cache_key`] are recomputed.
+pub const ENGINE_VERSION: u32 = 1;
+
+/// What to sweep.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SweepSettings {
+    /// Apertures, degrees.
+    pub angles_deg: Vec<f64>,
+    /// Mesh size, mm.
+    pub h_mm: f64,
+    /// Joint model.
+    pub joint: JointModel,
+    /// External wrist load of the table's forces, N (the paper: 150).
+    pub load_n: f64,
+    /// Load cases to run.
+    pub load_cases: Vec<MuscleGroup>,
+}
+
+impl SweepSettings {
+    /// The model file's own sweep: its angles, mesh size and joint, both load cases, 150 N.
+    pub fn of_model(file: &ModelFile) -> Self {
+        Self {
+            angles_deg: file.sweep.angles_deg.clone(),
+            h_mm: file.mesh.h_mm,
+            joint: file.joint.model,
+            load_n: REFERENCE_LOAD_N,
+            load_cases: vec![MuscleGroup::Flexors, MuscleGroup::Extensors],
+        }
+    }
+
+    /// A hash of the model and these settings (and the engine version): the key of cached
+    /// results.
+    pub fn cache_key(&self, file: &ModelFile) -> String {
+        let mut hasher = Sha256::new();
+        hasher.update(format!("engine {ENGINE_VERSION}\n"));
+        hasher.update(file.canonical_json());
+        hasher.update(serde_json::to_string(self).expect("settings serialize"));
+        hasher
+            .finalize()
+            .iter()
+            .map(|b| format!("{b:02x}"))
+            .collect()
+    }
+}
+
+/// Why a sweep stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    #[error("stopped during {stage}: {reason}")]
+    Interrupted { stage: String, reason: String },
+    #[error("invalid sweep settings: {0}")]
+    Settings(String),
+}
+
+/// Progress sink: called with a stage name and the overall fraction done (0–1); an error stops
+/// the sweep at that point.
+pub trait Progress: Sync {
+    fn report(&self, stage: &str, fraction: f64) -> Result<(), String>;
+}
+
+/// A progress sink that never stops anything.
+pub struct Silent;
+
+impl Progress for Silent {
+    fn report(&self, _stage: &str, _fraction: f64) -> Result<(), String> {
+        Ok(())
+    }
+}
+
+impl<F: Fn(&str, f64) -> Result<(), String> + Sync> Progress for F {
+    fn report(&self, stage: &str, fraction: f64) -> Result<(), String> {
+        self(stage, fraction)
+    }
+}
+
+fn step(progress: &dyn Progress, stage: &str, fraction: f64) -> Result<(), SweepError> {
+    progress
+        .report(stage, fraction.clamp(0.0, 1.0))
+        .map_err(|reason| SweepError::Interrupted {
+            stage: stage.to_string(),
+            reason,
+        })
+}
+
+/// One row of the table: one muscle at one angle in one load case.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SweepRow {
+    pub angle_deg: f64,
+    pub load_case: MuscleGroup,
+    pub muscle: Muscle,
+    /// Force with the reference load and gravity, N.
+    pub force_n: f64,
+    /// Force from gravity alone, N.
+    pub gravity_n: f64,
+    /// Force per newton of wrist load, N/N.
+    pub per_newton: f64,
+    pub length_mm: f64,
+    pub moment_arm_mm: f64,
+    /// Switched off in compression (tension only).
+    pub slack: bool,
+}
+
+/// Statics and field results of one solve.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SolveRecord {
+    pub angle_deg: f64,
+    pub load_case: MuscleGroup,
+    pub external_moment_nmm: f64,
+    pub muscle_moment_nmm: f64,
+    pub joint_moment_nmm: f64,
+    pub joint_reaction_n: [f64; 3],
+    pub wrist_displacement_mm: [f64; 3],
+    /// Largest nodal von Mises stress per body, MPa.
+    pub max_von_mises_mpa: BTreeMap<String, f64>,
+    pub relative_residual: f64,
+}
+
+/// Size and quality of the mesh a sweep ran on.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MeshSummary {
+    pub h_mm: f64,
+    pub nodes: usize,
+    pub tet10_elements: usize,
+    /// Elements over the paper's Jacobian limit 1 − J/J_ideal > 0.6.
+    pub elements_over_quality_limit: usize,
+    pub worst_quality: f64,
+}
+
+/// Wall-clock seconds per stage.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct SweepTimings {
+    pub meshing_s: f64,
+    pub factorizing_s: f64,
+    pub solving_s: f64,
+    pub recovering_s: f64,
+    pub total_s: f64,
+}
+
+/// A finished sweep.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SweepResult {
+    /// [`SweepSettings::cache_key`] of the inputs.
+    pub key: String,
+    pub model_name: String,
+    pub model_hash: String,
+    pub settings: SweepSettings,
+    pub mesh: MeshSummary,
+    /// Forearm mass (kg) and its centre of mass as a fraction of the elbow–wrist distance.
+    pub forearm_mass_kg: f64,
+    pub forearm_com_ratio: f64,
+    pub rows: Vec<SweepRow>,
+    pub solves: Vec<SolveRecord>,
+    pub timings: SweepTimings,
+}
+
+/// Runs the sweep of `settings` on `file`.
+pub fn run(
+    file: &ModelFile,
+    settings: &SweepSettings,
+    progress: &dyn Progress,
+) -> Result<SweepResult, SweepError> {
+    validate(settings)?;
+    let start = Instant::now();
+    let mut timings = SweepTimings::default();
+    step(progress, "meshing", 0.0)?;
+    let elbow = ElbowFe::build(file, settings.h_mm, settings.joint)?;
+    timings.meshing_s = start.elapsed().as_secs_f64();
+    let mesh = mesh_summary(&elbow);
+    step(progress, "assembling", 0.05)?;
+    let cases: Vec<(f64, MuscleGroup)> = settings
+        .load_cases
+        .iter()
+        .flat_map(|&g| settings.angles_deg.iter().map(move |&a| (a, g)))
+        .collect();
+    let (solutions, stresses) = match settings.joint {
+        JointModel::Hinge => solve_condensed(&elbow, settings, &cases, progress, &mut timings)?,
+        JointModel::CartilageTies => {
+            solve_each_in_full(&elbow, settings, &cases, progress, &mut timings)?
+        }
+    };
+    let (rows, solves) = tabulate(&solutions, stresses);
+    timings.total_s = start.elapsed().as_secs_f64();
+    step(progress, "done", 1.0)?;
+    Ok(SweepResult {
+        key: settings.cache_key(file),
+        model_name: file.name.clone(),
+        model_hash: file.model_hash(),
+        settings: settings.clone(),
+        mesh,
+        forearm_mass_kg: elbow.forearm.mass_kg,
+        forearm_com_ratio: forearm_com_ratio(&elbow),
+        rows,
+        solves,
+        timings,
+    })
+}
+
+fn validate(settings: &SweepSettings) -> Result<(), SweepError> {
+    if settings.angles_deg.is_empty() {
+        return Err(SweepError::Settings("no angles".into()));
+    }
+    if let Some(a) = settings
+        .angles_deg
+        .iter()
+        .find(|a| !(a.is_finite() && (0.0..=180.0).contains(*a)))
+    {
+        return Err(SweepError::Settings(format!(
+            "angle {a} is not an aperture in 0–180°"
+        )));
+    }
+    if settings.load_cases.is_empty() {
+        return Err(SweepError::Settings("no load case".into()));
+    }
+    if !(settings.load_n.is_finite() && settings.load_n >= 0.0) {
+        return Err(SweepError::Settings(format!(
+            "load {} N is not a load",
+            settings.load_n
+        )));
+    }
+    Ok(())
+}
+
+type Solved = (Vec<PoseSolution>, Vec<BTreeMap<String, f64>>);
+
+fn solve_condensed(
+    elbow: &ElbowFe,
+    settings: &SweepSettings,
+    cases: &[(f64, MuscleGroup)],
+    progress: &dyn Progress,
+    timings: &mut SweepTimings,
+) -> Result<Solved, SweepError> {
+    let t = Instant::now();
+    step(progress, "factorizing", 0.1)?;
+    let mut condensed = elbow.condense(fem::SolverOptions::default())?;
+    timings.factorizing_s = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let mut solutions = Vec::with_capacity(cases.len());
+    let mut poses: Vec<CondensedPose> = Vec::with_capacity(cases.len());
+    for (i, &(angle, group)) in cases.iter().enumerate() {
+        step(
+            progress,
+            "solving",
+            0.6 + 0.1 * i as f64 / cases.len() as f64,
+        )?;
+        let (solution, pose) = condensed.solve(angle, group, settings.load_n)?;
+        solutions.push(solution);
+        poses.push(pose);
+    }
+    timings.solving_s = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    step(progress, "recovering", 0.7)?;
+    let stresses = condensed.recover_stresses(&poses)?;
+    timings.recovering_s = t.elapsed().as_secs_f64();
+    Ok((solutions, stresses))
+}
+
+fn solve_each_in_full(
+    elbow: &ElbowFe,
+    settings: &SweepSettings,
+    cases: &[(f64, MuscleGroup)],
+    progress: &dyn Progress,
+    timings: &mut SweepTimings,
+) -> Result<Solved, SweepError> {
+    let t = Instant::now();
+    let mut solutions = Vec::with_capacity(cases.len());
+    let mut stresses = Vec::with_capacity(cases.len());
+    for (i, &(angle, group)) in cases.iter().enumerate() {
+        step(
+            progress,
+            "solving",
+            0.1 + 0.9 * i as f64 / cases.len() as f64,
+        )?;
+        let (solution, pose) =
+            elbow.solve_full(angle, group, settings.load_n, fem::SolverOptions::default())?;
+        let field = fem::recover::stresses(&pose.model, &pose.combined);
+        let mut maxima = BTreeMap::new();
+        let bodies: Vec<&String> = elbow
+            .upper
+            .block_bodies
+            .iter()
+            .chain(&elbow.forearm.block_bodies)
+            .collect();
+        for (block, max) in field.block_max.iter().enumerate() {
+            let entry = maxima.entry(bodies[block].clone()).or_insert(0.0_f64);
+            *entry = entry.max(max.max_nodal);
+        }
+        solutions.push(solution);
+        stresses.push(maxima);
+    }
+    timings.solving_s = t.elapsed().as_secs_f64();
+    Ok((solutions, stresses))
+}
+
+fn tabulate(
+    solutions: &[PoseSolution],
+    stresses: Vec<BTreeMap<String, f64>>,
+) -> (Vec<SweepRow>, Vec<SolveRecord>) {
+    let mut rows = Vec::new();
+    let mut solves = Vec::new();
+    for (s, max_von_mises_mpa) in solutions.iter().zip(stresses) {
+        for m in &s.muscles {
+            rows.push(SweepRow {
+                angle_deg: s.aperture_deg,
+                load_case: s.load_case,
+                muscle: m.muscle,
+                force_n: m.force_n,
+                gravity_n: m.gravity_n,
+                per_newton: m.per_newton,
+                length_mm: m.length_mm,
+                moment_arm_mm: m.moment_arm_mm,
+                slack: m.slack,
+            });
+        }
+        solves.push(SolveRecord {
+            angle_deg: s.aperture_deg,
+            load_case: s.load_case,
+            external_moment_nmm: s.balance.external_moment_nmm,
+            muscle_moment_nmm: s.balance.muscle_moment_nmm,
+            joint_moment_nmm: s.balance.joint_moment_nmm,
+            joint_reaction_n: s.joint_reaction_n,
+            wrist_displacement_mm: s.wrist_displacement_mm,
+            max_von_mises_mpa,
+            relative_residual: s.relative_residual,
+        });
+    }
+    (rows, solves)
+}
+
+fn mesh_summary(elbow: &ElbowFe) -> MeshSummary {
+    let quality: Vec<_> = fem::quality::summary(&elbow.upper.fem)
+        .into_iter()
+        .chain(fem::quality::summary(&elbow.forearm.fem))
+        .collect();
+    MeshSummary {
+        h_mm: elbow.meshes.h_mm,
+        nodes: elbow.upper.mesh_nodes + elbow.forearm.mesh_nodes,
+        tet10_elements: quality.iter().map(|q| q.elements).sum(),
+        elements_over_quality_limit: quality.iter().map(|q| q.above_limit).sum(),
+        worst_quality: quality.iter().map(|q| q.worst).fold(0.0, f64::max),
+    }
+}
+
+/// a/b of the paper's Eq. 6: the forearm's centre of mass projected on the elbow–wrist line,
+/// as a fraction of the elbow–wrist distance (forearm frame).
+fn forearm_com_ratio(elbow: &ElbowFe) -> f64 {
+    let wrist = nalgebra::Vector3::from(elbow.file.wrist_f);
+    let com = elbow.forearm.centre_of_mass.coords;
+    com.dot(&wrist) / wrist.norm_squared()
+}

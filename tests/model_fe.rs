@@ -1,0 +1,203 @@
+//! The elbow on the FE engine, checked against independent answers:
+//! - the condensed and the fully assembled model give the same rod forces (Guyan is exact);
+//! - every solve closes its statics about the elbow axis (DESIGN.md; acceptance: 0.5%);
+//! - support reactions balance the applied loads, forces and moments;
+//! - with near-rigid bones the hinge model reproduces the closed form of a rigid forearm on a
+//!   pin: F_i = k_i·r_i·M / Σ_j k_j·r_j², k_i = EA/L_path,i;
+//! - a muscle that would push is switched off and the statics still close.
+
+use elbow_effort::fem::{self, SolverOptions};
+use elbow_effort::model::fe::{load_direction, ElbowFe};
+use elbow_effort::model::file::JointModel;
+use elbow_effort::model::{ModelFile, MuscleGroup};
+
+/// Coarse enough for quick tests; every check here is mesh-independent by construction.
+const H_MM: f64 = 6.0;
+
+fn elbow(file: &ModelFile) -> ElbowFe {
+    ElbowFe::build(file, H_MM, JointModel::Hinge).expect("the default model builds")
+}
+
+#[test]
+fn condensed_and_full_solves_give_the_same_forces() {
+    let file = ModelFile::default_model();
+    let elbow = elbow(&file);
+    let condensed = elbow.condense(SolverOptions::default()).unwrap();
+    for (angle, group) in [
+        (74.0, MuscleGroup::Flexors),
+        (124.0, MuscleGroup::Extensors),
+    ] {
+        let (fast, _) = condensed.solve(angle, group, 150.0).unwrap();
+        let (full, _) = elbow
+            .solve_full(angle, group, 150.0, SolverOptions::default())
+            .unwrap();
+        for (a, b) in fast.muscles.iter().zip(&full.muscles) {
+            assert_eq!(a.muscle, b.muscle);
+            let rel = (a.force_n - b.force_n).abs() / b.force_n.abs().max(1.0);
+            // Both are direct solves of the same equations; the bound is round-off (residuals
+            // ≈ 1e-10), far below any modelling effect.
+            assert!(
+                rel < 1e-7,
+                "{angle}° {}: condensed {} vs full {}",
+                a.muscle,
+                a.force_n,
+                b.force_n
+            );
+            assert!((a.per_newton - b.per_newton).abs() < 1e-7 * b.per_newton.abs().max(1e-3));
+        }
+        let (ua, ub) = (fast.wrist_displacement_mm, full.wrist_displacement_mm);
+        for k in 0..3 {
+            assert!(
+                (ua[k] - ub[k]).abs() < 1e-6 * ub[k].abs().max(1.0),
+                "wrist {ua:?} vs {ub:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn every_pose_closes_its_statics_about_the_elbow_axis() {
+    let file = ModelFile::default_model();
+    let elbow = elbow(&file);
+    let condensed = elbow.condense(SolverOptions::default()).unwrap();
+    for group in MuscleGroup::ALL {
+        for angle in [44.0, 84.0, 124.0, 164.0] {
+            let (s, _) = condensed.solve(angle, group, 150.0).unwrap();
+            let b = s.balance;
+            assert!(b.relative_error() < 0.005, "{angle}° {group}: {b:?}");
+            // A hinge carries no moment about its own axis.
+            assert!(
+                b.joint_moment_nmm.abs() < 1e-6 * b.external_moment_nmm.abs(),
+                "{b:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn support_reactions_balance_the_applied_loads() {
+    let file = ModelFile::default_model();
+    let elbow = elbow(&file);
+    let full = elbow.full_model(94.0, MuscleGroup::Flexors);
+    let load = fem::LoadCase::named("combined")
+        .with_gravity(file.gravity_mm_s2)
+        .with_force(full.wrist, {
+            let d = load_direction(MuscleGroup::Flexors) * 150.0;
+            [d.x, d.y, d.z]
+        });
+    let mut system = fem::System::new(&full.model, SolverOptions::default()).unwrap();
+    let solution = system
+        .solve(&full.model, std::slice::from_ref(&load))
+        .unwrap()
+        .remove(0);
+    let r = fem::recover::residual_forces(&full.model, &system, &load, &solution).unwrap();
+    let reactions = fem::recover::support_reactions(&full.model, &system, &r);
+    let origin = [0.0; 3];
+    let held = fem::recover::total_reaction(&full.model, &reactions, origin);
+    let applied = fem::recover::applied_resultant(&full.model, &system, &load, origin).unwrap();
+    let scale: f64 = applied.force.iter().map(|f| f * f).sum::<f64>().sqrt();
+    let moment_scale: f64 = applied.moment.iter().map(|m| m * m).sum::<f64>().sqrt();
+    for k in 0..3 {
+        assert!(
+            (held.force[k] + applied.force[k]).abs() < 1e-8 * scale,
+            "force {held:?} vs {applied:?}"
+        );
+        assert!(
+            (held.moment[k] + applied.moment[k]).abs() < 1e-8 * moment_scale,
+            "moment"
+        );
+    }
+    // 2.5 kg forearm + 4.3 kg upper arm + 150 N: the applied vertical force is exactly that.
+    let expected = -(150.0 + 6.8e-3 * 9810.0);
+    assert!(
+        (applied.force[1] - expected).abs() < 1e-9 * expected.abs(),
+        "{}",
+        applied.force[1]
+    );
+}
+
+#[test]
+fn near_rigid_bones_reproduce_the_pin_joint_closed_form() {
+    let mut file = ModelFile::default_model();
+    // Bones 10⁴ times stiffer: the forearm is a rigid lever on the hinge, and the only
+    // compliance left is the muscles'.
+    file.materials.bone.young_mpa *= 1e4;
+    let elbow = elbow(&file);
+    let condensed = elbow.condense(SolverOptions::default()).unwrap();
+    let ea = file.rod.young_mpa * file.rod.area_mm2;
+    for (angle, group) in [
+        (64.0, MuscleGroup::Flexors),
+        (104.0, MuscleGroup::Flexors),
+        (94.0, MuscleGroup::Extensors),
+    ] {
+        let (s, _) = condensed.solve(angle, group, 150.0).unwrap();
+        let m = s.balance.external_moment_nmm;
+        let sum_kr2: f64 = s
+            .muscles
+            .iter()
+            .map(|f| ea / f.length_mm * f.moment_arm_mm.powi(2))
+            .sum();
+        for f in &s.muscles {
+            let closed_form = ea / f.length_mm * f.moment_arm_mm * m / sum_kr2;
+            let rel = (f.force_n - closed_form).abs() / closed_form.abs();
+            assert!(
+                rel < 0.01,
+                "{angle}° {}: FE {} vs rigid-lever {}",
+                f.muscle,
+                f.force_n,
+                closed_form
+            );
+        }
+    }
+}
+
+#[test]
+fn a_muscle_that_would_push_is_switched_off_and_statics_still_close() {
+    // Move the brachioradialis' humerus point behind and below the elbow: its line then passes
+    // under the axis (an extensor's arm) while it sits in the flexor model, so under the
+    // downward load it would be compressed — a rod may not push.
+    let mut file = ModelFile::default_model();
+    let brd = file
+        .muscles
+        .iter_mut()
+        .find(|m| m.id == "brachioradialis")
+        .unwrap();
+    brd.points[0].at = [-60.0, -330.0, 2.2];
+    let elbow = elbow(&file);
+    let condensed = elbow.condense(SolverOptions::default()).unwrap();
+    let (s, _) = condensed.solve(94.0, MuscleGroup::Flexors, 150.0).unwrap();
+    let brd = s
+        .muscles
+        .iter()
+        .find(|m| m.muscle == elbow_effort::muscles::Muscle::Brachioradialis)
+        .unwrap();
+    assert!(
+        brd.moment_arm_mm < 0.0,
+        "an extensor's arm: {}",
+        brd.moment_arm_mm
+    );
+    assert!(brd.slack && brd.force_n == 0.0, "{brd:?}");
+    assert!(s.muscles.iter().all(|m| m.force_n >= 0.0));
+    assert!(s.balance.relative_error() < 0.005, "{:?}", s.balance);
+    // The full model agrees on who is slack and on the forces of the others.
+    let (full, _) = elbow
+        .solve_full(94.0, MuscleGroup::Flexors, 150.0, SolverOptions::default())
+        .unwrap();
+    for (a, b) in s.muscles.iter().zip(&full.muscles) {
+        assert_eq!(a.slack, b.slack);
+        assert!((a.force_n - b.force_n).abs() < 1e-6 * b.force_n.abs().max(1.0));
+    }
+}
+
+#[test]
+fn a_load_case_with_every_muscle_slack_is_a_clear_error() {
+    // 5 N upward is less than the forearm's weight at the wrist: the triceps would have to
+    // push, every one is switched off, and nothing holds the forearm about the hinge.
+    let file = ModelFile::default_model();
+    let elbow = elbow(&file);
+    let condensed = elbow.condense(SolverOptions::default()).unwrap();
+    let err = condensed
+        .solve(94.0, MuscleGroup::Extensors, 5.0)
+        .unwrap_err();
+    assert!(err.to_string().contains("mechanism"), "{err}");
+}
