@@ -305,6 +305,67 @@ fn sweep_table(r: &crate::sweep::SweepResult) -> String {
     out
 }
 
+/// `elbow-effort compare`: our sweep beside the paper's Table 2 — force and length of the five
+/// muscles the paper reports at its 13 angles, with the differences — as a Markdown table.
+pub fn compare(args: &crate::config::CompareArgs) -> Result<String, String> {
+    let text = match &args.sweep {
+        Some(path) => std::fs::read_to_string(path)
+            .map_err(|e| format!("cannot read {}: {e}", path.display()))?,
+        None => crate::dataset::fe::FE_FIXTURE_JSON.to_string(),
+    };
+    let fixture: crate::dataset::fe::FeFixture =
+        serde_json::from_str(&text).map_err(|e| format!("not a sweep file: {e}"))?;
+    let ours = &fixture.sweep;
+    let paper = paper_dataset().map_err(|e| e.to_string())?;
+    let mut out = String::new();
+    let muscles = &paper.info.muscles;
+    let _ = write!(out, "| α (°) |");
+    for m in muscles {
+        let _ = write!(
+            out,
+            " {} force N: ours / paper (Δ) | length mm: ours / paper (Δ) |",
+            m.display_name()
+        );
+    }
+    out.push('\n');
+    let _ = writeln!(out, "|---|{}", "---|---|".repeat(muscles.len()));
+    for &angle in &paper.info.angles_deg {
+        let _ = write!(out, "| {angle} |");
+        for m in muscles {
+            let theirs = paper
+                .rows
+                .iter()
+                .find(|r| r.muscle == *m && r.angle_deg == angle);
+            let mine = ours
+                .rows
+                .iter()
+                .find(|r| r.muscle == *m && r.angle_deg == angle);
+            match (mine, theirs) {
+                (Some(a), Some(b)) => {
+                    let _ = write!(
+                        out,
+                        " {:.0} / {:.0} ({:+.0}) | {:.0} / {:.0} ({:+.0}) |",
+                        a.force_n,
+                        b.force_n,
+                        a.force_n - b.force_n,
+                        a.length_mm,
+                        b.length_mm,
+                        a.length_mm - b.length_mm
+                    );
+                }
+                _ => out.push_str(" – | – |"),
+            }
+        }
+        out.push('\n');
+    }
+    let _ = write!(
+        out,
+        "\nOurs: {} (h = {} mm, {:?} joint, {} N at the wrist with gravity). Paper: Table 2 (150 N \"including forearm mass\").",
+        ours.model_name, ours.settings.h_mm, ours.settings.joint, ours.settings.load_n
+    );
+    Ok(out)
+}
+
 /// `elbow-effort verify`: the FE verification cases (the same functions the tests assert on);
 /// an error — so a non-zero exit — when any fails, with the report still printed.
 pub fn verify(args: &crate::config::VerifyArgs) -> Result<String, String> {

@@ -28,6 +28,9 @@ pub enum Command {
     /// Run the FE sweep (angles × both load cases) offline, with a progress bar, and write it
     /// in the fixture format.
     Sweep(SweepArgs),
+    /// Print our FE sweep beside the paper's Table 2 (forces and lengths, Markdown), as
+    /// docs/MODEL.md quotes it.
+    Compare(CompareArgs),
     /// Run the FE verification manual (patch tests, bars, cantilever, RBE2, equilibrium, …)
     /// against closed-form answers; exit non-zero if any case fails.
     Verify(VerifyArgs),
@@ -181,4 +184,11 @@ pub struct SweepArgs {
     /// Print the sweep JSON instead of the table.
     #[arg(long)]
     pub json: bool,
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct CompareArgs {
+    /// A sweep file written by `sweep --out` (default: the shipped fixtures/fe_sweep.json).
+    #[arg(long)]
+    pub sweep: Option<std::path::PathBuf>,
 }

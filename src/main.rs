@@ -27,6 +27,7 @@ fn main() -> ExitCode {
         Command::Healthcheck(args) => cli::healthcheck(&args),
         Command::Verify(args) => cli::verify(&args),
         Command::Sweep(args) => cli::sweep(&args),
+        Command::Compare(args) => cli::compare(&args),
     };
     match outcome {
         Ok(text) => {

@@ -113,6 +113,80 @@ async fn the_binary_answers_the_papers_worked_example_over_a_socket() {
 }
 
 #[tokio::test]
+async fn the_binary_serves_every_muscle_from_the_fe_dataset_by_default() {
+    let server = Server::start();
+    let client = reqwest::Client::new();
+    wait_ready(&client, &server.base).await;
+    let datasets: serde_json::Value = client
+        .get(format!("{}/datasets", server.base))
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    assert_eq!(datasets["default"], "fe");
+    let fe = datasets["datasets"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|d| d["id"] == "fe")
+        .unwrap();
+    assert_eq!(fe["muscles"].as_array().unwrap().len(), 7);
+    for muscle in [
+        "long_biceps",
+        "short_biceps",
+        "brachialis",
+        "brachioradialis",
+        "long_triceps",
+        "lateral_triceps",
+        "medial_triceps",
+    ] {
+        let body: serde_json::Value = client
+            .get(format!(
+                "{}/effort?muscle={muscle}&angle=104&load=150",
+                server.base
+            ))
+            .send()
+            .await
+            .unwrap()
+            .json()
+            .await
+            .unwrap();
+        assert_eq!(body["dataset"], "fe", "{body}");
+        let effort = body["effort_n"].as_f64().unwrap();
+        let [lo, hi] = [
+            body["ci95_n"][0].as_f64().unwrap(),
+            body["ci95_n"][1].as_f64().unwrap(),
+        ];
+        assert!(
+            effort > 0.0 && lo <= effort && effort <= hi,
+            "{muscle}: {body}"
+        );
+    }
+    // The sweep endpoint carries the table and the statics of every solve.
+    let sweep: serde_json::Value = client
+        .get(format!("{}/datasets/fe/sweep", server.base))
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    assert_eq!(sweep["rows"].as_array().unwrap().len(), 13 * 7);
+    let balance = sweep["balance"].as_array().unwrap();
+    assert_eq!(balance.len(), 26);
+    for b in balance {
+        let (e, m, j) = (
+            b["external_moment_nmm"].as_f64().unwrap(),
+            b["muscle_moment_nmm"].as_f64().unwrap(),
+            b["joint_moment_nmm"].as_f64().unwrap(),
+        );
+        assert!(((m + j) - e).abs() < 0.005 * e.abs(), "{b}");
+    }
+}
+
+#[tokio::test]
 async fn the_router_serves_over_a_loopback_socket() {
     let state = elbow_effort::http::AppState::new(elbow_effort::cli::offline_registry().unwrap());
     state.mark_ready();

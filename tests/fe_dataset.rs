@@ -114,3 +114,47 @@ fn the_linear_split_rebuilds_the_table_forces() {
         );
     }
 }
+
+#[test]
+fn a_stale_fixture_is_recomputed_then_cached_and_reused() {
+    use elbow_effort::dataset::fe::{sweep_from_fixture_cache_or_engine, FeOrigin};
+    let file = ModelFile::default_model();
+    // Another mesh size, two angles: the shipped fixture's key cannot match.
+    let settings = SweepSettings {
+        h_mm: 8.0,
+        angles_deg: vec![60.0, 120.0],
+        ..SweepSettings::of_model(&file)
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let stages = std::sync::Mutex::new(Vec::<String>::new());
+    let record = |stage: &str, _fraction: f64| -> Result<(), String> {
+        stages.lock().unwrap().push(stage.to_string());
+        Ok(())
+    };
+    let (first, origin) =
+        sweep_from_fixture_cache_or_engine(&file, &settings, FE_FIXTURE_JSON, dir.path(), &record)
+            .unwrap();
+    let FeOrigin::Computed(path) = origin else {
+        panic!("expected a computation, got {origin:?}")
+    };
+    assert!(
+        path.exists(),
+        "the computed sweep is cached at {}",
+        path.display()
+    );
+    assert!(
+        stages.lock().unwrap().iter().any(|s| s == "factorizing"),
+        "progress was reported"
+    );
+    let (second, origin) = sweep_from_fixture_cache_or_engine(
+        &file,
+        &settings,
+        FE_FIXTURE_JSON,
+        dir.path(),
+        &sweep::Silent,
+    )
+    .unwrap();
+    assert_eq!(origin, FeOrigin::Cache(path));
+    assert_eq!(first.rows, second.rows);
+    assert_eq!(first.rows.len(), 2 * 7);
+}

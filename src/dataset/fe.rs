@@ -170,8 +170,20 @@ pub fn startup_sweep(
 ) -> Result<(SweepResult, FeOrigin), FeStartupError> {
     let file = ModelFile::default_model();
     let settings = SweepSettings::of_model(&file);
-    let key = settings.cache_key(&file);
-    if let Some(sweep) = matching_sweep(FE_FIXTURE_JSON, &key) {
+    sweep_from_fixture_cache_or_engine(&file, &settings, FE_FIXTURE_JSON, data_dir, progress)
+}
+
+/// A sweep of `file` with `settings`: from `fixture` when its key matches, else from the
+/// data-dir cache, else computed and cached.
+pub fn sweep_from_fixture_cache_or_engine(
+    file: &ModelFile,
+    settings: &SweepSettings,
+    fixture: &str,
+    data_dir: &Path,
+    progress: &dyn Progress,
+) -> Result<(SweepResult, FeOrigin), FeStartupError> {
+    let key = settings.cache_key(file);
+    if let Some(sweep) = matching_sweep(fixture, &key) {
         return Ok((sweep, FeOrigin::Fixture));
     }
     let path = cache_path(data_dir, &key);
@@ -181,7 +193,7 @@ pub fn startup_sweep(
     {
         return Ok((sweep, FeOrigin::Cache(path)));
     }
-    let sweep = sweep::run(&file, &settings, progress)?;
+    let sweep = sweep::run(file, settings, progress)?;
     write_atomically(&path, &fixture_json(&sweep)?).map_err(|source| FeStartupError::Cache {
         path: path.display().to_string(),
         source,

@@ -338,7 +338,17 @@ fn fit_muscle(spec: &DatasetSpec, series: &MuscleSeries) -> Result<MuscleFit, Fi
             values.push(w * per_newton);
         }
     }
-    let surface = PolynomialSurface::fit(&grid_angles, &loads, &values, &EQ12_TERMS)?;
+    // Eq. 12 needs five distinct angles for its α⁴ term; a shorter job-made sweep keeps the
+    // terms its angles can determine (powers of α below their count).
+    let mut distinct = angles.clone();
+    distinct.sort_by(f64::total_cmp);
+    distinct.dedup();
+    let terms: Vec<(usize, usize)> = EQ12_TERMS
+        .iter()
+        .copied()
+        .filter(|&(i, _)| i < distinct.len())
+        .collect();
+    let surface = PolynomialSurface::fit(&grid_angles, &loads, &values, &terms)?;
     Ok(MuscleFit {
         curve,
         response,
