@@ -33,10 +33,11 @@ fn the_fixture_is_what_the_engine_computes() {
             (a.angle_deg, a.muscle, a.load_case),
             (b.angle_deg, b.muscle, b.load_case)
         );
-        // The engine is deterministic (fixed summation orders), so this is tight.
+        // Sequential runs are bit-identical; sweeps running concurrently in one process (as the
+        // tests here do) can get other METIS orderings and differ by round-off (seen: 4e-11).
         let rel = (a.force_n - b.force_n).abs() / b.force_n.abs().max(1.0);
         assert!(
-            rel < 1e-12,
+            rel < 1e-9,
             "{} {}°: {} vs shipped {}",
             a.muscle,
             a.angle_deg,
