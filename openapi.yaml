@@ -277,6 +277,194 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/Health'
+  /jobs:
+    get:
+      tags:
+      - jobs
+      summary: List jobs
+      operationId: list_jobs
+      parameters:
+      - name: state
+        in: query
+        description: Only jobs in this state.
+        required: false
+        schema:
+          type: string
+          description: Job states.
+          enum:
+          - queued
+          - running
+          - succeeded
+          - failed
+          - cancelled
+      - name: kind
+        in: query
+        description: Only jobs of this kind.
+        required: false
+        schema:
+          type: string
+          description: Job kinds.
+          enum:
+          - solve
+          - sweep
+      - name: limit
+        in: query
+        description: Page size, 1–500 (default 50).
+        required: false
+        schema:
+          type: integer
+          format: int32
+          maximum: 500
+          minimum: 1
+      - name: cursor
+        in: query
+        description: '`next_cursor` of the previous page.'
+        required: false
+        schema:
+          type: string
+      responses:
+        '200':
+          description: A page of jobs, newest first
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/JobList'
+        '400':
+          description: Bad filter, limit or cursor
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /jobs/{id}:
+    get:
+      tags:
+      - jobs
+      summary: A job's state and progress
+      operationId: get_job
+      parameters:
+      - name: id
+        in: path
+        description: Job id
+        required: true
+        schema:
+          type: string
+      responses:
+        '200':
+          description: The job
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Job'
+        '404':
+          description: Unknown job
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+    delete:
+      tags:
+      - jobs
+      summary: Cancel a job
+      description: |-
+        A queued job never runs (200, cancelled); a running one stops at its next checkpoint (202,
+        `cancel_requested`); a finished one cannot be cancelled (409).
+      operationId: cancel_job
+      parameters:
+      - name: id
+        in: path
+        description: Job id
+        required: true
+        schema:
+          type: string
+      responses:
+        '200':
+          description: Cancelled
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Job'
+        '202':
+          description: 'Running: it stops at its next checkpoint'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Job'
+        '404':
+          description: Unknown job
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '409':
+          description: Already finished
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /jobs/{id}/result:
+    get:
+      tags:
+      - jobs
+      summary: A finished job's result
+      operationId: get_result
+      parameters:
+      - name: id
+        in: path
+        description: Job id
+        required: true
+        schema:
+          type: string
+      responses:
+        '200':
+          description: 'A solve''s rows and balance, or a sweep''s `{"dataset": id}`'
+          content:
+            application/json:
+              schema:
+                type: object
+        '404':
+          description: Unknown job
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '409':
+          description: The job has not succeeded (yet)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /jobs/{id}/result.vtu:
+    get:
+      tags:
+      - jobs
+      summary: A solve's field for ParaView
+      operationId: get_vtu
+      parameters:
+      - name: id
+        in: path
+        description: Job id
+        required: true
+        schema:
+          type: string
+      responses:
+        '200':
+          description: 'VTK XML unstructured grid: displacement, von Mises, rod forces'
+          content:
+            application/xml:
+              schema:
+                type: string
+        '404':
+          description: Unknown job, or a job without a field (sweeps)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '409':
+          description: The job has not succeeded (yet)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /metrics:
     get:
       tags:
@@ -334,6 +522,179 @@ paths:
                 $ref: '#/components/schemas/Health'
         '503':
           description: Still loading or computing the start-up datasets
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /solve:
+    post:
+      tags:
+      - jobs
+      summary: Run one FE configuration in the background
+      description: |-
+        Angle(s), load, direction and model overrides; answers 202 with `Location: /jobs/{id}`.
+        The result carries the sweep's rows and balance for the configuration(s), with per-bone peak
+        von Mises stress, joint reaction and wrist displacement; `result.vtu` the first one's field.
+      operationId: post_solve
+      parameters:
+      - name: wait
+        in: query
+        description: |-
+          Seconds to wait for the job to finish before answering (0–60); then 200 with the result,
+          or 202 if it is still going.
+        required: false
+        schema:
+          type: number
+          format: double
+          maximum: 60
+          minimum: 0
+      - name: Idempotency-Key
+        in: header
+        description: Any 1–255 visible ASCII characters chosen by the client.
+        required: false
+        schema:
+          type:
+          - string
+          - 'null'
+          pattern: ^[\x21-\x7E]{1,255}$
+      requestBody:
+        description: What to solve
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/SolveRequest'
+        required: true
+      responses:
+        '200':
+          description: 'Finished within `wait`: the job with its result'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/JobWithResult'
+        '202':
+          description: Queued or running; follow `Location`
+          headers:
+            Location:
+              schema:
+                type: string
+              description: /jobs/{id}
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Job'
+        '400':
+          description: Malformed body or parameter
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: Body is not JSON
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Out of range (angle, load, h, overrides; h too small for memory) or an idempotency key reused with another body
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Job queue full (see Retry-After)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+                format: int64
+                minimum: 0
+              description: Seconds
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /sweeps:
+    post:
+      tags:
+      - jobs
+      summary: Run a full sweep in the background; on success it becomes a dataset
+      description: |-
+        Same body as `/solve`; `angles` defaults to the paper's 13. The result is
+        `{"dataset": "<id>"}`, which `/effort?dataset=<id>` and `/datasets/<id>/…` then serve.
+      operationId: post_sweeps
+      parameters:
+      - name: wait
+        in: query
+        description: |-
+          Seconds to wait for the job to finish before answering (0–60); then 200 with the result,
+          or 202 if it is still going.
+        required: false
+        schema:
+          type: number
+          format: double
+          maximum: 60
+          minimum: 0
+      - name: Idempotency-Key
+        in: header
+        description: Any 1–255 visible ASCII characters chosen by the client.
+        required: false
+        schema:
+          type:
+          - string
+          - 'null'
+          pattern: ^[\x21-\x7E]{1,255}$
+      requestBody:
+        description: What to sweep
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/SolveRequest'
+        required: true
+      responses:
+        '200':
+          description: 'Finished within `wait`: the job with its result'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/JobWithResult'
+        '202':
+          description: Queued or running; follow `Location`
+          headers:
+            Location:
+              schema:
+                type: string
+              description: /jobs/{id}
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Job'
+        '400':
+          description: Malformed body or parameter
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: Body is not JSON
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Out of range, or an idempotency key reused with another body
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: Job queue full (see Retry-After)
+          headers:
+            Retry-After:
+              schema:
+                type: integer
+                format: int64
+                minimum: 0
+              description: Seconds
           content:
             application/problem+json:
               schema:
@@ -568,6 +929,13 @@ components:
           - string
           - 'null'
           description: The dataset `/effort` uses when none is named.
+    Direction:
+      type: string
+      description: 'Load direction(s) of a solve: the paper''s two models.'
+      enum:
+      - down
+      - up
+      - both
     Effort:
       type: object
       description: The answer for one muscle, in DESIGN.md's shape.
@@ -666,6 +1034,102 @@ components:
         status:
           type: string
           description: '`ok` when the process serves requests; `ready` when it can answer effort queries.'
+    Job:
+      type: object
+      description: A job as the API shows it.
+      required:
+      - id
+      - kind
+      - state
+      - progress
+      - created_at
+      - cancel_requested
+      - attempts
+      properties:
+        attempts:
+          type: integer
+          format: int32
+          description: Runs started and not handed back cleanly (a crash restarts the job).
+          minimum: 0
+        cancel_requested:
+          type: boolean
+          description: A cancel was asked for while it ran; it stops at its next checkpoint.
+        created_at:
+          type: string
+          description: RFC 3339 UTC timestamps.
+        error:
+          type:
+          - string
+          - 'null'
+          description: Why the job failed.
+        finished_at:
+          type:
+          - string
+          - 'null'
+        id:
+          type: string
+        kind:
+          type: string
+          description: Job kinds.
+          enum:
+          - solve
+          - sweep
+        progress:
+          type: number
+          format: double
+          description: Fraction done, 0–1.
+          maximum: 1
+          minimum: 0
+        stage:
+          type:
+          - string
+          - 'null'
+          description: 'Current stage: meshing, assembling, factorizing, solving, recovering, fitting, storing.'
+        started_at:
+          type:
+          - string
+          - 'null'
+        state:
+          type: string
+          description: Job states.
+          enum:
+          - queued
+          - running
+          - succeeded
+          - failed
+          - cancelled
+    JobList:
+      type: object
+      description: One page of jobs, newest first.
+      required:
+      - jobs
+      properties:
+        jobs:
+          type: array
+          items:
+            $ref: '#/components/schemas/Job'
+        next_cursor:
+          type:
+          - string
+          - 'null'
+          description: Pass as `cursor` for the next page; absent on the last.
+    JobWithResult:
+      allOf:
+      - $ref: '#/components/schemas/Job'
+      - type: object
+        required:
+        - result
+        properties:
+          result:
+            type: object
+            description: The result (`GET /jobs/{id}/result`), when the job succeeded.
+      description: A finished job with its result (`?wait=` that saw it finish).
+    JointChoice:
+      type: string
+      description: Joint model of an override.
+      enum:
+      - hinge
+      - cartilage_ties
     LoadModel:
       type: object
       description: Parameters of Eq. 7–11 for one dataset.
@@ -694,6 +1158,90 @@ components:
       enum:
       - curve
       - surface
+    ModelOverrides:
+      type: object
+      description: |-
+        Changes to the default model. Every field is optional; lengths by scale factor or absolute
+        length (not both for one segment).
+      properties:
+        cartilage_young_mpa:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Cartilage Young's modulus, MPa (default 8).
+          maximum: 100000
+          exclusiveMinimum: 0
+        forearm_length_mm:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Elbow–wrist distance, mm (default 253.8).
+          maximum: 508
+          minimum: 127
+        forearm_mass_kg:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Forearm mass (ulna, radius and soft tissue), kg (default 2.5).
+          maximum: 50
+          exclusiveMinimum: 0
+        forearm_scale:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Forearm size relative to the default, 0.5–2.
+          maximum: 2
+          minimum: 0.5
+        joint:
+          oneOf:
+          - $ref: '#/components/schemas/JointChoice'
+            description: Joint model (default hinge).
+          - type: 'null'
+        rod_area_mm2:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Muscle ROD cross-section, mm² (default 100).
+          maximum: 10000
+          exclusiveMinimum: 0
+        rod_young_mpa:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Muscle ROD Young's modulus, MPa (default 2000).
+          maximum: 1000000
+          exclusiveMinimum: 0
+        upper_arm_length_mm:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Shoulder–elbow distance, mm (default 290.7).
+          maximum: 582
+          minimum: 145
+        upper_arm_mass_kg:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Upper-arm mass, kg (default 4.3).
+          maximum: 50
+          exclusiveMinimum: 0
+        upper_arm_scale:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Upper-arm size relative to the default (geometric similarity about the elbow), 0.5–2.
+          maximum: 2
+          minimum: 0.5
+      additionalProperties: false
     Muscle:
       type: string
       description: One elbow muscle (a musculotendon unit modelled as one ROD element).
@@ -807,6 +1355,60 @@ components:
           items:
             type: string
           description: The values that would have been accepted, when they are a short list.
+    SolveRequest:
+      type: object
+      description: The body of `POST /solve` and `POST /sweeps`.
+      properties:
+        angle:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: One aperture, degrees (0–180). Give `angle` or `angles`, not both.
+          example: 94.0
+          maximum: 180
+          minimum: 0
+        angles:
+          type:
+          - array
+          - 'null'
+          items:
+            type: number
+            format: double
+          description: |-
+            Several apertures, degrees (at most 37; a sweep needs 3 distinct ones and defaults to
+            the paper's 44…164 every 10).
+        direction:
+          oneOf:
+          - $ref: '#/components/schemas/Direction'
+            description: '`down` (flexors), `up` (extensors) or `both` (default).'
+          - type: 'null'
+        h:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: |-
+            Mesh size, mm (default the model's 4; 1–20, and small enough sizes are refused when the
+            solve would not fit in memory).
+          example: 4.0
+          maximum: 20
+          minimum: 1
+        load:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: External vertical wrist load, N (default 150).
+          example: 150.0
+          maximum: 10000
+          minimum: 0
+        model:
+          oneOf:
+          - $ref: '#/components/schemas/ModelOverrides'
+            description: Changes to the default model.
+          - type: 'null'
+      additionalProperties: false
     SurfaceCoefficients:
       type: object
       description: Eq. 12 surface of one muscle, f(α, W), α in degrees and W the equivalent wrist load in N.
@@ -940,6 +1542,8 @@ tags:
   description: The muscle catalogue
 - name: datasets
   description: Sweeps and their fits
+- name: jobs
+  description: Background FE re-solves
 - name: operations
   description: Health and documents
 

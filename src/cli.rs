@@ -366,6 +366,87 @@ pub fn compare(args: &crate::config::CompareArgs) -> Result<String, String> {
     Ok(out)
 }
 
+/// `elbow-effort solve`: one FE solve in the foreground, as `POST /solve` would run it.
+pub fn solve(args: &crate::config::SolveArgs) -> Result<String, String> {
+    use crate::fe_jobs::{solve_now, Direction, JobLimits, ModelOverrides, SolveRequest};
+    let direction = match args.direction.as_str() {
+        "down" => Direction::Down,
+        "up" => Direction::Up,
+        "both" => Direction::Both,
+        other => return Err(format!("--direction is down, up or both, got {other}")),
+    };
+    let model: Option<ModelOverrides> = match &args.model {
+        Some(text) => Some(serde_json::from_str(text).map_err(|e| format!("--model: {e}"))?),
+        None => None,
+    };
+    let request = SolveRequest {
+        angle: args.angle,
+        angles: args.angles.clone(),
+        load: Some(args.load),
+        direction: Some(direction),
+        h: args.h,
+        model,
+    };
+    let bar = indicatif::ProgressBar::new(1000);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{spinner} [{elapsed_precise}] {bar:40} {percent:>3}% {msg}",
+        )
+        .map_err(|e| e.to_string())?,
+    );
+    let progress = |stage: &str, fraction: f64| -> Result<(), String> {
+        bar.set_message(stage.to_string());
+        bar.set_position((fraction * 1000.0) as u64);
+        Ok(())
+    };
+    let (result, vtu) = solve_now(&request, &JobLimits::default(), &progress)?;
+    bar.finish_and_clear();
+    if let (Some(path), Some(bytes)) = (&args.vtu, vtu) {
+        std::fs::write(path, bytes).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    }
+    if args.json {
+        return serde_json::to_string_pretty(&result).map_err(|e| e.to_string());
+    }
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "{:>6} {:<10} {:<16} {:>10} {:>10} {:>12}",
+        "angle", "case", "muscle", "force N", "length mm", "arm mm/rad"
+    );
+    for r in &result.rows {
+        let _ = writeln!(
+            out,
+            "{:>6} {:<10} {:<16} {:>10.2} {:>10.1} {:>12.2}{}",
+            r.angle_deg,
+            r.load_case.id(),
+            r.muscle.id(),
+            r.force_n,
+            r.length_mm,
+            r.moment_arm_mm,
+            if r.slack { "  (slack)" } else { "" }
+        );
+    }
+    for b in &result.balance {
+        let _ = writeln!(
+            out,
+            "{}° {}: external {:.0} N·mm = muscles {:.0} + joint {:.0}; joint reaction {:?} N; max von Mises {:?} MPa",
+            b.angle_deg,
+            b.load_case.id(),
+            b.external_moment_nmm,
+            b.muscle_moment_nmm,
+            b.joint_moment_nmm,
+            b.joint_reaction_n.map(|v| (v * 10.0).round() / 10.0),
+            b.max_von_mises_mpa.iter().map(|(k, v)| format!("{k} {v:.1}")).collect::<Vec<_>>()
+        );
+    }
+    let _ = write!(
+        out,
+        "mesh {} nodes at h = {} mm; total {:.2} s",
+        result.mesh.nodes, result.mesh.h_mm, result.timings.total_s
+    );
+    Ok(out)
+}
+
 /// `elbow-effort verify`: the FE verification cases (the same functions the tests assert on);
 /// an error — so a non-zero exit — when any fails, with the report still printed.
 pub fn verify(args: &crate::config::VerifyArgs) -> Result<String, String> {

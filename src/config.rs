@@ -34,6 +34,8 @@ pub enum Command {
     /// Run the FE verification manual (patch tests, bars, cantilever, RBE2, equilibrium, …)
     /// against closed-form answers; exit non-zero if any case fails.
     Verify(VerifyArgs),
+    /// Run one FE solve in the foreground with a progress bar (the same engine as POST /solve).
+    Solve(SolveArgs),
     /// Print the OpenAPI document (the committed openapi.yaml is this output).
     Openapi,
     /// Exit 0 when the service answers /healthz with 200 (a container HEALTHCHECK without a shell).
@@ -76,6 +78,18 @@ pub struct ServeConfig {
     /// Seconds to finish in-flight requests after SIGTERM/SIGINT before closing.
     #[arg(long, env = "ELBOW_EFFORT_SHUTDOWN_GRACE_SECS", default_value_t = 20)]
     pub shutdown_grace_secs: u64,
+    /// FE job worker threads (default: one per core minus one, at least one).
+    #[arg(long, env = "ELBOW_EFFORT_WORKERS")]
+    pub workers: Option<usize>,
+    /// Most jobs waiting at once; beyond it submissions get 503 with Retry-After.
+    #[arg(long, env = "ELBOW_EFFORT_QUEUE_CAPACITY", default_value_t = 64)]
+    pub queue_capacity: usize,
+    /// Longest one FE job may run, seconds, before it is failed.
+    #[arg(long, env = "ELBOW_EFFORT_JOB_TIME_LIMIT_SECS", default_value_t = 3600)]
+    pub job_time_limit_secs: u64,
+    /// Memory one FE job may use, GiB; requests estimated above it (too small h) get 422.
+    #[arg(long, env = "ELBOW_EFFORT_JOB_MEMORY_GIB", default_value_t = 12.0)]
+    pub job_memory_gib: f64,
 }
 
 impl ServeConfig {
@@ -191,4 +205,32 @@ pub struct CompareArgs {
     /// A sweep file written by `sweep --out` (default: the shipped fixtures/fe_sweep.json).
     #[arg(long)]
     pub sweep: Option<std::path::PathBuf>,
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct SolveArgs {
+    /// Aperture, degrees (or --angles).
+    #[arg(long, conflicts_with = "angles")]
+    pub angle: Option<f64>,
+    /// Apertures, comma-separated.
+    #[arg(long, value_delimiter = ',')]
+    pub angles: Option<Vec<f64>>,
+    /// External wrist load, N.
+    #[arg(long, default_value_t = 150.0)]
+    pub load: f64,
+    /// down (flexors), up (extensors) or both.
+    #[arg(long, default_value = "both")]
+    pub direction: String,
+    /// Mesh size, mm.
+    #[arg(long)]
+    pub h: Option<f64>,
+    /// Model overrides as JSON (the `model` object of POST /solve), e.g. '{"forearm_scale": 1.1}'.
+    #[arg(long)]
+    pub model: Option<String>,
+    /// Write the field of the first configuration here (VTK .vtu for ParaView).
+    #[arg(long)]
+    pub vtu: Option<std::path::PathBuf>,
+    /// Print the result JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
 }

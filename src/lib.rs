@@ -16,6 +16,7 @@
 pub mod cli;
 pub mod config;
 pub mod dataset;
+pub mod fe_jobs;
 pub mod fem;
 pub mod fit;
 pub mod http;

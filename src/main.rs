@@ -15,7 +15,9 @@ use elbow_effort::config::{Cli, Command, LogFormat, ServeConfig};
 use elbow_effort::dataset::fe;
 use elbow_effort::dataset::paper::paper_dataset;
 use elbow_effort::dataset::DatasetRegistry;
+use elbow_effort::fe_jobs::{self, FeHooks, FeRunner, JobLimits};
 use elbow_effort::http::{self, AppState};
+use elbow_effort::jobs::{default_workers, JobQueue, PoolConfig, QueueConfig, WorkerPool};
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
@@ -28,6 +30,7 @@ fn main() -> ExitCode {
         Command::Verify(args) => cli::verify(&args),
         Command::Sweep(args) => cli::sweep(&args),
         Command::Compare(args) => cli::compare(&args),
+        Command::Solve(args) => cli::solve(&args),
     };
     match outcome {
         Ok(text) => {
@@ -67,7 +70,20 @@ fn serve(config: ServeConfig) -> Result<String, String> {
 
 async fn run_service(config: ServeConfig) -> Result<(), String> {
     let registry = Arc::new(DatasetRegistry::new());
-    let state = AppState::new(Arc::clone(&registry));
+    let limits = JobLimits {
+        memory_bytes: (config.job_memory_gib.max(0.1) * (1u64 << 30) as f64) as u64,
+    };
+    let queue = JobQueue::open_sqlite(
+        fe_jobs::jobs_dir(&config.data_dir),
+        QueueConfig {
+            capacity: config.queue_capacity.max(1),
+            ..QueueConfig::default()
+        },
+    )
+    .map_err(|e| format!("cannot open the job store: {e}"))?;
+    let recovery = queue.recovery().clone();
+    tracing::info!(?recovery, "job store open");
+    let state = AppState::new(Arc::clone(&registry)).with_jobs(queue.clone(), limits);
     let listener = TcpListener::bind((config.bind, config.port))
         .await
         .map_err(|e| format!("cannot listen on {}:{}: {e}", config.bind, config.port))?;
@@ -76,11 +92,32 @@ async fn run_service(config: ServeConfig) -> Result<(), String> {
     // Datasets load off the async runtime; the socket answers /healthz meanwhile.
     let loader_state = state.clone();
     let data_dir = config.data_dir.clone();
+    let loader_queue = queue.clone();
     let loader = tokio::task::spawn_blocking(move || -> Result<(), String> {
         load_startup_datasets(&loader_state, &data_dir)?;
+        let restored = fe_jobs::register_finished_sweeps(&loader_queue, &loader_state.registry);
+        if restored > 0 {
+            tracing::info!(restored, "sweep datasets of earlier jobs registered");
+        }
         loader_state.mark_ready();
         Ok(())
     });
+    // FE work runs on the pool's own threads, never on the async runtime.
+    let pool = WorkerPool::start(
+        &queue,
+        Arc::new(FeRunner { limits }),
+        Arc::new(FeHooks {
+            registry: Arc::clone(&registry),
+        }),
+        PoolConfig {
+            workers: config.workers.unwrap_or_else(default_workers).max(1),
+            time_limit: Some(std::time::Duration::from_secs(
+                config.job_time_limit_secs.max(1),
+            )),
+            ..PoolConfig::default()
+        },
+    )
+    .map_err(|e| format!("cannot start the job workers: {e}"))?;
     tracing::info!(%address, data_dir = %config.data_dir.display(), "listening on http://{address}");
 
     // One signal, two listeners: the server stops accepting, and a deadline bounds how long
@@ -119,6 +156,11 @@ async fn run_service(config: ServeConfig) -> Result<(), String> {
             server.abort();
         }
     }
+    // Running jobs stop at their next checkpoint and go back to the queue: nothing is lost.
+    let report = tokio::task::spawn_blocking(move || pool.shutdown(grace))
+        .await
+        .map_err(|e| e.to_string())?;
+    tracing::info!(requeued = ?report.requeued, still_running = ?report.still_running, "job workers stopped");
     tracing::info!("stopped");
     Ok(())
 }

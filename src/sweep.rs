@@ -24,7 +24,7 @@ use crate::muscles::Muscle;
 
 /// Bumped whenever the engine's results for the same inputs would change, so cached sweeps
 /// keyed by [`SweepSettings::cache_key`] are recomputed.
-pub const ENGINE_VERSION: u32 = 1;
+pub const ENGINE_VERSION: u32 = 2;
 
 /// What to sweep.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -186,6 +186,17 @@ pub fn run(
     settings: &SweepSettings,
     progress: &dyn Progress,
 ) -> Result<SweepResult, SweepError> {
+    run_with_field(file, settings, progress, false).map(|(result, _)| result)
+}
+
+/// [`run`], and with `vtu` also the ParaView `.vtu` of the first configuration solved (the first
+/// angle of the first load case): displacement, von Mises, rod forces.
+pub fn run_with_field(
+    file: &ModelFile,
+    settings: &SweepSettings,
+    progress: &dyn Progress,
+    vtu: bool,
+) -> Result<(SweepResult, Option<Vec<u8>>), SweepError> {
     validate(settings)?;
     let start = Instant::now();
     let mut timings = SweepTimings::default();
@@ -199,16 +210,18 @@ pub fn run(
         .iter()
         .flat_map(|&g| settings.angles_deg.iter().map(move |&a| (a, g)))
         .collect();
-    let (solutions, stresses) = match settings.joint {
-        JointModel::Hinge => solve_condensed(&elbow, settings, &cases, progress, &mut timings)?,
+    let (solutions, stresses, field) = match settings.joint {
+        JointModel::Hinge => {
+            solve_condensed(&elbow, settings, &cases, progress, &mut timings, vtu)?
+        }
         JointModel::CartilageTies => {
-            solve_each_in_full(&elbow, settings, &cases, progress, &mut timings)?
+            solve_each_in_full(&elbow, settings, &cases, progress, &mut timings, vtu)?
         }
     };
     let (rows, solves) = tabulate(&solutions, stresses);
     timings.total_s = start.elapsed().as_secs_f64();
     step(progress, "done", 1.0)?;
-    Ok(SweepResult {
+    let result = SweepResult {
         key: settings.cache_key(file),
         model_name: file.name.clone(),
         model_hash: file.model_hash(),
@@ -219,7 +232,8 @@ pub fn run(
         rows,
         solves,
         timings,
-    })
+    };
+    Ok((result, field))
 }
 
 fn validate(settings: &SweepSettings) -> Result<(), SweepError> {
@@ -247,7 +261,11 @@ fn validate(settings: &SweepSettings) -> Result<(), SweepError> {
     Ok(())
 }
 
-type Solved = (Vec<PoseSolution>, Vec<BTreeMap<String, f64>>);
+type Solved = (
+    Vec<PoseSolution>,
+    Vec<BTreeMap<String, f64>>,
+    Option<Vec<u8>>,
+);
 
 fn solve_condensed(
     elbow: &ElbowFe,
@@ -255,6 +273,7 @@ fn solve_condensed(
     cases: &[(f64, MuscleGroup)],
     progress: &dyn Progress,
     timings: &mut SweepTimings,
+    vtu: bool,
 ) -> Result<Solved, SweepError> {
     let t = Instant::now();
     step(progress, "factorizing", 0.1)?;
@@ -277,8 +296,12 @@ fn solve_condensed(
     let t = Instant::now();
     step(progress, "recovering", 0.7)?;
     let stresses = condensed.recover_stresses(&poses)?;
+    let field = match vtu {
+        true => Some(condensed.pose_vtu(&poses[0], &solutions[0])?),
+        false => None,
+    };
     timings.recovering_s = t.elapsed().as_secs_f64();
-    Ok((solutions, stresses))
+    Ok((solutions, stresses, field))
 }
 
 fn solve_each_in_full(
@@ -287,10 +310,12 @@ fn solve_each_in_full(
     cases: &[(f64, MuscleGroup)],
     progress: &dyn Progress,
     timings: &mut SweepTimings,
+    vtu: bool,
 ) -> Result<Solved, SweepError> {
     let t = Instant::now();
     let mut solutions = Vec::with_capacity(cases.len());
     let mut stresses = Vec::with_capacity(cases.len());
+    let mut field = None;
     for (i, &(angle, group)) in cases.iter().enumerate() {
         step(
             progress,
@@ -299,7 +324,7 @@ fn solve_each_in_full(
         )?;
         let (solution, pose) =
             elbow.solve_full(angle, group, settings.load_n, fem::SolverOptions::default())?;
-        let field = fem::recover::stresses(&pose.model, &pose.combined);
+        let stress = fem::recover::stresses(&pose.model, &pose.combined);
         let mut maxima = BTreeMap::new();
         let bodies: Vec<&String> = elbow
             .upper
@@ -307,15 +332,18 @@ fn solve_each_in_full(
             .iter()
             .chain(&elbow.forearm.block_bodies)
             .collect();
-        for (block, max) in field.block_max.iter().enumerate() {
+        for (block, max) in stress.block_max.iter().enumerate() {
             let entry = maxima.entry(bodies[block].clone()).or_insert(0.0_f64);
             *entry = entry.max(max.max_nodal);
+        }
+        if vtu && field.is_none() {
+            field = Some(elbow.full_pose_vtu(&pose, &solution));
         }
         solutions.push(solution);
         stresses.push(maxima);
     }
     timings.solving_s = t.elapsed().as_secs_f64();
-    Ok((solutions, stresses))
+    Ok((solutions, stresses, field))
 }
 
 fn tabulate(

@@ -37,7 +37,7 @@ fn default_model_parses_with_the_design_figures() {
     assert_eq!(m.rod.area_mm2, 100.0);
     assert_eq!(m.gravity_mm_s2, [0.0, -9810.0, 0.0]);
     assert_eq!(m.joint.model, JointModel::Hinge);
-    assert_eq!(m.mesh.h_mm, 4.0);
+    assert_eq!(m.mesh.h_mm, 3.5);
     let expected: Vec<f64> = (0..13).map(|i| 44.0 + 10.0 * i as f64).collect();
     assert_eq!(m.sweep.angles_deg, expected);
 }
@@ -236,4 +236,30 @@ fn malformed_json_and_unknown_fields_are_parse_errors_with_a_position() {
 fn a_missing_file_is_an_io_error_naming_the_path() {
     let e = ModelFile::load(std::path::Path::new("/nonexistent/model.json")).unwrap_err();
     assert!(e.to_string().contains("/nonexistent/model.json"), "{e}");
+}
+
+#[test]
+fn scaling_both_segments_scales_every_length_and_moment_arm() {
+    use elbow_effort::model::MuscleSet;
+    let base = ModelFile::default_model();
+    let s = 1.2;
+    let scaled = base.with_scaled_segments(s, s);
+    scaled.validate().expect("a scaled model stays valid");
+    assert!((scaled.forearm_length_mm() - s * base.forearm_length_mm()).abs() < 1e-9);
+    let (a, b) = (MuscleSet::new(&base), MuscleSet::new(&scaled));
+    for angle in [54.0, 104.0, 154.0] {
+        for (pa, pb) in a.paths(angle).iter().zip(b.paths(angle)) {
+            // Geometric similarity about the elbow centre: lengths and arms scale by s exactly.
+            assert!(
+                (pb.length_mm - s * pa.length_mm).abs() < 1e-9 * pa.length_mm,
+                "{:?}",
+                pa.id
+            );
+            assert!(
+                (pb.moment_arm_mm - s * pa.moment_arm_mm).abs()
+                    < 1e-9 * pa.moment_arm_mm.abs().max(1.0)
+            );
+        }
+    }
+    assert_eq!(base.with_scaled_segments(1.0, 1.0), base);
 }

@@ -31,9 +31,10 @@ fn total_volume(m: &Tet10Mesh) -> f64 {
 
 #[test]
 fn sphere_and_torus_volumes_converge_as_h_shrinks() {
-    // Cell-centre classification: the error of one mesh fluctuates with where the surface
-    // cuts the grid, so take the worst over five placements of the centre. The bound is first
-    // order in h/R (a staircase), the measured errors are well inside it.
+    // Cell-centre classification plus the surface snap: the error of one mesh fluctuates with
+    // where the surface cuts the grid, so take the worst over five placements of the centre.
+    // With the boundary corners snapped to the surface the error is second order in h/R
+    // (a polyhedron inscribed in the surface), which the measured log–log slope checks.
     let exact_sphere = 4.0 / 3.0 * std::f64::consts::PI * 20f64.powi(3);
     let exact_torus = 2.0 * std::f64::consts::PI.powi(2) * 20.0 * 36.0;
     let offsets = [
@@ -71,10 +72,14 @@ fn sphere_and_torus_volumes_converge_as_h_shrinks() {
         assert!(et < 0.25 * h / 6.0, "torus at h = {h}: {et}");
         errors.push((es, et));
     }
-    assert!(
-        errors[2].0 < errors[0].0 && errors[2].1 < errors[0].1,
-        "{errors:?}"
+    let slope = |e0: f64, e2: f64| (e0 / e2).ln() / 4f64.ln();
+    let (sphere_rate, torus_rate) = (
+        slope(errors[0].0, errors[2].0),
+        slope(errors[0].1, errors[2].1),
     );
+    println!("measured orders: sphere {sphere_rate:.2}, torus {torus_rate:.2}");
+    // Second order expected; 1.5 leaves room for the worst-of-five fluctuation.
+    assert!(sphere_rate > 1.5 && torus_rate > 1.5, "{errors:?}");
 }
 
 #[test]
@@ -143,7 +148,8 @@ fn elbow_meshes_are_valid_connected_and_share_nodes_where_bodies_touch() {
         let q = quality(&seg.mesh);
         assert_eq!(q.above_0_6, 0);
         assert!(q.max_jacobian_distortion.abs() < 1e-12);
-        assert!(q.min_mean_ratio > 0.75);
+        // Kuhn tets score 0.76; snapped boundary tets are flatter but stay valid elements.
+        assert!(q.min_mean_ratio > 0.05, "{}", q.min_mean_ratio);
         // Each body on its own is one connected piece too.
         let mesh = &seg.mesh;
         let bodies: HashSet<&str> = mesh.parts.iter().map(|p| p.body.as_str()).collect();

@@ -99,19 +99,43 @@ async fn every_documented_path_is_routed() {
     let spec = spec();
     for (path, item) in spec["paths"].as_object().unwrap() {
         for method in item.as_object().unwrap().keys() {
-            assert_eq!(method, "get", "{path}: add a request for {method} here");
-            let uri = path.replace("{id}", "paper");
+            let uri = if path.starts_with("/jobs/") {
+                path.replace("{id}", "00000000-0000-4000-8000-000000000000")
+            } else {
+                path.replace("{id}", "paper")
+            };
             let uri = if uri == "/effort" {
                 "/effort?muscle=all&angle=90&load=10".to_string()
             } else {
                 uri
             };
-            let reply = common::get(&app, &uri).await;
+            let request = axum::http::Request::builder()
+                .method(method.to_uppercase().as_str())
+                .uri(&uri)
+                .header("content-type", "application/json")
+                .body(axum::body::Body::from(if method == "post" {
+                    "{}"
+                } else {
+                    ""
+                }))
+                .unwrap();
+            let reply = common::send(&app, request).await;
+            // The route exists when the router did not answer with its own 404/405: a handler
+            // may still refuse (an unknown job, an empty body), in its own words.
+            let body = reply.text();
             assert!(
-                reply.status.is_success(),
-                "{method} {uri}: {}",
+                reply.status != axum::http::StatusCode::METHOD_NOT_ALLOWED
+                    && !body.contains("no route"),
+                "{method} {uri}: {} {body}",
                 reply.status
             );
+            if method == "get" && !path.starts_with("/jobs/") {
+                assert!(
+                    reply.status.is_success(),
+                    "{method} {uri}: {}",
+                    reply.status
+                );
+            }
         }
     }
 }

@@ -61,6 +61,18 @@ pub enum ApiError {
     /// 422: well-formed but outside what the model can answer.
     #[error("{detail}")]
     Unprocessable { parameter: String, detail: String },
+    /// 409: the resource is not in a state that allows this (a result of an unfinished job).
+    #[error("{0}")]
+    Conflict(String),
+    /// 415: a request body that is not JSON.
+    #[error("{0}")]
+    UnsupportedMediaType(String),
+    /// 503 with Retry-After: the job queue is full.
+    #[error("{detail}")]
+    QueueFull {
+        detail: String,
+        retry_after_secs: u64,
+    },
     /// 503: the service is starting and has no dataset yet.
     #[error("{0}")]
     NotReady(String),
@@ -103,7 +115,11 @@ impl ApiError {
             Self::MethodNotAllowed => StatusCode::METHOD_NOT_ALLOWED,
             Self::NotAcceptable(_) => StatusCode::NOT_ACCEPTABLE,
             Self::Unprocessable { .. } => StatusCode::UNPROCESSABLE_ENTITY,
-            Self::NotReady(_) | Self::Overloaded(_) => StatusCode::SERVICE_UNAVAILABLE,
+            Self::Conflict(_) => StatusCode::CONFLICT,
+            Self::UnsupportedMediaType(_) => StatusCode::UNSUPPORTED_MEDIA_TYPE,
+            Self::NotReady(_) | Self::Overloaded(_) | Self::QueueFull { .. } => {
+                StatusCode::SERVICE_UNAVAILABLE
+            }
             Self::Internal(_) => StatusCode::INTERNAL_SERVER_ERROR,
         }
     }
@@ -117,6 +133,9 @@ impl ApiError {
             Self::Unprocessable { .. } => "urn:elbow-effort:problem:out-of-range",
             Self::NotReady(_) => "urn:elbow-effort:problem:not-ready",
             Self::Overloaded(_) => "urn:elbow-effort:problem:overloaded",
+            Self::Conflict(_) => "urn:elbow-effort:problem:conflict",
+            Self::UnsupportedMediaType(_) => "urn:elbow-effort:problem:unsupported-media-type",
+            Self::QueueFull { .. } => "urn:elbow-effort:problem:queue-full",
             Self::Internal(_) => "urn:elbow-effort:problem:internal",
         }
     }
@@ -155,7 +174,16 @@ impl IntoResponse for ApiError {
         if let Self::Internal(detail) = &self {
             tracing::error!(%detail, "internal error");
         }
-        problem_response(self.status(), &self.to_problem())
+        let mut response = problem_response(self.status(), &self.to_problem());
+        if let Self::QueueFull {
+            retry_after_secs, ..
+        } = &self
+        {
+            if let Ok(v) = HeaderValue::from_str(&retry_after_secs.to_string()) {
+                response.headers_mut().insert(header::RETRY_AFTER, v);
+            }
+        }
+        response
     }
 }
 
@@ -179,6 +207,46 @@ impl From<QueryError> for ApiError {
                 valid: Some(available.iter().map(|m| m.id().to_string()).collect()),
             },
             _ => ApiError::unprocessable(err.parameter(), err.to_string()),
+        }
+    }
+}
+
+impl From<crate::jobs::JobError> for ApiError {
+    fn from(err: crate::jobs::JobError) -> Self {
+        use crate::jobs::JobError as E;
+        match &err {
+            E::NotFound { .. } => ApiError::NotFound {
+                parameter: Some("id".into()),
+                detail: err.to_string(),
+                valid: None,
+            },
+            E::ArtifactNotFound { available, .. } => ApiError::NotFound {
+                parameter: Some("id".into()),
+                detail: err.to_string(),
+                valid: Some(available.clone()),
+            },
+            E::QueueFull {
+                retry_after_secs, ..
+            } => ApiError::QueueFull {
+                detail: err.to_string(),
+                retry_after_secs: *retry_after_secs,
+            },
+            E::IdempotencyConflict { .. } => {
+                ApiError::unprocessable("Idempotency-Key", err.to_string())
+            }
+            E::InvalidState { .. } => ApiError::Conflict(err.to_string()),
+            E::InvalidCursor(_) => ApiError::bad_request("cursor", err.to_string()),
+            _ => ApiError::Internal(err.to_string()),
+        }
+    }
+}
+
+impl From<crate::fe_jobs::RequestError> for ApiError {
+    fn from(err: crate::fe_jobs::RequestError) -> Self {
+        if err.malformed {
+            ApiError::bad_request(err.field.clone(), err.to_string())
+        } else {
+            ApiError::unprocessable(err.field.clone(), err.to_string())
         }
     }
 }

@@ -40,6 +40,7 @@ own weight is added by the model unless `include_forearm=false`. Errors are RFC 
         (name = "effort", description = "Muscle efforts"),
         (name = "muscles", description = "The muscle catalogue"),
         (name = "datasets", description = "Sweeps and their fits"),
+        (name = "jobs", description = "Background FE re-solves"),
         (name = "operations", description = "Health and documents"),
     ),
     components(schemas(Problem))
@@ -59,6 +60,12 @@ fn api_router() -> OpenApiRouter<AppState> {
         .routes(routes!(routes::health::readyz))
         .routes(routes!(routes::health::openapi_yaml))
         .routes(routes!(routes::health::metrics))
+        .routes(routes!(routes::jobs::post_solve))
+        .routes(routes!(routes::jobs::post_sweeps))
+        .routes(routes!(routes::jobs::list_jobs))
+        .routes(routes!(routes::jobs::get_job, routes::jobs::cancel_job))
+        .routes(routes!(routes::jobs::get_result))
+        .routes(routes!(routes::jobs::get_vtu))
 }
 
 /// The OpenAPI document of the service, as `openapi.yaml` holds it.

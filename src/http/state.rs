@@ -4,6 +4,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
 use crate::dataset::{Dataset, DatasetRegistry};
+use crate::fe_jobs::JobLimits;
+use crate::jobs::JobQueue;
 
 use super::error::ApiError;
 
@@ -14,6 +16,15 @@ pub struct AppState {
     pub ready: Arc<AtomicBool>,
     /// Filled by [`super::router`] from the same route table that serves the requests.
     pub(crate) openapi_yaml: Arc<str>,
+    /// The background job queue (absent in a service built without one).
+    pub jobs: Option<JobsState>,
+}
+
+/// What the job routes need.
+#[derive(Clone)]
+pub struct JobsState {
+    pub queue: JobQueue,
+    pub limits: JobLimits,
 }
 
 impl AppState {
@@ -22,7 +33,20 @@ impl AppState {
             registry,
             ready: Arc::new(AtomicBool::new(false)),
             openapi_yaml: Arc::from(""),
+            jobs: None,
         }
+    }
+
+    /// The same state with a job queue.
+    pub fn with_jobs(mut self, queue: JobQueue, limits: JobLimits) -> Self {
+        self.jobs = Some(JobsState { queue, limits });
+        self
+    }
+
+    pub fn jobs(&self) -> Result<&JobsState, ApiError> {
+        self.jobs
+            .as_ref()
+            .ok_or_else(|| ApiError::NotReady("this service runs without a job queue".into()))
     }
 
     pub fn mark_ready(&self) {

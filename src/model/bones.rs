@@ -280,3 +280,63 @@ impl BodyShape {
 pub fn union_sdf(prims: &[Primitive], p: Point3<f64>) -> f64 {
     prims.iter().map(|q| q.sdf(p)).fold(f64::INFINITY, f64::min)
 }
+
+impl Primitive {
+    /// The primitive scaled by `s` about point `c`: positions move to c + s·(p − c), lengths
+    /// and radii scale by s, axes stay (geometric similarity).
+    pub fn scaled_about(&self, c: [f64; 3], s: f64) -> Primitive {
+        if s == 1.0 {
+            return self.clone();
+        }
+        let at = |p: [f64; 3]| {
+            [
+                c[0] + s * (p[0] - c[0]),
+                c[1] + s * (p[1] - c[1]),
+                c[2] + s * (p[2] - c[2]),
+            ]
+        };
+        match *self {
+            Primitive::Sphere { centre, radius_mm } => Primitive::Sphere {
+                centre: at(centre),
+                radius_mm: s * radius_mm,
+            },
+            Primitive::Capsule {
+                a,
+                b,
+                radius_a_mm,
+                radius_b_mm,
+            } => Primitive::Capsule {
+                a: at(a),
+                b: at(b),
+                radius_a_mm: s * radius_a_mm,
+                radius_b_mm: s * radius_b_mm,
+            },
+            Primitive::Cylinder {
+                centre,
+                axis,
+                radius_mm,
+                half_length_mm,
+            } => Primitive::Cylinder {
+                centre: at(centre),
+                axis,
+                radius_mm: s * radius_mm,
+                half_length_mm: s * half_length_mm,
+            },
+            Primitive::Ellipsoid { centre, radii_mm } => Primitive::Ellipsoid {
+                centre: at(centre),
+                radii_mm: radii_mm.map(|r| s * r),
+            },
+            Primitive::Torus {
+                centre,
+                axis,
+                major_radius_mm,
+                minor_radius_mm,
+            } => Primitive::Torus {
+                centre: at(centre),
+                axis,
+                major_radius_mm: s * major_radius_mm,
+                minor_radius_mm: s * minor_radius_mm,
+            },
+        }
+    }
+}

@@ -910,6 +910,84 @@ impl CondensedElbow<'_> {
     }
 }
 
+impl CondensedElbow<'_> {
+    /// A ParaView `.vtu` of one solved pose: both segments in place (the forearm posed), the
+    /// rods, the combined displacement field, nodal von Mises and rod forces.
+    pub fn pose_vtu(
+        &mut self,
+        pose: &CondensedPose,
+        solution: &PoseSolution,
+    ) -> Result<Vec<u8>, ModelError> {
+        let elbow = self.elbow;
+        let full = elbow.full_model(pose.aperture_deg, pose.load_case);
+        let (su, sf) = self.recover_fields(pose)?;
+        let rotation = elbow.kin.rotation(flexion_rad(pose.aperture_deg));
+        let n = full.model.nodes.len();
+        let mut displacement = vec![[0.0; 3]; n];
+        let mut von_mises = vec![0.0; n];
+        let n_upper = elbow.upper.fem.nodes.len();
+        let upper_vm = fem::recover::stresses(&elbow.upper.fem, &su).nodal_von_mises;
+        for i in 0..n_upper {
+            displacement[i] = su.displacement(i);
+            von_mises[i] = upper_vm[i];
+        }
+        let forearm_vm = fem::recover::stresses(&elbow.forearm.fem, &sf).nodal_von_mises;
+        for i in 0..elbow.forearm.fem.nodes.len() {
+            let local = Vector3::from(sf.displacement(i));
+            displacement[full.forearm_offset + i] = arr(rotation * local);
+            von_mises[full.forearm_offset + i] = forearm_vm[i];
+        }
+        // Rod origins move rigidly with the humerus frame node: u + θ × (x − x_W).
+        let k = pose.upper_retained.len() - 6;
+        let u_w = Vector3::from_column_slice(&pose.upper_retained[k..k + 3]);
+        let theta = Vector3::from_column_slice(&pose.upper_retained[k + 3..k + 6]);
+        let x_w = Vector3::from(elbow.upper.fem.nodes[elbow.humerus_frame]);
+        for &(_, rod) in &full.rods {
+            let origin = full.model.rods[rod].nodes[0];
+            let x = Vector3::from(full.model.nodes[origin]);
+            displacement[origin] = arr(u_w + theta.cross(&(x - x_w)));
+        }
+        let rod_force: Vec<f64> = solution.muscles.iter().map(|m| m.force_n).collect();
+        Ok(vtu_bytes(
+            &full.model,
+            &displacement,
+            &von_mises,
+            &rod_force,
+        ))
+    }
+}
+
+impl ElbowFe {
+    /// A ParaView `.vtu` of a pose solved on the full model.
+    pub fn full_pose_vtu(&self, pose: &FullPose, solution: &PoseSolution) -> Vec<u8> {
+        let n = pose.model.nodes.len();
+        let displacement: Vec<[f64; 3]> = (0..n).map(|i| pose.combined.displacement(i)).collect();
+        let von_mises = fem::recover::stresses(&pose.model, &pose.combined).nodal_von_mises;
+        let rod_force: Vec<f64> = solution.muscles.iter().map(|m| m.force_n).collect();
+        vtu_bytes(&pose.model, &displacement, &von_mises, &rod_force)
+    }
+}
+
+fn vtu_bytes(
+    model: &fem::Model,
+    displacement: &[[f64; 3]],
+    von_mises: &[f64],
+    rod_force: &[f64],
+) -> Vec<u8> {
+    let mut out = Vec::new();
+    fem::vtk::write_vtu(
+        &mut out,
+        model,
+        fem::vtk::VtuFields {
+            displacement: Some(displacement),
+            von_mises: Some(von_mises),
+            rod_force: Some(rod_force),
+        },
+    )
+    .expect("writing to memory cannot fail");
+    out
+}
+
 /// Largest nodal von Mises per body of a segment's solution, merged into `out`.
 fn body_maxima(segment: &SegmentFe, solution: &fem::Solution, out: &mut BTreeMap<String, f64>) {
     let field = fem::recover::stresses(&segment.fem, solution);

@@ -358,6 +358,82 @@ impl ModelFile {
 
     /// Canonical serialization: compact JSON in struct field order. Parsing a file and
     /// re-serializing gives the same bytes whatever the file's whitespace or key order.
+    /// Upper-arm length (shoulder = humerus-frame origin → elbow centre), mm.
+    pub fn upper_arm_length_mm(&self) -> f64 {
+        let c = self.frames.elbow_centre_h;
+        (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt()
+    }
+
+    /// Forearm length (elbow centre → wrist point), mm.
+    pub fn forearm_length_mm(&self) -> f64 {
+        let w = self.wrist_f;
+        (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt()
+    }
+
+    /// The model with its segments scaled by geometric similarity about the elbow centre: every
+    /// upper-arm (H and S frame) position, bone radius and wrap-cylinder size by `upper`, every
+    /// forearm (F frame) one by `forearm`. The elbow centre, axis and the cartilage thickness
+    /// stay; masses are not touched (give them separately). A scale of 1 changes nothing.
+    pub fn with_scaled_segments(&self, upper: f64, forearm: f64) -> ModelFile {
+        if upper == 1.0 && forearm == 1.0 {
+            // Exactly the same model (and hash), not a round-off copy of it.
+            return self.clone();
+        }
+        let mut m = self.clone();
+        let c = m.frames.elbow_centre_h;
+        let about = |p: [f64; 3], s: f64| {
+            if s == 1.0 {
+                return p;
+            }
+            [
+                c[0] + s * (p[0] - c[0]),
+                c[1] + s * (p[1] - c[1]),
+                c[2] + s * (p[2] - c[2]),
+            ]
+        };
+        m.frames.scapula_origin_h = about(m.frames.scapula_origin_h, upper);
+        for body in &mut m.bodies {
+            let (centre, s) = match body.segment {
+                SegmentId::UpperArm => (c, upper),
+                SegmentId::Forearm => ([0.0; 3], forearm),
+            };
+            for prim in body
+                .shape
+                .add
+                .iter_mut()
+                .chain(body.shape.subtract.iter_mut())
+            {
+                *prim = prim.scaled_about(centre, s);
+            }
+            if let Some(cart) = &mut body.cartilage {
+                for prim in &mut cart.regions {
+                    *prim = prim.scaled_about(centre, s);
+                }
+            }
+            body.blend_mm *= s;
+        }
+        for muscle in &mut m.muscles {
+            for point in &mut muscle.points {
+                point.at = match point.frame {
+                    Frame::H => about(point.at, upper),
+                    Frame::S => point.at.map(|v| upper * v),
+                    Frame::F => point.at.map(|v| forearm * v),
+                };
+            }
+        }
+        m.wrist_f = m.wrist_f.map(|v| forearm * v);
+        m.wrap_cylinder.centre_h = about(m.wrap_cylinder.centre_h, upper);
+        m.wrap_cylinder.radius_mm *= upper;
+        m.wrap_cylinder.length_mm *= upper;
+        if upper != 1.0 {
+            m.support.fixed_above_y_mm = c[1] + upper * (m.support.fixed_above_y_mm - c[1]);
+        }
+        m.joint.hinge_medial_offset_mm *= upper;
+        m.joint.hinge_lateral_offset_mm *= upper;
+        m.joint.hinge_radius_mm *= upper;
+        m
+    }
+
     pub fn canonical_json(&self) -> String {
         serde_json::to_string(self).expect("a model always serializes")
     }

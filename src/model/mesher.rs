@@ -319,6 +319,11 @@ pub fn mesh_bodies(bodies: &[MeshBody<'_>], h: f64) -> Tet10Mesh {
     }
     let corners = nodes.len();
 
+    // 4b. Snap the outer surface onto the bodies: staircase faces are an O(h) error in the
+    // bones' cross-sections (and so in their bending stiffness); moving each boundary corner
+    // to the zero level set makes it O(h²).
+    snap_boundary(&grid, &cell_part, &vmap, bodies, &mut nodes, &corner_tets);
+
     // 5. Midside nodes, one per grid edge: a Kuhn edge joins corner codes a ⊂ b of one cube,
     // so (grid vertex of a, b ^ a) names it uniquely across the grid.
     let gx = grid.n[0] + 1;
@@ -407,6 +412,131 @@ fn keep_largest_pieces(grid: &Grid, label: &mut [u8], dropped: &mut [usize]) {
         if Some(comp[c]) != keep {
             dropped[(*l - 1) as usize] += 1;
             *l = 0;
+        }
+    }
+}
+
+/// Largest snap move, as a fraction of h: beyond half a cell a corner would cross its
+/// neighbours.
+const SNAP_LIMIT: f64 = 0.5;
+/// The paper's Jacobian criterion (as `fem::quality` reads it) that a snapped tet must keep:
+/// q = 1 − J_elem/J_ideal ≤ 0.6 (an unsnapped Kuhn tet has 0.42).
+const SNAP_MAX_QUALITY: f64 = 0.6;
+
+/// Moves every corner node on the segment's outer surface (a grid vertex with an empty cell
+/// around it) to the nearest point of the union of the bodies, φ = min_b sdf_b = 0, by one
+/// Newton step p − φ∇φ/|∇φ|² capped at [`SNAP_LIMIT`]·h. Moves that would invert a tet or
+/// push it past the paper's quality limit [`SNAP_MAX_QUALITY`] are halved until they do not
+/// (or undone), so the mesh keeps every element within the limit.
+fn snap_boundary(
+    grid: &Grid,
+    cell_part: &[usize],
+    vmap: &[u32],
+    bodies: &[MeshBody<'_>],
+    nodes: &mut [[f64; 3]],
+    corner_tets: &[([usize; 4], [u8; 4], usize)],
+) {
+    let h = grid.h;
+    let [nx, ny, nz] = grid.n;
+    let cell_kept = |i: isize, j: isize, k: isize| -> bool {
+        if i < 0 || j < 0 || k < 0 || i >= nx as isize || j >= ny as isize || k >= nz as isize {
+            return false;
+        }
+        let c = (k as usize * ny + j as usize) * nx + i as usize;
+        cell_part[c] != usize::MAX
+    };
+    let phi = |p: Point3<f64>| {
+        bodies
+            .iter()
+            .map(|b| b.shape.sdf(p))
+            .fold(f64::INFINITY, f64::min)
+    };
+    // Boundary corners and their proposed moves.
+    let mut moves: Vec<(usize, Vector3<f64>)> = Vec::new();
+    for k in 0..=nz {
+        for j in 0..=ny {
+            for i in 0..=nx {
+                let g = grid.vertex_index(i, j, k);
+                if vmap[g] == u32::MAX {
+                    continue;
+                }
+                let (i, j, k) = (i as isize, j as isize, k as isize);
+                let on_surface = (0..8).any(|b| {
+                    !cell_kept(
+                        i - 1 + (b & 1),
+                        j - 1 + ((b >> 1) & 1),
+                        k - 1 + ((b >> 2) & 1),
+                    )
+                });
+                if !on_surface {
+                    continue;
+                }
+                let n = vmap[g] as usize;
+                let p = Point3::from(nodes[n]);
+                let d = 1e-3 * h;
+                let grad = Vector3::from_fn(|axis, _| {
+                    let mut e = Vector3::zeros();
+                    e[axis] = d;
+                    (phi(p + e) - phi(p - e)) / (2.0 * d)
+                });
+                let g2 = grad.norm_squared();
+                if g2 < 1e-12 {
+                    continue;
+                }
+                let mut step = -grad * (phi(p) / g2);
+                if step.norm() > SNAP_LIMIT * h {
+                    step *= SNAP_LIMIT * h / step.norm();
+                }
+                moves.push((n, step));
+            }
+        }
+    }
+    let mut node_tets: std::collections::BTreeMap<usize, Vec<usize>> =
+        moves.iter().map(|&(n, _)| (n, Vec::new())).collect();
+    for (t, (cn, _, _)) in corner_tets.iter().enumerate() {
+        for n in cn {
+            if let Some(list) = node_tets.get_mut(n) {
+                list.push(t);
+            }
+        }
+    }
+    let original: Vec<[f64; 3]> = moves.iter().map(|&(n, _)| nodes[n]).collect();
+    let mut scale = vec![1.0_f64; moves.len()];
+    let index: std::collections::BTreeMap<usize, usize> = moves
+        .iter()
+        .enumerate()
+        .map(|(m, &(n, _))| (n, m))
+        .collect();
+    let apply = |nodes: &mut [[f64; 3]], scale: &[f64]| {
+        for (m, &(n, step)) in moves.iter().enumerate() {
+            let p = Vector3::from(original[m]) + step * scale[m];
+            nodes[n] = [p.x, p.y, p.z];
+        }
+    };
+    let violators = |nodes: &[[f64; 3]]| {
+        let mut bad = std::collections::BTreeSet::new();
+        for list in node_tets.values() {
+            for &t in list {
+                let cn = corner_tets[t].0;
+                let x = cn.map(|c| nodes[c]);
+                let q = crate::fem::quality::element_quality(crate::fem::SolidKind::Tet4, &x);
+                if tet_volume(x) <= 0.0 || q > SNAP_MAX_QUALITY {
+                    bad.extend(cn.iter().filter_map(|c| index.get(c).copied()));
+                }
+            }
+        }
+        bad
+    };
+    // Halve the moves around offending tets a few times, then undo what still offends — until
+    // nothing does (undoing all of a tet's moves restores a Kuhn tet, so this ends).
+    for round in 0.. {
+        apply(nodes, &scale);
+        let bad = violators(nodes);
+        if bad.is_empty() {
+            return;
+        }
+        for m in bad {
+            scale[m] = if round < 6 { scale[m] * 0.5 } else { 0.0 };
         }
     }
 }

@@ -1,6 +1,8 @@
 //! Shared helpers for the HTTP tests: a router over the built-in datasets, and one-shot requests.
 #![allow(dead_code)]
 
+pub mod server;
+
 use std::sync::Arc;
 
 use axum::body::Body;
@@ -12,9 +14,14 @@ use tower::ServiceExt;
 use elbow_effort::cli::offline_registry;
 use elbow_effort::http::{router, AppState};
 
-/// The service as `serve` builds it, with the start-up datasets loaded and readiness set.
+/// The service as `serve` builds it, with the start-up datasets loaded, readiness set and a
+/// job queue in a fresh directory (no workers: submitted jobs stay queued).
 pub fn app() -> Router {
-    let state = AppState::new(offline_registry().expect("datasets build"));
+    let dir = tempfile::tempdir().expect("a temp dir").keep();
+    let queue =
+        elbow_effort::jobs::JobQueue::open_sqlite(&dir, Default::default()).expect("a job store");
+    let state = AppState::new(offline_registry().expect("datasets build"))
+        .with_jobs(queue, elbow_effort::fe_jobs::JobLimits::default());
     state.mark_ready();
     router(state)
 }

@@ -3,4 +3,5 @@
 pub mod datasets;
 pub mod effort;
 pub mod health;
+pub mod jobs;
 pub mod muscles;

@@ -1,0 +1,595 @@
+//! FE re-solves as background jobs: the request bodies of `POST /solve` and `POST /sweeps`,
+//! their validation and model overrides, the size estimate that refuses what would not fit in
+//! memory, the [`JobRunner`] that runs them on the sweep engine, and the hooks that turn a
+//! finished sweep into a dataset.
+//!
+//! One engine: a solve is a sweep over the requested angles and load cases at the requested
+//! load ([`sweep::run_with_field`]), so a `/solve` of the default model at a paper angle gives
+//! the `fe` dataset's forces exactly. Depends on `jobs`, `sweep`, `model` and `dataset`; never
+//! on axum or tokio (runners run on the worker pool's threads).
+
+use std::path::Path;
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use serde::{Deserialize, Serialize};
+use utoipa::ToSchema;
+
+use crate::dataset::fe::dataset_from_sweep;
+use crate::dataset::{DatasetKind, DatasetRegistry};
+use crate::jobs::{
+    Interrupted, JobContext, JobFailure, JobHooks, JobKind, JobOutput, JobQueue, JobRecord,
+    JobRunner, JobState, RunSummary,
+};
+use crate::model::file::{check_h, JointModel};
+use crate::model::{ModelFile, MuscleGroup};
+use crate::sweep::{self, SweepResult, SweepSettings};
+
+/// Largest external load a job accepts, N (the effort API's limit).
+pub const MAX_JOB_LOAD_N: f64 = 10_000.0;
+/// Most angles one job may solve.
+pub const MAX_ANGLES: usize = 37;
+/// Fewest distinct angles a sweep needs (a curve with a residual).
+pub const MIN_SWEEP_ANGLES: usize = 3;
+/// Segment scale factors outside this range are refused (a child's arm to a giant's).
+pub const SCALE_RANGE: (f64, f64) = (0.5, 2.0);
+/// The artifact under which a sweep job keeps its sweep (fixture format), to rebuild its
+/// dataset after a restart.
+pub const SWEEP_ARTIFACT: &str = "sweep.json";
+/// The artifact of a solve's field.
+pub const VTU_ARTIFACT: &str = "result.vtu";
+
+/// Load direction(s) of a solve: the paper's two models.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum Direction {
+    /// Flexor model, load downward.
+    Down,
+    /// Extensor model, load upward.
+    Up,
+    /// Both models.
+    #[default]
+    Both,
+}
+
+impl Direction {
+    pub fn load_cases(self) -> Vec<MuscleGroup> {
+        match self {
+            Direction::Down => vec![MuscleGroup::Flexors],
+            Direction::Up => vec![MuscleGroup::Extensors],
+            Direction::Both => vec![MuscleGroup::Flexors, MuscleGroup::Extensors],
+        }
+    }
+}
+
+/// Joint model of an override.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum JointChoice {
+    Hinge,
+    CartilageTies,
+}
+
+/// Changes to the default model. Every field is optional; lengths by scale factor or absolute
+/// length (not both for one segment).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ModelOverrides {
+    /// Upper-arm size relative to the default (geometric similarity about the elbow), 0.5–2.
+    #[schema(minimum = 0.5, maximum = 2.0)]
+    pub upper_arm_scale: Option<f64>,
+    /// Forearm size relative to the default, 0.5–2.
+    #[schema(minimum = 0.5, maximum = 2.0)]
+    pub forearm_scale: Option<f64>,
+    /// Shoulder–elbow distance, mm (default 290.7).
+    #[schema(minimum = 145.0, maximum = 582.0)]
+    pub upper_arm_length_mm: Option<f64>,
+    /// Elbow–wrist distance, mm (default 253.8).
+    #[schema(minimum = 127.0, maximum = 508.0)]
+    pub forearm_length_mm: Option<f64>,
+    /// Upper-arm mass, kg (default 4.3).
+    #[schema(exclusive_minimum = 0.0, maximum = 50.0)]
+    pub upper_arm_mass_kg: Option<f64>,
+    /// Forearm mass (ulna, radius and soft tissue), kg (default 2.5).
+    #[schema(exclusive_minimum = 0.0, maximum = 50.0)]
+    pub forearm_mass_kg: Option<f64>,
+    /// Muscle ROD Young's modulus, MPa (default 2000).
+    #[schema(exclusive_minimum = 0.0, maximum = 1000000.0)]
+    pub rod_young_mpa: Option<f64>,
+    /// Muscle ROD cross-section, mm² (default 100).
+    #[schema(exclusive_minimum = 0.0, maximum = 10000.0)]
+    pub rod_area_mm2: Option<f64>,
+    /// Cartilage Young's modulus, MPa (default 8).
+    #[schema(exclusive_minimum = 0.0, maximum = 100000.0)]
+    pub cartilage_young_mpa: Option<f64>,
+    /// Joint model (default hinge).
+    pub joint: Option<JointChoice>,
+}
+
+/// The body of `POST /solve` and `POST /sweeps`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SolveRequest {
+    /// One aperture, degrees (0–180). Give `angle` or `angles`, not both.
+    #[schema(minimum = 0.0, maximum = 180.0, example = 94.0)]
+    pub angle: Option<f64>,
+    /// Several apertures, degrees (at most 37; a sweep needs 3 distinct ones and defaults to
+    /// the paper's 44…164 every 10).
+    pub angles: Option<Vec<f64>>,
+    /// External vertical wrist load, N (default 150).
+    #[schema(minimum = 0.0, maximum = 10000.0, example = 150.0)]
+    pub load: Option<f64>,
+    /// `down` (flexors), `up` (extensors) or `both` (default).
+    pub direction: Option<Direction>,
+    /// Mesh size, mm (default the model's 4; 1–20, and small enough sizes are refused when the
+    /// solve would not fit in memory).
+    #[schema(minimum = 1.0, maximum = 20.0, example = 4.0)]
+    pub h: Option<f64>,
+    /// Changes to the default model.
+    pub model: Option<ModelOverrides>,
+}
+
+/// A request that is well-formed but cannot be run; names the field.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{field}: {detail}")]
+pub struct RequestError {
+    pub field: String,
+    pub detail: String,
+    /// Malformed (400) rather than out of range (422).
+    pub malformed: bool,
+}
+
+fn out_of_range(field: &str, detail: impl Into<String>) -> RequestError {
+    RequestError {
+        field: field.to_string(),
+        detail: detail.into(),
+        malformed: false,
+    }
+}
+
+fn malformed(field: &str, detail: impl Into<String>) -> RequestError {
+    RequestError {
+        field: field.to_string(),
+        detail: detail.into(),
+        malformed: true,
+    }
+}
+
+/// Memory the engine may use for one job; requests estimated above it are refused.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JobLimits {
+    pub memory_bytes: u64,
+}
+
+impl Default for JobLimits {
+    fn default() -> Self {
+        Self {
+            memory_bytes: 12 << 30,
+        }
+    }
+}
+
+/// What a validated request runs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    pub file: ModelFile,
+    pub settings: SweepSettings,
+    /// Estimated peak memory, bytes.
+    pub estimated_bytes: u64,
+}
+
+/// Peak memory of a segment factorization, measured on this machine (docs/PERFORMANCE.md):
+/// the upper arm at h = 2 mm (180 092 nodes) peaked at 4.35 GB; sparse Cholesky memory on
+/// these meshes grows like n^1.4 (the fem bench). Nodes grow like h⁻³.
+fn estimate_bytes(file: &ModelFile, h_mm: f64, joint: JointModel) -> u64 {
+    const MEASURED_NODES: f64 = 180_092.0;
+    const MEASURED_BYTES: f64 = 4.35e9;
+    const NODES_AT_4MM_UPPER: f64 = 25_281.0;
+    const NODES_AT_4MM_BOTH: f64 = 41_285.0;
+    let size = (file.upper_arm_length_mm() / 290.7).max(file.forearm_length_mm() / 253.8);
+    let nodes_at_4 = match joint {
+        // Condensed segment by segment: the larger segment sets the peak.
+        JointModel::Hinge => NODES_AT_4MM_UPPER,
+        // One model with both segments.
+        JointModel::CartilageTies => NODES_AT_4MM_BOTH,
+    };
+    let nodes = nodes_at_4 * (4.0 / h_mm).powi(3) * size.powi(3);
+    (MEASURED_BYTES * (nodes / MEASURED_NODES).powf(1.4)).max(2e8) as u64
+}
+
+impl SolveRequest {
+    /// Checks the request and builds the model and settings it runs. `kind` decides the rules
+    /// on angles (a solve needs some; a sweep defaults to the paper's).
+    pub fn plan(&self, kind: JobKind, limits: &JobLimits) -> Result<Plan, RequestError> {
+        let base = ModelFile::default_model();
+        let angles = self.angles(kind, &base)?;
+        let load = self.load.unwrap_or(crate::model::fe::REFERENCE_LOAD_N);
+        if !(load.is_finite() && (0.0..=MAX_JOB_LOAD_N).contains(&load)) {
+            return Err(out_of_range(
+                "load",
+                format!("must be 0–{MAX_JOB_LOAD_N} N, got {load}"),
+            ));
+        }
+        let file = self.model.clone().unwrap_or_default().apply(&base)?;
+        let h_mm = self.h.unwrap_or(file.mesh.h_mm);
+        check_h(h_mm).map_err(|e| out_of_range("h", e.to_string()))?;
+        let settings = SweepSettings {
+            angles_deg: angles,
+            h_mm,
+            joint: file.joint.model,
+            load_n: load,
+            load_cases: self.direction.unwrap_or_default().load_cases(),
+        };
+        let estimated_bytes = estimate_bytes(&file, h_mm, settings.joint);
+        if estimated_bytes > limits.memory_bytes {
+            let gib = |b: u64| b as f64 / (1u64 << 30) as f64;
+            let mut h_min = h_mm;
+            while h_min < 20.0 && estimate_bytes(&file, h_min, settings.joint) > limits.memory_bytes
+            {
+                h_min += 0.1;
+            }
+            return Err(out_of_range(
+                "h",
+                format!(
+                    "h = {h_mm} mm needs about {:.1} GiB, above this server's {:.1} GiB job limit; use h ≥ {:.1} mm",
+                    gib(estimated_bytes),
+                    gib(limits.memory_bytes),
+                    h_min
+                ),
+            ));
+        }
+        Ok(Plan {
+            file,
+            settings,
+            estimated_bytes,
+        })
+    }
+
+    fn angles(&self, kind: JobKind, base: &ModelFile) -> Result<Vec<f64>, RequestError> {
+        let angles = match (&self.angle, &self.angles) {
+            (Some(_), Some(_)) => return Err(malformed("angle", "give angle or angles, not both")),
+            (Some(a), None) => vec![*a],
+            (None, Some(list)) => list.clone(),
+            (None, None) if kind == JobKind::Sweep => base.sweep.angles_deg.clone(),
+            (None, None) => return Err(malformed("angle", "angle or angles is required")),
+        };
+        let field = if self.angle.is_some() {
+            "angle"
+        } else {
+            "angles"
+        };
+        if angles.is_empty() {
+            return Err(out_of_range(field, "no angle given"));
+        }
+        if angles.len() > MAX_ANGLES {
+            return Err(out_of_range(
+                field,
+                format!("at most {MAX_ANGLES} angles per job, got {}", angles.len()),
+            ));
+        }
+        if let Some(a) = angles
+            .iter()
+            .find(|a| !(a.is_finite() && (0.0..=180.0).contains(*a)))
+        {
+            return Err(out_of_range(
+                field,
+                format!("apertures are 0–180°, got {a}"),
+            ));
+        }
+        let mut distinct = angles.clone();
+        distinct.sort_by(f64::total_cmp);
+        distinct.dedup();
+        if distinct.len() != angles.len() {
+            return Err(out_of_range(field, "angles repeat"));
+        }
+        if kind == JobKind::Sweep && distinct.len() < MIN_SWEEP_ANGLES {
+            return Err(out_of_range(
+                field,
+                format!(
+                    "a sweep needs at least {MIN_SWEEP_ANGLES} distinct angles to fit its curves"
+                ),
+            ));
+        }
+        Ok(angles)
+    }
+}
+
+impl ModelOverrides {
+    /// The default model with these changes, validated.
+    pub fn apply(&self, base: &ModelFile) -> Result<ModelFile, RequestError> {
+        let upper = scale(
+            self.upper_arm_scale,
+            self.upper_arm_length_mm,
+            base.upper_arm_length_mm(),
+            "upper_arm",
+        )?;
+        let forearm = scale(
+            self.forearm_scale,
+            self.forearm_length_mm,
+            base.forearm_length_mm(),
+            "forearm",
+        )?;
+        let mut file = base.with_scaled_segments(upper, forearm);
+        let positive =
+            |field: &str, v: Option<f64>, max: f64| -> Result<Option<f64>, RequestError> {
+                match v {
+                    Some(x) if !(x.is_finite() && x > 0.0 && x <= max) => Err(out_of_range(
+                        &format!("model.{field}"),
+                        format!("must be in (0, {max}], got {x}"),
+                    )),
+                    other => Ok(other),
+                }
+            };
+        if let Some(m) = positive("upper_arm_mass_kg", self.upper_arm_mass_kg, 50.0)? {
+            file.segments.upper_arm.mass_kg = m;
+        }
+        if let Some(m) = positive("forearm_mass_kg", self.forearm_mass_kg, 50.0)? {
+            file.segments.forearm.mass_kg = m;
+        }
+        if let Some(e) = positive("rod_young_mpa", self.rod_young_mpa, 1e6)? {
+            file.rod.young_mpa = e;
+        }
+        if let Some(a) = positive("rod_area_mm2", self.rod_area_mm2, 1e4)? {
+            file.rod.area_mm2 = a;
+        }
+        if let Some(e) = positive("cartilage_young_mpa", self.cartilage_young_mpa, 1e5)? {
+            file.materials.cartilage.young_mpa = e;
+        }
+        if let Some(joint) = self.joint {
+            file.joint.model = match joint {
+                JointChoice::Hinge => JointModel::Hinge,
+                JointChoice::CartilageTies => JointModel::CartilageTies,
+            };
+        }
+        file.validate()
+            .map_err(|e| out_of_range("model", format!("the changed model is invalid: {e}")))?;
+        Ok(file)
+    }
+}
+
+/// A segment's scale from a factor or an absolute length (not both), in [`SCALE_RANGE`].
+fn scale(
+    factor: Option<f64>,
+    length: Option<f64>,
+    default_length: f64,
+    segment: &str,
+) -> Result<f64, RequestError> {
+    let (s, field) = match (factor, length) {
+        (Some(_), Some(_)) => {
+            return Err(malformed(
+                &format!("model.{segment}_scale"),
+                format!("give {segment}_scale or {segment}_length_mm, not both"),
+            ))
+        }
+        (Some(f), None) => (f, format!("model.{segment}_scale")),
+        (None, Some(l)) => (l / default_length, format!("model.{segment}_length_mm")),
+        (None, None) => return Ok(1.0),
+    };
+    let (lo, hi) = SCALE_RANGE;
+    if !(s.is_finite() && (lo..=hi).contains(&s)) {
+        return Err(out_of_range(
+            &field,
+            format!("the segment may be {lo}–{hi} times the default ({default_length:.1} mm), got {s:.3} times"),
+        ));
+    }
+    Ok(s)
+}
+
+/// What a `solve` job stores as its result: the sweep's rows and balance for the solved
+/// configuration(s), and the settings they came from.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+pub struct SolveResult {
+    /// One row per angle, load case and muscle, at the requested load (with gravity).
+    #[schema(value_type = Vec<Object>)]
+    pub rows: Vec<sweep::SweepRow>,
+    /// Statics, joint reaction, wrist displacement and peak von Mises per body of every solve.
+    #[schema(value_type = Vec<Object>)]
+    pub balance: Vec<sweep::SolveRecord>,
+    #[schema(value_type = Object)]
+    pub settings: SweepSettings,
+    #[schema(value_type = Object)]
+    pub mesh: sweep::MeshSummary,
+    pub model_hash: String,
+    /// Which configuration `result.vtu` holds.
+    #[schema(value_type = Object)]
+    pub vtu: Option<VtuConfiguration>,
+    #[schema(value_type = Object)]
+    pub timings: sweep::SweepTimings,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct VtuConfiguration {
+    pub angle_deg: f64,
+    pub load_case: MuscleGroup,
+}
+
+/// What a `sweep` job stores as its result.
+#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
+pub struct SweepJobResult {
+    /// The id of the dataset it registered.
+    pub dataset: String,
+}
+
+/// The dataset id of a sweep job.
+pub fn dataset_id(job_id: &str) -> String {
+    format!("sweep-{}", &job_id[..job_id.len().min(8)])
+}
+
+/// Runs solve and sweep jobs on the FE engine.
+pub struct FeRunner {
+    pub limits: JobLimits,
+}
+
+impl JobRunner for FeRunner {
+    fn run(&self, job: &JobRecord, ctx: &JobContext) -> Result<JobOutput, JobFailure> {
+        let request: SolveRequest = serde_json::from_value(job.request.clone())
+            .map_err(|e| JobFailure::failed(format!("stored request does not parse: {e}")))?;
+        let plan = request
+            .plan(job.kind, &self.limits)
+            .map_err(|e| JobFailure::failed(format!("request no longer valid: {e}")))?;
+        // The engine reports progress through a closure; an interruption (cancel, time limit,
+        // shutdown) is kept aside so the job ends in the state it asked for.
+        let interrupted: Mutex<Option<Interrupted>> = Mutex::new(None);
+        let progress = |stage: &str, fraction: f64| -> Result<(), String> {
+            ctx.step(stage, fraction).map_err(|why| {
+                let text = why.to_string();
+                *interrupted.lock().unwrap_or_else(|e| e.into_inner()) = Some(why);
+                text
+            })
+        };
+        let outcome = sweep::run_with_field(
+            &plan.file,
+            &plan.settings,
+            &progress,
+            job.kind == JobKind::Solve,
+        );
+        if let Some(why) = interrupted.lock().unwrap_or_else(|e| e.into_inner()).take() {
+            return Err(JobFailure::Interrupted(why));
+        }
+        let (result, field) = outcome.map_err(|e| JobFailure::from_error(&e))?;
+        ctx.step("storing", 1.0)?;
+        match job.kind {
+            JobKind::Solve => solve_output(result, field),
+            JobKind::Sweep => sweep_output(&job.id, &result),
+        }
+    }
+}
+
+fn solve_output(result: SweepResult, field: Option<Vec<u8>>) -> Result<JobOutput, JobFailure> {
+    let vtu = result.solves.first().map(|s| VtuConfiguration {
+        angle_deg: s.angle_deg,
+        load_case: s.load_case,
+    });
+    let body = SolveResult {
+        rows: result.rows,
+        balance: result.solves,
+        settings: result.settings,
+        mesh: result.mesh,
+        model_hash: result.model_hash,
+        vtu,
+        timings: result.timings,
+    };
+    let value = serde_json::to_value(&body).map_err(|e| JobFailure::failed(e.to_string()))?;
+    let mut output = JobOutput::new(value);
+    if let Some(bytes) = field {
+        output = output.with_artifact(VTU_ARTIFACT, bytes);
+    }
+    Ok(output)
+}
+
+fn sweep_output(job_id: &str, result: &SweepResult) -> Result<JobOutput, JobFailure> {
+    let id = dataset_id(job_id);
+    // Fit now, so a sweep whose fits fail fails as a job rather than at registration.
+    dataset_from_sweep(&id, "job sweep", DatasetKind::Job, result)
+        .map_err(|e| JobFailure::from_error(&e))?;
+    let text = crate::dataset::fe::fixture_json(result).map_err(|e| JobFailure::from_error(&e))?;
+    let value = serde_json::to_value(SweepJobResult { dataset: id })
+        .map_err(|e| JobFailure::failed(e.to_string()))?;
+    Ok(JobOutput::new(value).with_artifact(SWEEP_ARTIFACT, text.into_bytes()))
+}
+
+/// Registers each finished sweep's dataset, and records job timings as metrics.
+pub struct FeHooks {
+    pub registry: Arc<DatasetRegistry>,
+}
+
+impl JobHooks for FeHooks {
+    fn on_success(&self, job: &JobRecord, output: &JobOutput) {
+        if job.kind != JobKind::Sweep {
+            return;
+        }
+        let Some((_, bytes)) = output
+            .artifacts
+            .iter()
+            .find(|(name, _)| name == SWEEP_ARTIFACT)
+        else {
+            tracing::error!(job = %job.id, "a sweep job finished without its sweep artifact");
+            return;
+        };
+        match register_sweep(&self.registry, &job.id, bytes) {
+            Ok(id) => tracing::info!(job = %job.id, dataset = %id, "sweep dataset registered"),
+            Err(e) => {
+                tracing::error!(job = %job.id, error = %e, "cannot register the sweep's dataset")
+            }
+        }
+    }
+
+    fn on_run_end(&self, job: &JobRecord, run: &RunSummary) {
+        let kind = job.kind.as_str();
+        metrics::histogram!("job_duration_seconds", "kind" => kind)
+            .record(run.elapsed.as_secs_f64());
+        for (stage, time) in &run.stages {
+            metrics::histogram!("fe_stage_seconds", "kind" => kind, "stage" => stage.clone())
+                .record(time.as_secs_f64());
+        }
+    }
+}
+
+fn register_sweep(
+    registry: &DatasetRegistry,
+    job_id: &str,
+    bytes: &[u8],
+) -> Result<String, String> {
+    let fixture: crate::dataset::fe::FeFixture =
+        serde_json::from_slice(bytes).map_err(|e| e.to_string())?;
+    let id = dataset_id(job_id);
+    let title = format!("Sweep job {job_id}");
+    let dataset = dataset_from_sweep(&id, &title, DatasetKind::Job, &fixture.sweep)
+        .map_err(|e| e.to_string())?;
+    registry.insert(dataset);
+    Ok(id)
+}
+
+/// Start-up: registers the datasets of every sweep job that succeeded before (restarts lose no
+/// dataset). Returns how many were registered.
+pub fn register_finished_sweeps(queue: &JobQueue, registry: &DatasetRegistry) -> usize {
+    let jobs = match queue.succeeded(JobKind::Sweep) {
+        Ok(jobs) => jobs,
+        Err(e) => {
+            tracing::error!(error = %e, "cannot list finished sweeps");
+            return 0;
+        }
+    };
+    let mut registered = 0;
+    for job in jobs.iter().filter(|j| j.state == JobState::Succeeded) {
+        match queue
+            .artifact(&job.id, SWEEP_ARTIFACT)
+            .map_err(|e| e.to_string())
+            .and_then(|bytes| register_sweep(registry, &job.id, &bytes))
+        {
+            Ok(_) => registered += 1,
+            Err(e) => tracing::error!(job = %job.id, error = %e, "cannot restore a sweep dataset"),
+        }
+    }
+    registered
+}
+
+/// Runs a solve in the foreground (the `solve` subcommand): the same engine and settings as a
+/// job, with a progress callback.
+pub fn solve_now(
+    request: &SolveRequest,
+    limits: &JobLimits,
+    progress: &dyn sweep::Progress,
+) -> Result<(SolveResult, Option<Vec<u8>>), String> {
+    let plan = request
+        .plan(JobKind::Solve, limits)
+        .map_err(|e| e.to_string())?;
+    let (result, field) = sweep::run_with_field(&plan.file, &plan.settings, progress, true)
+        .map_err(|e| e.to_string())?;
+    let output = solve_output(result, field).map_err(|e| format!("{e:?}"))?;
+    let parsed: SolveResult = serde_json::from_value(output.result).map_err(|e| e.to_string())?;
+    let vtu = output
+        .artifacts
+        .into_iter()
+        .find(|(n, _)| n == VTU_ARTIFACT)
+        .map(|(_, b)| b);
+    Ok((parsed, vtu))
+}
+
+/// A job-store directory inside a data dir.
+pub fn jobs_dir(data_dir: &Path) -> std::path::PathBuf {
+    data_dir.join("jobs")
+}
+
+/// How long `?wait=` may block, at most.
+pub const MAX_WAIT: Duration = Duration::from_secs(60);
