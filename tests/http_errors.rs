@@ -16,6 +16,11 @@ const BAD_EFFORT_QUERIES: &[(&str, u16, &str)] = &[
     ("muscle=long_biceps&angle=90&load=heavy", 400, "load"),
     ("muscle=long_biceps&angle=90&load=", 400, "load"),
     (
+        "muscle=long_biceps&angle=90&load=100&dataset=",
+        400,
+        "dataset",
+    ),
+    (
         "muscle=long_biceps&angle=90&load=100&mass_kg=10",
         400,
         "load",
@@ -48,6 +53,12 @@ const BAD_EFFORT_QUERIES: &[(&str, u16, &str)] = &[
         404,
         "dataset",
     ),
+    // Blanks are a value (the spec says minLength 1, not "no blanks"): no such dataset.
+    (
+        "muscle=long_biceps&angle=90&load=100&dataset=%20",
+        404,
+        "dataset",
+    ),
     (
         "muscle=brachialis&angle=90&load=100&dataset=paper",
         404,
@@ -73,11 +84,6 @@ const BAD_EFFORT_QUERIES: &[(&str, u16, &str)] = &[
     ("muscle=long_biceps&angle=90&load=10001", 422, "load"),
     ("muscle=long_biceps&angle=90&mass_kg=-3", 422, "mass_kg"),
     ("muscle=long_biceps&angle=90&mass_kg=1e6", 422, "mass_kg"),
-    (
-        "muscle=long_biceps&angle=90&load=2000&method=surface",
-        422,
-        "load",
-    ),
 ];
 
 #[tokio::test]

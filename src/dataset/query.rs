@@ -17,6 +17,10 @@ pub const MAX_MASS_KG: f64 = 1_000.0;
 /// allowed beyond these.
 pub const MIN_ANGLE_DEG: f64 = 0.0;
 pub const MAX_ANGLE_DEG: f64 = 180.0;
+/// The angle range of the datasets the service ships (the paper's Table 2, and the FE sweep over
+/// the same 13 angles): where `/effort` answers without `extrapolate=true`. The OpenAPI document
+/// quotes it; a test checks the `paper` dataset spans exactly this.
+pub const BUILT_IN_ANGLE_RANGE_DEG: [f64; 2] = [44.0, 164.0];
 
 /// How an effort is evaluated.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, utoipa::ToSchema)]
@@ -76,12 +80,6 @@ pub enum QueryError {
     },
     #[error("load must be a finite number of newtons between 0 and {MAX_LOAD_N}, got {0}")]
     LoadOutOfRange(f64),
-    #[error("the equivalent wrist load {wrist_equivalent_n:.1} N is outside the surface's fitted range {min}–{max} N; use method=curve or extrapolate=true")]
-    LoadOutsideSurface {
-        wrist_equivalent_n: f64,
-        min: f64,
-        max: f64,
-    },
     #[error("dataset '{dataset}' has no data for {muscle}")]
     MuscleNotInDataset {
         muscle: Muscle,
@@ -101,7 +99,7 @@ impl QueryError {
     pub fn parameter(&self) -> &'static str {
         match self {
             Self::AngleNotPhysical(_) | Self::AngleOutsideDataset { .. } => "angle",
-            Self::LoadOutOfRange(_) | Self::LoadOutsideSurface { .. } => "load",
+            Self::LoadOutOfRange(_) => "load",
             Self::MuscleNotInDataset { .. } | Self::NoMuscleOfSelection { .. } => "muscle",
         }
     }
@@ -146,13 +144,18 @@ pub struct Effort {
     pub load_n: f64,
     pub wrist_equivalent_load_n: f64,
     pub effort_n: f64,
-    /// 95% confidence band of the fitted effort (the fit's covariance).
+    /// 95% confidence band of the fitted effort (the fit's covariance), [lower, upper].
+    #[schema(min_items = 2, max_items = 2)]
     pub ci95_n: [f64; 2],
     /// 95% prediction band (curve method): where a new FE solve at this angle would fall.
+    #[schema(min_items = 2, max_items = 2)]
     pub pi95_n: Option<[f64; 2]>,
     pub fmax_n: f64,
     pub utilization: f64,
     pub method: Method,
+    /// True when the answer lies outside the data the fit was made on: an angle outside the
+    /// dataset's range (`extrapolate=true`), or for a surface an equivalent load W outside its
+    /// fitted range.
     pub extrapolated: bool,
     /// True when the muscle need not pull at all (e.g. an upward load smaller than the forearm's
     /// weight leaves the extensors slack): effort is then 0.
@@ -245,17 +248,22 @@ impl Dataset {
                 false,
             ),
             Method::Surface => {
-                let [wmin, wmax] = self.info.surface_load_range_n;
-                let outside = w < wmin || w > wmax;
-                if outside && !query.extrapolate {
-                    return Err(QueryError::LoadOutsideSurface {
-                        wrist_equivalent_n: w,
-                        min: wmin,
-                        max: wmax,
-                    });
+                // Eq. 12 is affine in W by its form (no w² terms) and fitted to samples exactly
+                // proportional to W, so past its fitted W range it continues the same straight
+                // line, as the curve method (Eq. 8) does for any load: evaluate, and flag the
+                // answer as outside the fitted range. Only the angle, in which the polynomial is
+                // quartic, needs the client's consent (`extrapolate`).
+                // W ≤ 0 (an upward load lighter than the forearm, for an extensor) leaves
+                // nothing to pull against: slack by F ∝ W (Eq. 8), whatever the surface's small
+                // W-independent residual would say there.
+                if w <= 0.0 {
+                    (0.0, [0.0, 0.0], None, false)
+                } else {
+                    let [wmin, wmax] = self.info.surface_load_range_n;
+                    let outside = w < wmin || w > wmax;
+                    let value = fit.surface.evaluate(angle, w);
+                    (value, fit.surface.confidence_band(angle, w), None, outside)
                 }
-                let value = fit.surface.evaluate(angle, w);
-                (value, fit.surface.confidence_band(angle, w), None, outside)
             }
         };
         let group = muscle.group();

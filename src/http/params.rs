@@ -36,10 +36,12 @@ impl QueryParams {
     }
 
     /// The raw value, if present; an empty value is an error (it is never what a client means).
+    /// Only the empty string is "empty": the OpenAPI document says `minLength: 1`, and a value of
+    /// blanks is judged like any other (an unknown dataset, a malformed number).
     pub fn text(&self, name: &str) -> Result<Option<&str>, ApiError> {
         match self.pairs.iter().find(|(n, _)| n == name) {
             None => Ok(None),
-            Some((_, v)) if v.trim().is_empty() => Err(ApiError::bad_request(
+            Some((_, v)) if v.is_empty() => Err(ApiError::bad_request(
                 name,
                 format!("query parameter '{name}' is empty"),
             )),
