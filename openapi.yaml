@@ -137,102 +137,14 @@ paths:
         angle (isometric), from the dataset's fits, with the 95% band of the fit.
       operationId: get_effort
       parameters:
-      - name: muscle
+      - name: query
         in: query
-        description: Muscle id, alias, or group.
+        description: The query parameters (`muscle=…&angle=…&load=…`), as the properties of `EffortQueryParams`.
         required: true
         schema:
-          type: string
-          description: 'Every name `muscle` accepts: the seven ids, the three groups and the aliases.'
-          enum:
-          - long_biceps
-          - short_biceps
-          - brachialis
-          - brachioradialis
-          - long_triceps
-          - lateral_triceps
-          - medial_triceps
-          - flexors
-          - extensors
-          - all
-          - BIClong
-          - biceps_long
-          - BICshort
-          - BRA
-          - brachii
-          - BRD
-          - long_supinator
-          - TRIlong
-          - TRIlat
-          - side_triceps
-          - TRImed
-          - medium_triceps
-          - middle_triceps
-        example: long_biceps
-      - name: angle
-        in: query
-        description: |-
-          Aperture angle in degrees (180 = fully extended, 44 = strongly flexed). Must lie in the
-          dataset's angle range (44–164 for `paper`) unless `extrapolate=true`.
-        required: true
-        schema:
-          type: number
-          format: double
-          maximum: 180
-          minimum: 0
-        example: 119.0
-      - name: load
-        in: query
-        description: |-
-          External vertical load at the wrist in N (down for flexors, up for extensors). Exactly one
-          of `load` and `mass_kg` is required.
-        required: false
-        schema:
-          type: number
-          format: double
-          maximum: 10000
-          minimum: 0
-        example: 235.0
-      - name: mass_kg
-        in: query
-        description: The load as a mass in kg held at the wrist (converted with g = 9.81 m/s²).
-        required: false
-        schema:
-          type: number
-          format: double
-          maximum: 1000
-          minimum: 0
-      - name: dataset
-        in: query
-        description: 'Dataset id (see `/datasets`); default: the best one loaded (`fe`, else `paper`).'
-        required: false
-        schema:
-          type: string
-        example: paper
-      - name: method
-        in: query
-        description: '`curve` (Eq. 4 scaled by W/150, Eq. 8) or `surface` (Eq. 12).'
-        required: false
-        schema:
-          type: string
-          description: How an effort is evaluated.
-          enum:
-          - curve
-          - surface
-      - name: include_forearm
-        in: query
-        description: |-
-          Add the forearm's own weight as W_s' = m·g·a/b at the wrist (Eq. 10–11). With `false`,
-          `load` already is the equivalent wrist load W.
-        required: false
-        schema:
-          type: boolean
-      - name: extrapolate
-        in: query
-        description: Evaluate the fit outside the dataset's angle range (and a surface outside 0–1000 N).
-        required: false
-        schema:
-          type: boolean
+          $ref: '#/components/schemas/EffortQueryParams'
+        style: form
+        explode: true
       responses:
         '200':
           description: 'Effort of the muscle, or `{results: [...]}` for a group'
@@ -487,6 +399,9 @@ components:
           items:
             type: number
             format: double
+          description: '[lowest, highest] angle of the sweep: `/effort` answers inside it without `extrapolate`.'
+          maxItems: 2
+          minItems: 2
         angles_deg:
           type: array
           items:
@@ -514,6 +429,8 @@ components:
             type: number
             format: double
           description: Range of W over which the surfaces were fitted.
+          maxItems: 2
+          minItems: 2
         title:
           type: string
     DatasetKind:
@@ -565,7 +482,9 @@ components:
           items:
             type: number
             format: double
-          description: 95% confidence band of the fitted effort (the fit's covariance).
+          description: 95% confidence band of the fitted effort (the fit's covariance), [lower, upper].
+          maxItems: 2
+          minItems: 2
         dataset:
           type: string
         effort_n:
@@ -573,6 +492,10 @@ components:
           format: double
         extrapolated:
           type: boolean
+          description: |-
+            True when the answer lies outside the data the fit was made on: an angle outside the
+            dataset's range (`extrapolate=true`), or for a surface an equivalent load W outside its
+            fitted range.
         fmax_n:
           type: number
           format: double
@@ -593,6 +516,8 @@ components:
             type: number
             format: double
           description: '95% prediction band (curve method): where a new FE solve at this angle would fall.'
+          maxItems: 2
+          minItems: 2
         slack:
           type: boolean
           description: |-
@@ -616,6 +541,82 @@ components:
           type: array
           items:
             $ref: '#/components/schemas/Effort'
+    EffortQueryParams:
+      allOf:
+      - type: object
+        description: The parameters of `/effort`, one property each; an unknown parameter is a 400.
+        required:
+        - muscle
+        - angle
+        properties:
+          angle:
+            type: number
+            format: double
+            description: |-
+              Aperture angle in degrees (180 = fully extended, 44 = strongly flexed). Without
+              `extrapolate=true` it must lie in the dataset's angle range (44–164 for the built-in
+              datasets).
+            example: 119.0
+            maximum: 180
+            minimum: 0
+          dataset:
+            type: string
+            description: 'Dataset id (see `/datasets`); default: the best one loaded (`fe`, else `paper`).'
+            example: paper
+            minLength: 1
+          extrapolate:
+            type: boolean
+            description: Evaluate the fit outside the dataset's angle range.
+            default: false
+          include_forearm:
+            type: boolean
+            description: |-
+              Add the forearm's own weight as W_s' = m·g·a/b at the wrist (Eq. 10–11). With `false`,
+              `load` already is the equivalent wrist load W.
+            default: true
+          load:
+            type: number
+            format: double
+            description: |-
+              External vertical load at the wrist in N (down for flexors, up for extensors). Exactly one
+              of `load` and `mass_kg` is required.
+            example: 235.0
+            maximum: 10000
+            minimum: 0
+          mass_kg:
+            type: number
+            format: double
+            description: The load as a mass in kg held at the wrist (converted with g = 9.81 m/s²).
+            maximum: 1000
+            minimum: 0
+          method:
+            $ref: '#/components/schemas/Method'
+            description: '`curve` (Eq. 4 scaled by W/150, Eq. 8) or `surface` (Eq. 12).'
+            default: curve
+          muscle:
+            $ref: '#/components/schemas/MuscleName'
+        additionalProperties: false
+      - oneOf:
+        - required:
+          - load
+        - required:
+          - mass_kg
+        description: Exactly one of `load` and `mass_kg`.
+      - anyOf:
+        - required:
+          - extrapolate
+          properties:
+            extrapolate:
+              type: boolean
+              enum:
+              - true
+        - properties:
+            angle:
+              type: number
+              maximum: 164
+              minimum: 44
+        description: 'Without `extrapolate=true`, `angle` lies in the dataset''s range: 44–164° for the built-in datasets (`paper`, and `fe` when loaded); another dataset''s range is its `angle_range_deg` in `/datasets/{id}`, outside which the answer is 422.'
+      description: 'The query string of `/effort`: one parameter per property.'
     EffortResponse:
       oneOf:
       - $ref: '#/components/schemas/Effort'
@@ -741,6 +742,33 @@ components:
           type: array
           items:
             $ref: '#/components/schemas/MuscleInfo'
+    MuscleName:
+      type: string
+      description: 'Muscle id, alias, or group: the seven ids, the three groups and the aliases.'
+      enum:
+      - long_biceps
+      - short_biceps
+      - brachialis
+      - brachioradialis
+      - long_triceps
+      - lateral_triceps
+      - medial_triceps
+      - flexors
+      - extensors
+      - all
+      - BIClong
+      - biceps_long
+      - BICshort
+      - BRA
+      - brachii
+      - BRD
+      - long_supinator
+      - TRIlong
+      - TRIlat
+      - side_triceps
+      - TRImed
+      - medium_triceps
+      - middle_triceps
     Problem:
       type: object
       description: An RFC 9457 problem details object, with the offending parameter and valid values when known.
@@ -761,8 +789,9 @@ components:
         status:
           type: integer
           format: int32
-          description: The HTTP status code.
-          minimum: 0
+          description: The HTTP status code (always an error status).
+          maximum: 599
+          minimum: 400
         title:
           type: string
           description: Short, human summary of the kind of problem.
@@ -812,6 +841,8 @@ components:
             type: number
             format: double
           description: Range of W (N) the surface was fitted over.
+          maxItems: 2
+          minItems: 2
         n:
           type: integer
           minimum: 0

@@ -142,10 +142,13 @@ pub struct DatasetInfo {
     pub kind: DatasetKind,
     pub source: String,
     pub angles_deg: Vec<f64>,
+    /// [lowest, highest] angle of the sweep: `/effort` answers inside it without `extrapolate`.
+    #[schema(min_items = 2, max_items = 2)]
     pub angle_range_deg: [f64; 2],
     pub muscles: Vec<Muscle>,
     pub load_model: LoadModel,
     /// Range of W over which the surfaces were fitted.
+    #[schema(min_items = 2, max_items = 2)]
     pub surface_load_range_n: [f64; 2],
     pub model_hash: Option<String>,
 }

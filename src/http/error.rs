@@ -23,7 +23,8 @@ pub struct Problem {
     pub kind: String,
     /// Short, human summary of the kind of problem.
     pub title: String,
-    /// The HTTP status code.
+    /// The HTTP status code (always an error status).
+    #[schema(minimum = 400, maximum = 599)]
     pub status: u16,
     /// What exactly went wrong, for a human.
     pub detail: String,

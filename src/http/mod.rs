@@ -42,7 +42,7 @@ own weight is added by the model unless `include_forearm=false`. Errors are RFC 
         (name = "datasets", description = "Sweeps and their fits"),
         (name = "operations", description = "Health and documents"),
     ),
-    components(schemas(Problem))
+    components(schemas(Problem, routes::effort::EffortQueryParams))
 )]
 struct ApiDoc;
 

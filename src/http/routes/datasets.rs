@@ -199,6 +199,7 @@ pub struct SurfaceCoefficients {
     pub rmse: f64,
     pub n: usize,
     /// Range of W (N) the surface was fitted over.
+    #[schema(min_items = 2, max_items = 2)]
     pub load_range_n: [f64; 2],
 }
 

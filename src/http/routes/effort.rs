@@ -1,51 +1,132 @@
 //! `GET /effort`: the force a muscle (or group) must develop at an angle and load.
 
+use std::borrow::Cow;
+
 use axum::extract::{RawQuery, State};
 use axum::Json;
 use serde::Serialize;
-use utoipa::{IntoParams, ToSchema};
+use utoipa::openapi::schema::{
+    AllOfBuilder, AnyOfBuilder, ObjectBuilder, OneOfBuilder, Schema, SchemaType, Type,
+};
+use utoipa::openapi::RefOr;
+use utoipa::{PartialSchema, ToSchema};
 
 use crate::dataset::load_model::STANDARD_GRAVITY_M_S2;
-use crate::dataset::query::MAX_MASS_KG;
+use crate::dataset::query::{BUILT_IN_ANGLE_RANGE_DEG, MAX_MASS_KG};
 use crate::dataset::{Effort, EffortQuery, Method};
 use crate::http::error::{ApiError, Problem};
 use crate::http::params::QueryParams;
 use crate::http::state::AppState;
 use crate::muscles::MuscleSelection;
 
-/// The query parameters `/effort` accepts (documentation; parsing is in [`parse_query`]).
-#[derive(Debug, IntoParams)]
-#[into_params(parameter_in = Query)]
+/// The parameters of `/effort`, one property each; an unknown parameter is a 400.
+//
+// Documentation only: parsing is `parse_query`, which names the offending parameter in every
+// error. Optional fields are plain types with `serde(default)` so that the schema says "may be
+// absent" rather than "may be null" (a query string has no null). The rules that tie parameters
+// together are added by `EffortQueryParams`.
+#[derive(Debug, ToSchema)]
+#[serde(deny_unknown_fields)]
 #[allow(dead_code)]
-pub struct EffortParams {
-    /// Muscle id, alias, or group.
-    #[param(inline, example = "long_biceps")]
+pub struct EffortQueryFields {
     muscle: MuscleName,
-    /// Aperture angle in degrees (180 = fully extended, 44 = strongly flexed). Must lie in the
-    /// dataset's angle range (44–164 for `paper`) unless `extrapolate=true`.
-    #[param(minimum = 0.0, maximum = 180.0, example = 119.0)]
+    /// Aperture angle in degrees (180 = fully extended, 44 = strongly flexed). Without
+    /// `extrapolate=true` it must lie in the dataset's angle range (44–164 for the built-in
+    /// datasets).
+    #[schema(minimum = 0.0, maximum = 180.0, example = 119.0)]
     angle: f64,
     /// External vertical load at the wrist in N (down for flexors, up for extensors). Exactly one
     /// of `load` and `mass_kg` is required.
-    #[param(minimum = 0.0, maximum = 10000.0, example = 235.0)]
-    load: Option<f64>,
+    #[schema(minimum = 0.0, maximum = 10000.0, example = 235.0)]
+    #[serde(default)]
+    load: f64,
     /// The load as a mass in kg held at the wrist (converted with g = 9.81 m/s²).
-    #[param(minimum = 0.0, maximum = 1000.0)]
-    mass_kg: Option<f64>,
+    #[schema(minimum = 0.0, maximum = 1000.0)]
+    #[serde(default)]
+    mass_kg: f64,
     /// Dataset id (see `/datasets`); default: the best one loaded (`fe`, else `paper`).
-    #[param(example = "paper")]
-    dataset: Option<String>,
+    #[schema(min_length = 1, example = "paper")]
+    #[serde(default)]
+    dataset: String,
     /// `curve` (Eq. 4 scaled by W/150, Eq. 8) or `surface` (Eq. 12).
-    #[param(inline)]
-    method: Option<Method>,
+    #[schema(default = "curve")]
+    #[serde(default)]
+    method: Method,
     /// Add the forearm's own weight as W_s' = m·g·a/b at the wrist (Eq. 10–11). With `false`,
     /// `load` already is the equivalent wrist load W.
-    include_forearm: Option<bool>,
-    /// Evaluate the fit outside the dataset's angle range (and a surface outside 0–1000 N).
-    extrapolate: Option<bool>,
+    #[schema(default = true)]
+    #[serde(default)]
+    include_forearm: bool,
+    /// Evaluate the fit outside the dataset's angle range.
+    #[schema(default = false)]
+    #[serde(default)]
+    extrapolate: bool,
 }
 
-/// Every name `muscle` accepts: the seven ids, the three groups and the aliases.
+/// `/effort`'s whole query string as one form-exploded object parameter: its fields, plus the
+/// two rules no list of independent parameters can state — exactly one of `load` and `mass_kg`,
+/// and the dataset's angle range unless `extrapolate=true`. Stating them lets clients (and
+/// schemathesis) know which requests are answered 200 and which are refused, instead of the spec
+/// calling requests valid that the service must refuse.
+pub struct EffortQueryParams;
+
+impl PartialSchema for EffortQueryParams {
+    fn schema() -> RefOr<Schema> {
+        let [lo, hi] = BUILT_IN_ANGLE_RANGE_DEG;
+        let required = |name: &str| {
+            ObjectBuilder::new()
+                .schema_type(SchemaType::AnyValue)
+                .required(name)
+        };
+        let exactly_one_load = OneOfBuilder::new()
+            .description(Some("Exactly one of `load` and `mass_kg`."))
+            .item(required("load"))
+            .item(required("mass_kg"));
+        let extrapolating = required("extrapolate").property(
+            "extrapolate",
+            ObjectBuilder::new()
+                .schema_type(Type::Boolean)
+                .enum_values(Some([true])),
+        );
+        let in_dataset_range = ObjectBuilder::new()
+            .schema_type(SchemaType::AnyValue)
+            .property(
+                "angle",
+                ObjectBuilder::new()
+                    .schema_type(Type::Number)
+                    .minimum(Some(lo))
+                    .maximum(Some(hi)),
+            );
+        let angle_rule = AnyOfBuilder::new()
+            .description(Some(format!(
+                "Without `extrapolate=true`, `angle` lies in the dataset's range: {lo}–{hi}° for the \
+built-in datasets (`paper`, and `fe` when loaded); another dataset's range is its \
+`angle_range_deg` in `/datasets/{{id}}`, outside which the answer is 422."
+            )))
+            .item(extrapolating)
+            .item(in_dataset_range);
+        AllOfBuilder::new()
+            .description(Some(
+                "The query string of `/effort`: one parameter per property.",
+            ))
+            .item(EffortQueryFields::schema())
+            .item(exactly_one_load)
+            .item(angle_rule)
+            .into()
+    }
+}
+
+impl ToSchema for EffortQueryParams {
+    fn name() -> Cow<'static, str> {
+        Cow::Borrowed("EffortQueryParams")
+    }
+
+    fn schemas(schemas: &mut Vec<(String, RefOr<Schema>)>) {
+        EffortQueryFields::schemas(schemas);
+    }
+}
+
+/// Muscle id, alias, or group: the seven ids, the three groups and the aliases.
 #[derive(Debug, ToSchema)]
 #[schema(as = MuscleName)]
 #[allow(dead_code, non_camel_case_types)]
@@ -75,7 +156,7 @@ pub enum MuscleName {
     middle_triceps,
 }
 
-/// The parameter names [`EffortParams`] documents, in the order it documents them.
+/// The parameter names [`EffortQueryFields`] documents.
 pub const EFFORT_PARAMETERS: [&str; 8] = [
     "muscle",
     "angle",
@@ -117,7 +198,8 @@ pub struct EffortRequest {
     get,
     path = "/effort",
     tag = "effort",
-    params(EffortParams),
+    params(("query" = EffortQueryParams, Query, style = Form, explode,
+        description = "The query parameters (`muscle=…&angle=…&load=…`), as the properties of `EffortQueryParams`.")),
     responses(
         (status = 200, description = "Effort of the muscle, or `{results: [...]}` for a group", body = EffortResponse),
         (status = 400, description = "A parameter is missing, repeated, unknown or malformed", body = Problem, content_type = "application/problem+json"),
