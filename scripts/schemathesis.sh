@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# API fuzzing: runs schemathesis against a live release server, from the OpenAPI document the
+# server itself serves (the same text as the committed openapi.yaml, which a test checks), with
+# every check on. Generic over the document: routes added to it are fuzzed with no change here.
+#
+#   scripts/schemathesis.sh [path/to/elbow-effort]
+#
+# The binary defaults to target/release/elbow-effort, the one `cargo test --release --locked`
+# leaves behind; this script never builds, so CI compiles once. Exits non-zero on any failure.
+# For a local investigation: SCHEMATHESIS_SEED, SCHEMATHESIS_MAX_EXAMPLES, and
+# SCHEMATHESIS_EXTRA (more `st run` flags, e.g. --continue-on-failure).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+BIN="${1:-target/release/elbow-effort}"
+# Pinned: a new schemathesis release brings new checks, which should arrive in a commit of
+# ours, not by surprise in CI.
+SCHEMATHESIS_VERSION="4.32.5"
+SEED="${SCHEMATHESIS_SEED:-20260101}"
+# Per operation and phase. 300 keeps the whole run near half a minute on 2 cores; 1000 (two
+# minutes) passed with other seeds too when this was set.
+MAX_EXAMPLES="${SCHEMATHESIS_MAX_EXAMPLES:-300}"
+read -r -a EXTRA <<<"${SCHEMATHESIS_EXTRA:-}"
+
+installed="$(python3 -c 'import importlib.metadata as m; print(m.version("schemathesis"))' 2>/dev/null || true)"
+if [[ "$installed" != "$SCHEMATHESIS_VERSION" ]]; then
+    python3 -m pip install --quiet --disable-pip-version-check "schemathesis==${SCHEMATHESIS_VERSION}"
+fi
+# Through the module, not the `st` script, which may not be on PATH where pip put it.
+st() { python3 -m schemathesis.cli "$@"; }
+st --version
+
+# shellcheck source=scripts/lib-server.sh
+source scripts/lib-server.sh
+start_server "$BIN"
+
+# --generation-database none: no example database carried over from earlier runs, so a run
+# depends on the seed alone. Reports go to the server's temp dir, not the work tree.
+st run "$BASE_URL/openapi.yaml" \
+    --url "$BASE_URL" \
+    --checks all \
+    --seed "$SEED" \
+    --max-examples "$MAX_EXAMPLES" \
+    --workers 1 \
+    --wait-for-schema 30 \
+    --request-timeout 10 \
+    --generation-database none \
+    --report-dir "$SERVER_DIR/report" \
+    --no-color \
+    "${EXTRA[@]}"
