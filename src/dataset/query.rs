@@ -167,17 +167,17 @@ impl Dataset {
     /// W = load + W_s': the equivalent wrist load. W_s' = F_g/F_u at α (for the paper's table
     /// exactly ±m·g·a/b; for an FE sweep the forearm's weight as the model distributes it), falling
     /// back on the load model where F_u vanishes.
+    /// `gravity` and `per_newton` are the fitted F_g(α) and F_u(α).
     fn wrist_equivalent_n(
         &self,
-        fit: &super::MuscleFit,
+        gravity: f64,
+        per_newton: f64,
         muscle: Muscle,
         query: &EffortQuery,
     ) -> f64 {
         if !query.include_forearm {
             return query.load_n;
         }
-        let gravity = fit.response.value(query.angle_deg, &[1.0, 0.0]);
-        let per_newton = fit.response.value(query.angle_deg, &[0.0, 1.0]);
         let nominal = self
             .info
             .load_model
@@ -237,16 +237,24 @@ impl Dataset {
             });
         }
         let response = &fit.response;
+        // The fitted columns at α, evaluated once: F_g (the forearm's weight) and F_u (per
+        // newton at the wrist); the value of any combination is their weighted sum.
+        let gravity = response.column_value(angle, 0);
+        let per_newton = response.column_value(angle, 1);
         // Weights of [F_g, F_u]: without the forearm, `load` already is W and F_g is not added.
         let weights = [if query.include_forearm { 1.0 } else { 0.0 }, query.load_n];
-        let w = self.wrist_equivalent_n(fit, muscle, query);
+        let w = self.wrist_equivalent_n(gravity, per_newton, muscle, query);
         let (value, ci, pi, outside_loads) = match query.method {
-            Method::Curve => (
-                response.value(angle, &weights),
-                response.confidence_band(angle, &weights),
-                Some(response.prediction_band(angle, &weights)),
-                false,
-            ),
+            Method::Curve => {
+                let value = weights[0] * gravity + weights[1] * per_newton;
+                let uncertainty = response.uncertainty(angle, &weights);
+                (
+                    value,
+                    uncertainty.confidence_band(value),
+                    Some(uncertainty.prediction_band(value)),
+                    false,
+                )
+            }
             Method::Surface => {
                 // Eq. 12 is affine in W by its form (no w² terms) and fitted to samples exactly
                 // proportional to W, so past its fitted W range it continues the same straight
@@ -261,8 +269,8 @@ impl Dataset {
                 } else {
                     let [wmin, wmax] = self.info.surface_load_range_n;
                     let outside = w < wmin || w > wmax;
-                    let value = fit.surface.evaluate(angle, w);
-                    (value, fit.surface.confidence_band(angle, w), None, outside)
+                    let (value, band) = fit.surface.evaluate_with_band(angle, w);
+                    (value, band, None, outside)
                 }
             }
         };

@@ -108,6 +108,15 @@ impl PolynomialCurve {
 }
 
 /// (1, x, x², …, x^degree).
+/// 1, x, x², … into `out` (its length is the degree + 1).
+pub(crate) fn fill_powers(x: f64, out: &mut [f64]) {
+    let mut p = 1.0;
+    for slot in out {
+        *slot = p;
+        p *= x;
+    }
+}
+
 pub(crate) fn powers(x: f64, degree: usize) -> Vec<f64> {
     let mut out = Vec::with_capacity(degree + 1);
     let mut p = 1.0;

@@ -9,7 +9,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::curve::powers;
+use super::curve::{fill_powers, powers};
 use super::lstsq::{self, quadratic_form};
 use super::stats::t_quantile_975;
 use super::{check_finite, FitError, ScaledAxis};
@@ -60,6 +60,15 @@ impl CurveFamily {
         })
     }
 
+    /// y_k(α) as fitted, for one column k.
+    pub fn column_value(&self, angle: f64, column: usize) -> f64 {
+        let x = self.axis.scale(angle);
+        self.components[column]
+            .iter()
+            .rev()
+            .fold(0.0, |acc, b| acc * x + b)
+    }
+
     /// Σ_k w_k y_k(α) as fitted.
     pub fn value(&self, angle: f64, weights: &[f64]) -> f64 {
         let x = self.axis.scale(angle);
@@ -78,23 +87,65 @@ impl CurveFamily {
 
     /// Standard error of the fitted mean of the combination at α.
     pub fn standard_error(&self, angle: f64, weights: &[f64]) -> f64 {
-        let phi = powers(self.axis.scale(angle), self.degree);
-        let leverage = quadratic_form(&self.unscaled_covariance, &phi).max(0.0);
-        (leverage * self.residual_variance(weights)).sqrt()
+        self.uncertainty(angle, weights).standard_error
+    }
+
+    /// The standard error and residual variance of the combination at α, from one evaluation of
+    /// the basis (what both bands need; a query asks for both).
+    pub fn uncertainty(&self, angle: f64, weights: &[f64]) -> Uncertainty {
+        let residual_variance = self.residual_variance(weights);
+        let x = self.axis.scale(angle);
+        // The basis row on the stack for every degree a fit here uses (≤ 6); a Vec beyond.
+        let mut stack = [0.0; 12];
+        let leverage = if self.degree < stack.len() {
+            let phi = &mut stack[..=self.degree];
+            fill_powers(x, phi);
+            quadratic_form(&self.unscaled_covariance, phi)
+        } else {
+            quadratic_form(&self.unscaled_covariance, &powers(x, self.degree))
+        };
+        Uncertainty {
+            standard_error: (leverage.max(0.0) * residual_variance).sqrt(),
+            residual_variance,
+            t95: self.t95,
+        }
     }
 
     /// 95% confidence band of the combination's fitted mean at α.
     pub fn confidence_band(&self, angle: f64, weights: &[f64]) -> [f64; 2] {
         let y = self.value(angle, weights);
-        let half = self.t95 * self.standard_error(angle, weights);
-        [y - half, y + half]
+        self.uncertainty(angle, weights).confidence_band(y)
     }
 
     /// 95% prediction band of the combination at α (a new observation).
     pub fn prediction_band(&self, angle: f64, weights: &[f64]) -> [f64; 2] {
         let y = self.value(angle, weights);
-        let se = self.standard_error(angle, weights);
-        let half = self.t95 * (se * se + self.residual_variance(weights)).sqrt();
+        self.uncertainty(angle, weights).prediction_band(y)
+    }
+}
+
+/// The uncertainty of one combination at one angle ([`CurveFamily::uncertainty`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Uncertainty {
+    /// Standard error of the fitted mean.
+    pub standard_error: f64,
+    /// Residual variance of the combination's fit.
+    pub residual_variance: f64,
+    /// Student t at 97.5% for the fit's degrees of freedom.
+    pub t95: f64,
+}
+
+impl Uncertainty {
+    /// 95% confidence band around the fitted value `y`.
+    pub fn confidence_band(&self, y: f64) -> [f64; 2] {
+        let half = self.t95 * self.standard_error;
+        [y - half, y + half]
+    }
+
+    /// 95% prediction band around the fitted value `y` (a new observation).
+    pub fn prediction_band(&self, y: f64) -> [f64; 2] {
+        let se = self.standard_error;
+        let half = self.t95 * (se * se + self.residual_variance).sqrt();
         [y - half, y + half]
     }
 }

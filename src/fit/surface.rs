@@ -115,12 +115,22 @@ impl PolynomialSurface {
 
     /// 95% confidence band of the fitted surface at (α, w).
     pub fn confidence_band(&self, angle: f64, load: f64) -> [f64; 2] {
-        let y = self.evaluate(angle, load);
-        let se = quadratic_form(&self.scaled_covariance, &self.row(angle, load))
+        self.evaluate_with_band(angle, load).1
+    }
+
+    /// The fitted value and its 95% confidence band at (α, w), from one basis row.
+    pub fn evaluate_with_band(&self, angle: f64, load: f64) -> (f64, [f64; 2]) {
+        let row = self.row(angle, load);
+        let y: f64 = row
+            .iter()
+            .zip(&self.scaled_coefficients)
+            .map(|(r, b)| r * b)
+            .sum();
+        let se = quadratic_form(&self.scaled_covariance, &row)
             .max(0.0)
             .sqrt();
         let half = self.statistics.t95 * se;
-        [y - half, y + half]
+        (y, [y - half, y + half])
     }
 
     fn row(&self, angle: f64, load: f64) -> Vec<f64> {

@@ -6,6 +6,7 @@
 //! on the async runtime.
 
 pub mod error;
+pub mod json;
 pub mod middleware;
 pub mod params;
 pub mod routes;

@@ -4,18 +4,21 @@
 //! parse through [`QueryParams`] instead: unknown or repeated parameters, empty values and
 //! malformed numbers or booleans are all 400s that say which parameter and why.
 
+use std::borrow::Cow;
+
 use super::error::ApiError;
 
-/// A parsed query string, restricted to the parameters a route accepts.
+/// A parsed query string, restricted to the parameters a route accepts. Names and values borrow
+/// from the query string unless percent-decoding changed them (no copy on the hot path).
 #[derive(Debug, Clone, Default)]
-pub struct QueryParams {
-    pairs: Vec<(String, String)>,
+pub struct QueryParams<'a> {
+    pairs: Vec<(Cow<'a, str>, Cow<'a, str>)>,
 }
 
-impl QueryParams {
+impl<'a> QueryParams<'a> {
     /// Parses `raw`, refusing any parameter not in `allowed` and any repeated parameter.
-    pub fn parse(raw: Option<&str>, allowed: &[&str]) -> Result<Self, ApiError> {
-        let mut pairs: Vec<(String, String)> = Vec::new();
+    pub fn parse(raw: Option<&'a str>, allowed: &[&str]) -> Result<Self, ApiError> {
+        let mut pairs: Vec<(Cow<'a, str>, Cow<'a, str>)> = Vec::with_capacity(allowed.len());
         for (name, value) in form_urlencoded::parse(raw.unwrap_or("").as_bytes()) {
             if !allowed.contains(&name.as_ref()) {
                 return Err(ApiError::BadRequest {
@@ -30,7 +33,7 @@ impl QueryParams {
                     format!("query parameter '{name}' is given more than once"),
                 ));
             }
-            pairs.push((name.into_owned(), value.into_owned()));
+            pairs.push((name, value));
         }
         Ok(Self { pairs })
     }
@@ -45,7 +48,7 @@ impl QueryParams {
                 name,
                 format!("query parameter '{name}' is empty"),
             )),
-            Some((_, v)) => Ok(Some(v.as_str())),
+            Some((_, v)) => Ok(Some(v.as_ref())),
         }
     }
 
@@ -91,7 +94,7 @@ impl QueryParams {
     }
 
     /// One of `choices`.
-    pub fn choice<'a>(&self, name: &str, choices: &[&'a str]) -> Result<Option<&'a str>, ApiError> {
+    pub fn choice<'c>(&self, name: &str, choices: &[&'c str]) -> Result<Option<&'c str>, ApiError> {
         self.text(name)?
             .map(|v| {
                 choices

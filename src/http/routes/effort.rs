@@ -2,8 +2,9 @@
 
 use std::borrow::Cow;
 
-use axum::extract::{RawQuery, State};
-use axum::Json;
+use axum::extract::State;
+use axum::http::Uri;
+use axum::response::Response;
 use serde::Serialize;
 use utoipa::openapi::schema::{
     AllOfBuilder, AnyOfBuilder, ObjectBuilder, OneOfBuilder, Schema, SchemaType, Type,
@@ -15,6 +16,7 @@ use crate::dataset::load_model::STANDARD_GRAVITY_M_S2;
 use crate::dataset::query::{BUILT_IN_ANGLE_RANGE_DEG, MAX_MASS_KG};
 use crate::dataset::{Effort, EffortQuery, Method};
 use crate::http::error::{ApiError, Problem};
+use crate::http::json;
 use crate::http::params::QueryParams;
 use crate::http::state::AppState;
 use crate::muscles::MuscleSelection;
@@ -208,11 +210,9 @@ pub struct EffortRequest {
         (status = 503, description = "No dataset loaded yet", body = Problem, content_type = "application/problem+json"),
     )
 )]
-pub async fn get_effort(
-    State(state): State<AppState>,
-    RawQuery(raw): RawQuery,
-) -> Result<Json<EffortResponse>, ApiError> {
-    let request = parse_query(raw.as_deref())?;
+pub async fn get_effort(State(state): State<AppState>, uri: Uri) -> Result<Response, ApiError> {
+    // The URI, not `RawQuery`: the query is borrowed from it rather than copied.
+    let request = parse_query(uri.query())?;
     let answer = evaluate(&state, &request)?;
     let (dataset, count) = match &answer {
         EffortResponse::One(e) => (e.dataset.as_str(), 1),
@@ -222,8 +222,12 @@ pub async fn get_effort(
         ),
     };
     crate::http::telemetry::count_efforts(dataset, request.query.method.name(), count);
-    Ok(Json(answer))
+    Ok(json::response(&answer, count * EFFORT_JSON_BYTES))
 }
+
+/// About the size of one muscle's answer in JSON (≈ 500 bytes), so the body buffer is allocated
+/// once instead of grown by doubling from axum's 128 bytes.
+const EFFORT_JSON_BYTES: usize = 640;
 
 /// Parses and checks `/effort`'s query string (400 for form, 422 for range).
 pub fn parse_query(raw: Option<&str>) -> Result<EffortRequest, ApiError> {
