@@ -227,3 +227,55 @@ async fn metrics_parse_as_prometheus_text_and_counters_move_with_traffic() {
         "{after}"
     );
 }
+
+/// Without configured origins there is no CORS layer: no CORS headers, no `Vary` on `Origin`.
+#[tokio::test]
+async fn no_cors_headers_unless_origins_are_configured() {
+    let inner = Router::new().route("/x", get(|| async { "x" }));
+    let reply = tower::ServiceExt::oneshot(
+        wrap(inner, &HttpPolicy::default()),
+        Request::get("/x")
+            .header("origin", "https://tools.example")
+            .body(Body::empty())
+            .unwrap(),
+    )
+    .await
+    .unwrap();
+    assert_eq!(reply.status(), StatusCode::OK);
+    assert!(reply.headers().get("access-control-allow-origin").is_none());
+    let vary: Vec<&str> = reply
+        .headers()
+        .get_all("vary")
+        .iter()
+        .filter_map(|v| v.to_str().ok())
+        .collect();
+    assert!(!vary.iter().any(|v| v.contains("origin")), "{vary:?}");
+}
+
+/// Methods are metric labels only by their standard names: invented ones are all `other`, so a
+/// client cannot create series without bound.
+#[tokio::test]
+async fn invented_methods_share_one_metric_label() {
+    let app = app();
+    for method in ["FROBNICATE", "XYZZY"] {
+        let reply = common::send(
+            &app,
+            Request::builder()
+                .method(method)
+                .uri("/healthz")
+                .body(Body::empty())
+                .unwrap(),
+        )
+        .await;
+        assert_eq!(reply.status, StatusCode::METHOD_NOT_ALLOWED);
+    }
+    let text = common::get(&app, "/metrics").await.text();
+    assert!(
+        sample(
+            &text,
+            r#"http_requests_total{route="/healthz",method="other",status="405"}"#
+        ) >= 2.0,
+        "{text}"
+    );
+    assert!(!text.contains("FROBNICATE") && !text.contains("XYZZY"));
+}

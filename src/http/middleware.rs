@@ -4,7 +4,7 @@
 //! RFC 9457 problem, so every error a client sees has a body.
 
 use std::any::Any;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use axum::error_handling::HandleErrorLayer;
 use axum::extract::Request;
@@ -18,10 +18,11 @@ use tower_http::compression::CompressionLayer;
 use tower_http::cors::{AllowOrigin, CorsLayer};
 use tower_http::limit::RequestBodyLimitLayer;
 use tower_http::request_id::{MakeRequestUuid, PropagateRequestIdLayer, SetRequestIdLayer};
-use tower_http::timeout::TimeoutLayer;
 use tower_http::trace::TraceLayer;
 
 use super::error::{problem_response, ApiError, Problem, PROBLEM_JSON};
+use super::telemetry::method_label;
+use super::timeout::RequestTimeoutLayer;
 
 /// Limits and policies of the HTTP edge.
 #[derive(Debug, Clone)]
@@ -62,17 +63,23 @@ pub fn wrap(inner: Router, policy: &HttpPolicy) -> Router {
                     .get(REQUEST_ID)
                     .and_then(|v| v.to_str().ok())
                     .unwrap_or("-");
-                tracing::info_span!("request", method = %request.method(), uri = %request.uri(), request_id = %id)
-            }),
+                // DEBUG: a span per request at INFO (the default filter) cost more than the
+                // effort computation. Server errors get their own ERROR line with the request's
+                // identity (`problem_for_bare_errors`), so the default log misses nothing.
+                tracing::debug_span!("request", method = %request.method(), uri = %request.uri(), request_id = %id)
+            })
+            .on_failure(()),
         )
         .layer(PropagateRequestIdLayer::new(REQUEST_ID))
-        .layer(cors(&policy.cors_origins))
+        // Without configured origins there is no CORS layer at all: an empty `CorsLayer` still
+        // costs every response its work and three `Vary` values.
+        .option_layer(cors(&policy.cors_origins))
         .layer(CompressionLayer::new())
         .layer(axum::middleware::from_fn(problem_for_bare_errors))
         .layer(HandleErrorLayer::new(overloaded))
         .load_shed()
         .concurrency_limit(policy.concurrency_limit)
-        .layer(TimeoutLayer::with_status_code(
+        .layer(RequestTimeoutLayer::new(
             StatusCode::SERVICE_UNAVAILABLE,
             policy.request_timeout,
         ))
@@ -81,20 +88,22 @@ pub fn wrap(inner: Router, policy: &HttpPolicy) -> Router {
     Router::new().fallback_service(stack)
 }
 
-fn cors(origins: &[String]) -> CorsLayer {
+fn cors(origins: &[String]) -> Option<CorsLayer> {
     if origins.is_empty() {
-        return CorsLayer::new();
+        return None;
     }
     let allow = if origins.iter().any(|o| o == "*") {
         AllowOrigin::any()
     } else {
         AllowOrigin::list(origins.iter().filter_map(|o| HeaderValue::from_str(o).ok()))
     };
-    CorsLayer::new()
-        .allow_origin(allow)
-        .allow_methods(tower_http::cors::Any)
-        .allow_headers(tower_http::cors::Any)
-        .expose_headers([REQUEST_ID, header::LOCATION, header::RETRY_AFTER])
+    Some(
+        CorsLayer::new()
+            .allow_origin(allow)
+            .allow_methods(tower_http::cors::Any)
+            .allow_headers(tower_http::cors::Any)
+            .expose_headers([REQUEST_ID, header::LOCATION, header::RETRY_AFTER]),
+    )
 }
 
 /// Load shedding refused the request: the service is at its concurrency limit.
@@ -117,10 +126,45 @@ fn panic_problem(err: Box<dyn Any + Send + 'static>) -> Response {
 }
 
 /// Error responses without a body of their own (timeouts, 413s from the body limit, axum's
-/// rejections) get a problem+json body with their status.
+/// rejections) get a problem+json body with their status; every server error is logged with
+/// what identifies its request.
 async fn problem_for_bare_errors(request: Request, next: Next) -> Response {
+    let start = Instant::now();
+    // For the log line of a 5xx: reference-counted clones, formatted only if one comes.
+    let method = request.method().clone();
+    let uri = request.uri().clone();
+    let request_id = request.headers().get(REQUEST_ID).cloned();
     let response = next.run(request).await;
     let status = response.status();
+    if status.is_server_error() {
+        let request_id = request_id
+            .as_ref()
+            .and_then(|v| v.to_str().ok())
+            .unwrap_or("-");
+        let (method, path, code) = (method_label(&method), uri.path(), status.as_u16());
+        let latency_ms = start.elapsed().as_secs_f64() * 1e3;
+        // A 503 is the service protecting itself (overload, time limit, still starting): a
+        // warning, not an error.
+        if status == StatusCode::SERVICE_UNAVAILABLE {
+            tracing::warn!(
+                method,
+                path,
+                status = code,
+                request_id,
+                latency_ms,
+                "request refused"
+            );
+        } else {
+            tracing::error!(
+                method,
+                path,
+                status = code,
+                request_id,
+                latency_ms,
+                "request failed"
+            );
+        }
+    }
     let is_problem = response
         .headers()
         .get(header::CONTENT_TYPE)

@@ -12,6 +12,7 @@ pub mod params;
 pub mod routes;
 pub mod state;
 pub mod telemetry;
+pub mod timeout;
 
 use axum::extract::Request;
 use axum::http::StatusCode;

@@ -5,12 +5,16 @@
 //! it, which is why counters are read as deltas there. Names follow Prometheus conventions:
 //! `*_total` counters, `*_seconds` histograms.
 
+use std::cell::RefCell;
+use std::collections::HashMap;
 use std::sync::OnceLock;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use axum::extract::{MatchedPath, Request};
+use axum::http::Method;
 use axum::middleware::Next;
 use axum::response::Response;
+use metrics::{Counter, Histogram};
 use metrics_exporter_prometheus::{PrometheusBuilder, PrometheusHandle};
 
 /// Latency buckets, seconds: from 50 µs (an effort query) to 60 s (a `?wait=` on a job).
@@ -36,9 +40,25 @@ pub fn handle() -> &'static PrometheusHandle {
             );
         }
         describe();
+        // Histograms keep every sample until they are folded into their buckets, which
+        // `render` does — so a service nobody scrapes would grow without bound. Fold them in the
+        // background too (what the exporter's own `install` does).
+        let upkeep = handle.clone();
+        let spawned = std::thread::Builder::new()
+            .name("metrics-upkeep".into())
+            .spawn(move || loop {
+                std::thread::sleep(UPKEEP_INTERVAL);
+                upkeep.run_upkeep();
+            });
+        if let Err(err) = spawned {
+            tracing::warn!(%err, "cannot start the metrics upkeep thread; histograms fold only when scraped");
+        }
         handle.clone()
     })
 }
+
+/// How often histogram samples are folded into buckets when nobody scrapes `/metrics`.
+const UPKEEP_INTERVAL: Duration = Duration::from_secs(5);
 
 fn describe() {
     metrics::describe_counter!(
@@ -60,24 +80,102 @@ fn describe() {
 /// which would make a label per query).
 pub async fn track_requests(request: Request, next: Next) -> Response {
     let start = Instant::now();
-    let route = request
-        .extensions()
-        .get::<MatchedPath>()
-        .map(|p| p.as_str().to_owned())
-        .unwrap_or_else(|| "unmatched".to_owned());
-    let method = request.method().as_str().to_owned();
+    let route = request.extensions().get::<MatchedPath>().cloned();
+    let method = method_label(request.method());
     let response = next.run(request).await;
-    let status = response.status().as_u16().to_string();
-    let elapsed = start.elapsed().as_secs_f64();
-    metrics::counter!("http_requests_total", "route" => route.clone(), "method" => method.clone(), "status" => status)
-        .increment(1);
-    metrics::histogram!("http_request_duration_seconds", "route" => route, "method" => method)
-        .record(elapsed);
+    let route = route.as_ref().map_or("unmatched", MatchedPath::as_str);
+    record_request(
+        route,
+        method,
+        response.status().as_u16(),
+        start.elapsed().as_secs_f64(),
+    );
     response
+}
+
+/// The method as a label: the standard ones by name, any other as `other`, so that clients
+/// inventing methods cannot create series without bound.
+pub(crate) fn method_label(method: &Method) -> &'static str {
+    const STANDARD: [Method; 9] = [
+        Method::GET,
+        Method::POST,
+        Method::PUT,
+        Method::DELETE,
+        Method::PATCH,
+        Method::HEAD,
+        Method::OPTIONS,
+        Method::TRACE,
+        Method::CONNECT,
+    ];
+    STANDARD
+        .iter()
+        .find(|m| *m == method)
+        .map_or("other", Method::as_str)
+}
+
+/// The counter and histogram of one (route, method, status).
+struct RequestMetrics {
+    method: &'static str,
+    status: u16,
+    count: Counter,
+    latency: Histogram,
+}
+
+fn record_request(route: &str, method: &'static str, status: u16, seconds: f64) {
+    // Registering a labelled metric builds its key (allocating the labels) and looks it up in
+    // the recorder's shared map, which per request cost more than the rest of this middleware.
+    // Each worker thread keeps the handles it has used instead: routes are templates, methods
+    // and statuses a few, so the cache stays small.
+    thread_local! {
+        static HANDLES: RefCell<HashMap<Box<str>, Vec<RequestMetrics>>> =
+            RefCell::new(HashMap::new());
+    }
+    HANDLES.with_borrow_mut(|handles| {
+        if !handles.contains_key(route) {
+            handles.insert(route.into(), Vec::new());
+        }
+        let per_route = handles.get_mut(route).expect("inserted just above");
+        let known = per_route
+            .iter()
+            .position(|m| m.method == method && m.status == status);
+        let index = known.unwrap_or_else(|| {
+            // A handle taken before the recorder exists would count nowhere, for good.
+            handle();
+            let route = route.to_owned();
+            per_route.push(RequestMetrics {
+                method,
+                status,
+                count: metrics::counter!("http_requests_total", "route" => route.clone(), "method" => method, "status" => status.to_string()),
+                latency: metrics::histogram!("http_request_duration_seconds", "route" => route, "method" => method),
+            });
+            per_route.len() - 1
+        });
+        let metrics = &per_route[index];
+        metrics.count.increment(1);
+        metrics.latency.record(seconds);
+    });
 }
 
 /// Counts effort evaluations (called by the effort handler).
 pub fn count_efforts(dataset: &str, method: &'static str, count: usize) {
-    metrics::counter!("effort_evaluations_total", "dataset" => dataset.to_owned(), "method" => method)
-        .increment(count as u64);
+    // Registering a labelled counter builds its key (allocating the labels) and looks it up in
+    // the recorder's shared map; per request that is most of the cost. Each worker thread keeps
+    // the handles it has used: a handful (datasets × methods), found by a short scan.
+    thread_local! {
+        static COUNTERS: RefCell<Vec<(Box<str>, &'static str, Counter)>> =
+            const { RefCell::new(Vec::new()) };
+    }
+    COUNTERS.with_borrow_mut(|counters| {
+        let found = counters
+            .iter()
+            .position(|(d, m, _)| **d == *dataset && *m == method);
+        let index = found.unwrap_or_else(|| {
+            // A handle taken before the recorder exists would count nowhere, for good.
+            handle();
+            let counter = metrics::counter!("effort_evaluations_total", "dataset" => dataset.to_owned(), "method" => method);
+            counters.push((dataset.into(), method, counter));
+            counters.len() - 1
+        });
+        counters[index].2.increment(count as u64);
+    });
 }
