@@ -1,29 +1,250 @@
-//! JSON response bodies serialized into a buffer allocated once at about the right size.
+//! `/effort`'s JSON body, written field by field into a buffer allocated once.
 //!
-//! axum's `Json` starts from 128 bytes and grows by doubling, which for a muscle group's answer
-//! (≈ 2.5 kB) means five reallocations and copies per request on the hottest route.
+//! Through serde, an effort's JSON cost two thirds of the effort handler's time (every key
+//! escaped, every token its own small copy), and axum's `Json` grows its buffer from 128 bytes by
+//! doubling — five reallocations and copies for a muscle group's ≈ 2.5 kB. [`effort_response`]
+//! writes the same bytes directly: keys and enum names are fixed literals, while numbers and
+//! strings still go through serde_json, so they are formatted exactly as before. Tests hold it
+//! byte for byte to serde_json's rendering of `EffortResponse`.
+
+use std::sync::LazyLock;
 
 use axum::http::{header, HeaderValue};
 use axum::response::{IntoResponse, Response};
-use serde::Serialize;
 
 use super::error::ApiError;
+use super::routes::effort::EffortResponse;
+use crate::dataset::query::{Effort, UNITS};
 
-/// `value` as an `application/json` response, serialized into `capacity` bytes reserved up front.
-pub fn response<T: Serialize>(value: &T, capacity: usize) -> Response {
-    let mut body = Vec::with_capacity(capacity);
-    match serde_json::to_writer(&mut body, value) {
-        Ok(()) => (
-            // What axum's `Json` sets, so clients see no difference.
-            [(
-                header::CONTENT_TYPE,
-                HeaderValue::from_static("application/json"),
-            )],
-            body,
-        )
-            .into_response(),
-        Err(err) => {
-            ApiError::Internal(format!("cannot serialize the response: {err}")).into_response()
+/// About the size of one muscle's answer in JSON (≈ 500 bytes).
+const EFFORT_JSON_BYTES: usize = 640;
+
+/// `/effort`'s answer as an `application/json` response: exactly serde_json's rendering of
+/// `answer`, written without serde's per-token overhead.
+pub fn effort_response(answer: &EffortResponse) -> Response {
+    match effort_json(answer) {
+        Ok(body) => json_body(body),
+        Err(err) => serialization_failed(err),
+    }
+}
+
+/// The bytes of [`effort_response`].
+pub fn effort_json(answer: &EffortResponse) -> serde_json::Result<Vec<u8>> {
+    match answer {
+        EffortResponse::One(effort) => {
+            let mut out = Vec::with_capacity(EFFORT_JSON_BYTES);
+            write_effort(&mut out, effort)?;
+            Ok(out)
+        }
+        EffortResponse::Group(group) => {
+            let mut out = Vec::with_capacity(16 + group.results.len() * EFFORT_JSON_BYTES);
+            out.extend_from_slice(br#"{"results":["#);
+            for (i, effort) in group.results.iter().enumerate() {
+                if i > 0 {
+                    out.push(b',');
+                }
+                write_effort(&mut out, effort)?;
+            }
+            out.extend_from_slice(b"]}");
+            Ok(out)
+        }
+    }
+}
+
+/// The field order and names are `Effort`'s (its derived `Serialize`); muscle, group and method
+/// names are their snake_case ids, which need no escaping.
+fn write_effort(out: &mut Vec<u8>, e: &Effort) -> serde_json::Result<()> {
+    out.extend_from_slice(br#"{"dataset":"#);
+    serde_json::to_writer(&mut *out, &e.dataset)?;
+    out.extend_from_slice(br#","muscle":""#);
+    out.extend_from_slice(e.muscle.id().as_bytes());
+    out.extend_from_slice(br#"","group":""#);
+    out.extend_from_slice(e.group.id().as_bytes());
+    out.extend_from_slice(br#"","angle_deg":"#);
+    number(out, e.angle_deg)?;
+    out.extend_from_slice(br#","load_n":"#);
+    number(out, e.load_n)?;
+    out.extend_from_slice(br#","wrist_equivalent_load_n":"#);
+    number(out, e.wrist_equivalent_load_n)?;
+    out.extend_from_slice(br#","effort_n":"#);
+    number(out, e.effort_n)?;
+    out.extend_from_slice(br#","ci95_n":"#);
+    pair(out, e.ci95_n)?;
+    out.extend_from_slice(br#","pi95_n":"#);
+    match e.pi95_n {
+        Some(band) => pair(out, band)?,
+        None => out.extend_from_slice(b"null"),
+    }
+    out.extend_from_slice(br#","fmax_n":"#);
+    number(out, e.fmax_n)?;
+    out.extend_from_slice(br#","utilization":"#);
+    number(out, e.utilization)?;
+    out.extend_from_slice(br#","method":""#);
+    out.extend_from_slice(e.method.name().as_bytes());
+    out.extend_from_slice(br#"","extrapolated":"#);
+    boolean(out, e.extrapolated);
+    out.extend_from_slice(br#","slack":"#);
+    boolean(out, e.slack);
+    out.extend_from_slice(br#","units":"#);
+    if e.units == UNITS {
+        // The same three strings in every answer: rendered once.
+        static UNITS_JSON: LazyLock<Vec<u8>> =
+            LazyLock::new(|| serde_json::to_vec(&UNITS).unwrap_or_default());
+        out.extend_from_slice(&UNITS_JSON);
+    } else {
+        serde_json::to_writer(&mut *out, &e.units)?;
+    }
+    out.push(b'}');
+    Ok(())
+}
+
+/// serde_json's own number rendering (shortest round-trip; `null` for NaN and infinities).
+fn number(out: &mut Vec<u8>, value: f64) -> serde_json::Result<()> {
+    serde_json::to_writer(&mut *out, &value)
+}
+
+fn pair(out: &mut Vec<u8>, [a, b]: [f64; 2]) -> serde_json::Result<()> {
+    out.push(b'[');
+    number(out, a)?;
+    out.push(b',');
+    number(out, b)?;
+    out.push(b']');
+    Ok(())
+}
+
+fn boolean(out: &mut Vec<u8>, value: bool) {
+    out.extend_from_slice(if value { b"true" } else { b"false" });
+}
+
+fn json_body(body: Vec<u8>) -> Response {
+    // What axum's `Json` sets, so clients see no difference.
+    let content_type = HeaderValue::from_static("application/json");
+    ([(header::CONTENT_TYPE, content_type)], body).into_response()
+}
+
+fn serialization_failed(err: serde_json::Error) -> Response {
+    ApiError::Internal(format!("cannot serialize the response: {err}")).into_response()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dataset::query::Units;
+    use crate::dataset::Method;
+    use crate::http::routes::effort::EffortGroup;
+    use crate::muscles::Muscle;
+
+    fn effort(muscle: Muscle) -> Effort {
+        Effort {
+            dataset: "paper".into(),
+            muscle,
+            group: muscle.group(),
+            angle_deg: 119.0,
+            load_n: 235.0,
+            wrist_equivalent_load_n: 245.54575,
+            effort_n: 478.8515840873693,
+            ci95_n: [455.9084060296399, 501.79476214509873],
+            pi95_n: Some([433.4823189591338, 524.2208492156049]),
+            fmax_n: 624.3,
+            utilization: 0.7670215987303689,
+            method: Method::Curve,
+            extrapolated: false,
+            slack: false,
+            units: UNITS,
+        }
+    }
+
+    fn assert_same_as_serde(answer: &EffortResponse) {
+        let ours = effort_json(answer).unwrap();
+        let serde = serde_json::to_vec(answer).unwrap();
+        assert_eq!(
+            String::from_utf8_lossy(&ours),
+            String::from_utf8_lossy(&serde)
+        );
+    }
+
+    #[test]
+    fn every_muscle_and_both_shapes_match_serde_json_byte_for_byte() {
+        for muscle in Muscle::ALL {
+            assert_same_as_serde(&EffortResponse::One(effort(muscle)));
+        }
+        let results = Muscle::ALL.into_iter().map(effort).collect();
+        assert_same_as_serde(&EffortResponse::Group(EffortGroup { results }));
+        assert_same_as_serde(&EffortResponse::Group(EffortGroup {
+            results: Vec::new(),
+        }));
+    }
+
+    /// Real answers over a grid of queries: both methods, slack, extrapolated, groups.
+    #[test]
+    fn real_answers_match_serde_json_byte_for_byte() {
+        let state = crate::http::AppState::new(crate::cli::offline_registry().unwrap());
+        let mut compared = 0;
+        for muscle in ["long_biceps", "TRImed", "flexors", "extensors", "all"] {
+            for angle in ["44", "90.5", "164", "20"] {
+                for load in ["load=0", "load=5", "load=235", "mass_kg=800"] {
+                    for extra in [
+                        "",
+                        "&method=surface",
+                        "&include_forearm=false&extrapolate=true",
+                    ] {
+                        let query = format!("muscle={muscle}&angle={angle}&{load}{extra}");
+                        let Ok(request) = crate::http::routes::effort::parse_query(Some(&query))
+                        else {
+                            continue;
+                        };
+                        if let Ok(answer) = crate::http::routes::effort::evaluate(&state, &request)
+                        {
+                            assert_same_as_serde(&answer);
+                            compared += 1;
+                        }
+                    }
+                }
+            }
+        }
+        assert!(compared > 100, "only {compared} answers compared");
+    }
+
+    #[test]
+    fn odd_values_match_serde_json_byte_for_byte() {
+        let odd_numbers = [
+            0.0,
+            -0.0,
+            1.0,
+            1e-320,
+            5e-324,
+            1e300,
+            -1.5e-7,
+            f64::MAX,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            123456789012345680.0,
+        ];
+        for (i, &x) in odd_numbers.iter().enumerate() {
+            let mut e = effort(Muscle::ALL[i % 7]);
+            e.angle_deg = x;
+            e.load_n = -x;
+            e.effort_n = x * 3.0;
+            e.ci95_n = [x, 1.0 / x];
+            e.pi95_n = if i % 2 == 0 { None } else { Some([x, x]) };
+            e.utilization = x / 7.0;
+            e.method = if i % 3 == 0 {
+                Method::Surface
+            } else {
+                Method::Curve
+            };
+            e.extrapolated = i % 2 == 1;
+            e.slack = i % 4 == 1;
+            e.dataset = ["paper", "a\"b\\c\nd\u{7}", "ünï 😀", ""][i % 4].into();
+            if i % 5 == 0 {
+                e.units = Units {
+                    angle: "°\"",
+                    force: "",
+                    load: "\t",
+                };
+            }
+            assert_same_as_serde(&EffortResponse::One(e));
         }
     }
 }

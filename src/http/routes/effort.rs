@@ -222,12 +222,8 @@ pub async fn get_effort(State(state): State<AppState>, uri: Uri) -> Result<Respo
         ),
     };
     crate::http::telemetry::count_efforts(dataset, request.query.method.name(), count);
-    Ok(json::response(&answer, count * EFFORT_JSON_BYTES))
+    Ok(json::effort_response(&answer))
 }
-
-/// About the size of one muscle's answer in JSON (≈ 500 bytes), so the body buffer is allocated
-/// once instead of grown by doubling from axum's 128 bytes.
-const EFFORT_JSON_BYTES: usize = 640;
 
 /// Parses and checks `/effort`'s query string (400 for form, 422 for range).
 pub fn parse_query(raw: Option<&str>) -> Result<EffortRequest, ApiError> {
