@@ -6,17 +6,21 @@
 #   scripts/bench-http.sh
 #
 # Environment: BENCH_BIN (reuse this binary instead of `cargo build --release --locked`),
-# BENCH_DURATION (per endpoint, default 12s), BENCH_WARMUP (default 3s), BENCH_THREADS (wrk,
-# default 2), BENCH_CONNECTIONS (default 64), BENCH_ROUNDS (default 1: every endpoint once per
-# round, rounds interleaved so that a change in machine load hits all endpoints alike).
+# BENCH_ROUNDS (default 4) × BENCH_DURATION (default 3s) per endpoint after one BENCH_WARMUP
+# (default 2s) each, BENCH_THREADS (wrk, default 2), BENCH_CONNECTIONS (default 64).
+#
+# The rounds are interleaved — healthz, one, all, healthz, one, all, … — because on a shared
+# machine the background load changes within seconds: each endpoint then sees the same mix of
+# quiet and busy moments, and the summary takes medians over the rounds, and the ratio to
+# /healthz within each round. The server's CPU time per request is the steadiest figure.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-DURATION="${BENCH_DURATION:-12s}"
-WARMUP="${BENCH_WARMUP:-3s}"
+DURATION="${BENCH_DURATION:-3s}"
+WARMUP="${BENCH_WARMUP:-2s}"
 THREADS="${BENCH_THREADS:-2}"
 CONNECTIONS="${BENCH_CONNECTIONS:-64}"
-ROUNDS="${BENCH_ROUNDS:-1}"
+ROUNDS="${BENCH_ROUNDS:-4}"
 
 if ! command -v wrk >/dev/null; then
     apt-get install -y -qq wrk >/dev/null 2>&1 || { apt-get update -qq && apt-get install -y -qq wrk; }
@@ -65,8 +69,12 @@ to_ms() {
 }
 
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
-echo "wrk: $THREADS threads, $CONNECTIONS connections, $DURATION per endpoint after a $WARMUP warm-up"
+echo "wrk: $THREADS threads, $CONNECTIONS connections, $ROUNDS rounds of $DURATION per endpoint after a $WARMUP warm-up"
 echo "load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
+
+for entry in "${ENDPOINTS[@]}"; do
+    wrk -t "$THREADS" -c "$CONNECTIONS" -d "$WARMUP" "$BASE_URL${entry#*|}" >/dev/null
+done
 
 RESULTS="$SERVER_DIR/results.tsv"
 : >"$RESULTS"
@@ -74,7 +82,6 @@ for round in $(seq "$ROUNDS"); do
     for entry in "${ENDPOINTS[@]}"; do
         name="${entry%%|*}"
         url="$BASE_URL${entry#*|}"
-        wrk -t "$THREADS" -c "$CONNECTIONS" -d "$WARMUP" "$url" >/dev/null
         cpu_before="$(server_cpu_ticks)"
         out="$(wrk -t "$THREADS" -c "$CONNECTIONS" -d "$DURATION" --latency "$url")"
         cpu_after="$(server_cpu_ticks)"
@@ -99,8 +106,8 @@ done
 echo "load average after: $(cut -d' ' -f1-3 /proc/loadavg)"
 echo
 
-# The table (a Markdown table, ready for docs/PERFORMANCE.md), then each endpoint's throughput
-# as a share of /healthz's in the same round.
+# Every round, then the summary: per endpoint the median over the rounds of each figure, and the
+# median of its per-round throughput ratio to /healthz. Markdown, ready for docs/PERFORMANCE.md.
 awk -F'\t' '
     BEGIN {
         print "| round | endpoint | requests/s | p50 ms | p99 ms | server CPU µs/request | of /healthz |"
@@ -110,4 +117,29 @@ awk -F'\t' '
         if ($2 == "healthz") floor[$1] = $3
         ratio = floor[$1] > 0 ? sprintf("%.0f%%", 100 * $3 / floor[$1]) : "-"
         printf "| %s | %s | %.0f | %.3f | %.3f | %.1f | %s |\n", $1, $2, $3, $4, $5, $6, ratio
+    }' "$RESULTS"
+echo
+awk -F'\t' '
+    function median(list,    n, a, i, j, t) {
+        n = split(list, a, " ")
+        for (i = 2; i <= n; i++) for (j = i; j > 1 && a[j - 1] + 0 > a[j] + 0; j--) {
+            t = a[j]; a[j] = a[j - 1]; a[j - 1] = t
+        }
+        return n % 2 ? a[(n + 1) / 2] : (a[n / 2] + a[n / 2 + 1]) / 2
+    }
+    {
+        if (!($2 in seen)) { seen[$2] = 1; order[++count] = $2 }
+        if ($2 == "healthz") floor[$1] = $3
+        rps[$2] = rps[$2] " " $3; p50[$2] = p50[$2] " " $4
+        p99[$2] = p99[$2] " " $5; cpu[$2] = cpu[$2] " " $6
+        if (floor[$1] > 0) ratio[$2] = ratio[$2] " " $3 / floor[$1]
+    }
+    END {
+        print "| endpoint (median of rounds) | requests/s | p50 ms | p99 ms | server CPU µs/request | of /healthz |"
+        print "|---|---|---|---|---|---|"
+        for (i = 1; i <= count; i++) {
+            e = order[i]
+            printf "| %s | %.0f | %.3f | %.3f | %.1f | %.0f%% |\n", e, median(rps[e]), median(p50[e]),
+                median(p99[e]), median(cpu[e]), 100 * median(ratio[e])
+        }
     }' "$RESULTS"
