@@ -6,11 +6,13 @@
 //! on the async runtime.
 
 pub mod error;
+pub mod json;
 pub mod middleware;
 pub mod params;
 pub mod routes;
 pub mod state;
 pub mod telemetry;
+pub mod timeout;
 
 use axum::extract::Request;
 use axum::http::StatusCode;
@@ -43,7 +45,7 @@ own weight is added by the model unless `include_forearm=false`. Errors are RFC 
         (name = "jobs", description = "Background FE re-solves"),
         (name = "operations", description = "Health and documents"),
     ),
-    components(schemas(Problem))
+    components(schemas(Problem, routes::effort::EffortQueryParams))
 )]
 struct ApiDoc;
 
