@@ -87,12 +87,43 @@ fn numeric_core_uses_no_http_async_or_service_layers() {
 #[test]
 fn the_domain_layers_point_down_only() {
     // model and sweep know nothing of datasets, jobs or HTTP; the job core knows no FE.
-    let found = offenders(&["model", "sweep"], &["crate::dataset", "crate::jobs", "crate::http", "crate::fe_jobs", "tokio"]);
-    assert!(found.is_empty(), "model/sweep reach up:\n{}", found.join("\n"));
-    let found = offenders(&["jobs"], &["crate::fem", "crate::model", "crate::sweep", "crate::http", "tokio", "axum"]);
-    assert!(found.is_empty(), "the job core must stay FE- and HTTP-agnostic:\n{}", found.join("\n"));
+    let found = offenders(
+        &["model", "sweep"],
+        &[
+            "crate::dataset",
+            "crate::jobs",
+            "crate::http",
+            "crate::fe_jobs",
+            "tokio",
+        ],
+    );
+    assert!(
+        found.is_empty(),
+        "model/sweep reach up:\n{}",
+        found.join("\n")
+    );
+    let found = offenders(
+        &["jobs"],
+        &[
+            "crate::fem",
+            "crate::model",
+            "crate::sweep",
+            "crate::http",
+            "tokio",
+            "axum",
+        ],
+    );
+    assert!(
+        found.is_empty(),
+        "the job core must stay FE- and HTTP-agnostic:\n{}",
+        found.join("\n")
+    );
     let found = offenders(&["fe_jobs", "dataset"], &["crate::http", "axum", "tokio"]);
-    assert!(found.is_empty(), "no HTTP below http:\n{}", found.join("\n"));
+    assert!(
+        found.is_empty(),
+        "no HTTP below http:\n{}",
+        found.join("\n")
+    );
 }
 
 #[test]
