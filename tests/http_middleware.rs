@@ -91,6 +91,7 @@ async fn a_slow_request_times_out_with_a_503_problem() {
         request_timeout: Duration::from_millis(50),
         ..HttpPolicy::default()
     };
+    let before = refused("timeout");
     let reply = send(
         &wrap(inner, &policy),
         Request::get("/slow").body(Body::empty()).unwrap(),
@@ -98,6 +99,18 @@ async fn a_slow_request_times_out_with_a_503_problem() {
     .await;
     assert_eq!(reply.status, StatusCode::SERVICE_UNAVAILABLE);
     assert_eq!(reply.content_type, "application/problem+json");
+    // The route's metrics never saw it finish; the refusal counter did (other tests may add
+    // to it concurrently: a lower bound).
+    assert!(refused("timeout") - before >= 1.0);
+}
+
+/// The process's `http_requests_refused_total` for `reason`.
+fn refused(reason: &str) -> f64 {
+    let text = elbow_effort::http::telemetry::handle().render();
+    sample(
+        &text,
+        &format!(r#"http_requests_refused_total{{reason="{reason}"}}"#),
+    )
 }
 
 #[tokio::test]
@@ -127,9 +140,11 @@ async fn requests_beyond_the_concurrency_limit_are_shed_with_retry_after() {
         async move { send(&app, Request::get("/hold").body(Body::empty()).unwrap()).await }
     });
     entered_rx.recv().await.unwrap();
+    let before = refused("overload");
     let shed = send(&app, Request::get("/hold").body(Body::empty()).unwrap()).await;
     assert_eq!(shed.status, StatusCode::SERVICE_UNAVAILABLE);
     assert_eq!(shed.content_type, "application/problem+json");
+    assert!(refused("overload") - before >= 1.0);
     release.notify_one();
     assert_eq!(first.await.unwrap().status, StatusCode::OK);
 }

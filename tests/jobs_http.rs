@@ -119,6 +119,46 @@ async fn a_solve_is_submitted_polled_and_its_result_and_field_fetched() {
         values.iter().all(|&v| v >= 0.0) && max > 1.0 && max < 1e4,
         "von Mises range 0…{max} MPa"
     );
+    // The operator sees the same job in /metrics: one succeeded solve, its run time, and
+    // every FE stage it went through. This server ran this one job only.
+    let metrics = client
+        .get(server.url("/metrics"))
+        .send()
+        .await
+        .unwrap()
+        .text()
+        .await
+        .unwrap();
+    let sample = |prefix: &str| -> Option<f64> {
+        metrics
+            .lines()
+            .find(|l| l.starts_with(prefix))
+            .and_then(|l| l.rsplit(' ').next()?.parse().ok())
+    };
+    assert_eq!(sample(r#"jobs{state="succeeded"}"#), Some(1.0), "{metrics}");
+    assert_eq!(sample(r#"jobs{state="queued"}"#), Some(0.0));
+    assert_eq!(sample("job_queue_depth "), Some(0.0));
+    assert_eq!(
+        sample(r#"job_duration_seconds_count{kind="solve"}"#),
+        Some(1.0)
+    );
+    let run_secs = sample(r#"job_duration_seconds_sum{kind="solve"}"#).unwrap();
+    for stage in [
+        "meshing",
+        "assembling",
+        "factorizing",
+        "solving",
+        "recovering",
+    ] {
+        let stage_secs = sample(&format!(
+            r#"fe_stage_seconds_sum{{kind="solve",stage="{stage}"}}"#
+        ))
+        .unwrap_or_else(|| panic!("no {stage} timing:\n{metrics}"));
+        assert!(
+            (0.0..=run_secs).contains(&stage_secs),
+            "{stage}: {stage_secs} s of a {run_secs} s run"
+        );
+    }
 }
 
 #[tokio::test]

@@ -108,6 +108,8 @@ fn cors(origins: &[String]) -> Option<CorsLayer> {
 
 /// Load shedding refused the request: the service is at its concurrency limit.
 async fn overloaded(err: BoxError) -> Response {
+    // Shed before routing, so the per-route metrics never see it.
+    super::telemetry::count_refused("overload");
     let mut response = ApiError::Overloaded(err.to_string()).into_response();
     response
         .headers_mut()

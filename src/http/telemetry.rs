@@ -3,7 +3,8 @@
 //!
 //! One recorder per process (the `metrics` facade is global); tests that build many routers share
 //! it, which is why counters are read as deltas there. Names follow Prometheus conventions:
-//! `*_total` counters, `*_seconds` histograms.
+//! `*_total` counters, `*_seconds` histograms; the job gauges are set from the job store at
+//! each scrape.
 
 use std::cell::RefCell;
 use std::collections::HashMap;
@@ -15,12 +16,18 @@ use axum::http::Method;
 use axum::middleware::Next;
 use axum::response::Response;
 use metrics::{Counter, Histogram};
-use metrics_exporter_prometheus::{PrometheusBuilder, PrometheusHandle};
+use metrics_exporter_prometheus::{Matcher, PrometheusBuilder, PrometheusHandle};
 
 /// Latency buckets, seconds: from 50 µs (an effort query) to 60 s (a `?wait=` on a job).
 const LATENCY_BUCKETS: [f64; 16] = [
     0.000_05, 0.000_1, 0.000_25, 0.000_5, 0.001, 0.002_5, 0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 1.0,
     5.0, 15.0, 60.0,
+];
+
+/// Job and FE-stage buckets, seconds: from a coarse one-angle solve (~0.1 s) to a fine-mesh
+/// sweep (h = 1.75 mm took 260 s here, docs/PERFORMANCE.md) and the default one-hour job limit.
+const JOB_BUCKETS: [f64; 12] = [
+    0.1, 0.25, 0.5, 1.0, 2.5, 5.0, 10.0, 30.0, 60.0, 300.0, 900.0, 3600.0,
 ];
 
 /// The process's Prometheus handle, installing the recorder on first use.
@@ -29,6 +36,10 @@ pub fn handle() -> &'static PrometheusHandle {
     HANDLE.get_or_init(|| {
         let recorder = PrometheusBuilder::new()
             .set_buckets(&LATENCY_BUCKETS)
+            .expect("the bucket list is not empty")
+            .set_buckets_for_metric(Matcher::Full("job_duration_seconds".into()), &JOB_BUCKETS)
+            .expect("the bucket list is not empty")
+            .set_buckets_for_metric(Matcher::Full("fe_stage_seconds".into()), &JOB_BUCKETS)
             .expect("the bucket list is not empty")
             .build_recorder();
         let handle = recorder.handle();
@@ -74,6 +85,34 @@ fn describe() {
         "effort_evaluations_total",
         "Muscle efforts evaluated, by dataset and method"
     );
+    metrics::describe_counter!(
+        "http_requests_refused_total",
+        "Requests answered 503 before their route finished: shed at the concurrency limit (overload) or past the request time limit (timeout)"
+    );
+    metrics::describe_gauge!("job_queue_depth", "Jobs waiting to be claimed by a worker");
+    metrics::describe_gauge!("job_queue_capacity", "Most jobs that may wait at once");
+    metrics::describe_gauge!("jobs", "Jobs in the store, by state");
+    metrics::describe_histogram!(
+        "job_duration_seconds",
+        metrics::Unit::Seconds,
+        "Run time of finished jobs, by kind"
+    );
+    metrics::describe_histogram!(
+        "fe_stage_seconds",
+        metrics::Unit::Seconds,
+        "Time spent in each FE stage (meshing, assembling, factorizing, solving, recovering, fitting), by job kind"
+    );
+}
+
+/// Sets the job gauges from a fresh read of the store (called at scrape time: a scrape is
+/// rare, and the store — not a counter kept in memory — knows about jobs from before a restart).
+pub fn set_job_gauges(stats: &crate::jobs::QueueStats, capacity: usize) {
+    handle();
+    metrics::gauge!("job_queue_depth").set(stats.queue_depth() as f64);
+    metrics::gauge!("job_queue_capacity").set(capacity as f64);
+    for (state, count) in stats.by_state() {
+        metrics::gauge!("jobs", "state" => state.as_str()).set(count as f64);
+    }
 }
 
 /// Records count and latency of every request under its route template (never the raw path,
@@ -154,6 +193,13 @@ fn record_request(route: &str, method: &'static str, status: u16, seconds: f64) 
         metrics.count.increment(1);
         metrics.latency.record(seconds);
     });
+}
+
+/// Counts a request refused by the middleware (`overload` or `timeout`): such a request never
+/// reaches, or never leaves, [`track_requests`]. A rare path, so the handle is looked up each time.
+pub fn count_refused(reason: &'static str) {
+    handle();
+    metrics::counter!("http_requests_refused_total", "reason" => reason).increment(1);
 }
 
 /// Counts effort evaluations (called by the effort handler).

@@ -101,6 +101,8 @@ where
         }
         let sleep = this.sleep.as_pin_mut().expect("armed just above");
         if sleep.poll(cx).is_ready() {
+            // The route's own metrics middleware was dropped with the request: count it here.
+            super::telemetry::count_refused("timeout");
             let mut response = Response::new(ResBody::default());
             *response.status_mut() = *this.status;
             return Poll::Ready(Ok(response));

@@ -65,7 +65,20 @@ pub async fn openapi_yaml(State(state): State<AppState>) -> Response {
 /// job queue) queue depth, jobs by state, job durations and FE stage timings.
 #[utoipa::path(get, path = "/metrics", tag = "operations",
     responses((status = 200, description = "Prometheus text exposition format 0.0.4", body = String, content_type = "text/plain")))]
-pub async fn metrics() -> Response {
+pub async fn metrics(State(state): State<AppState>) -> Response {
+    if let Some(jobs) = &state.jobs {
+        // The job gauges are read from the store at scrape time (it is the truth across
+        // restarts); the store is blocking I/O, so off the runtime. A store error leaves the
+        // previous values and is logged: the rest of the scrape is still worth serving.
+        let queue = jobs.queue.clone();
+        match tokio::task::spawn_blocking(move || queue.stats()).await {
+            Ok(Ok(stats)) => {
+                crate::http::telemetry::set_job_gauges(&stats, jobs.queue.config().capacity)
+            }
+            Ok(Err(err)) => tracing::warn!(%err, "cannot read job counts for /metrics"),
+            Err(err) => tracing::warn!(%err, "job count task failed"),
+        }
+    }
     let mut response = crate::http::telemetry::handle().render().into_response();
     response.headers_mut().insert(
         header::CONTENT_TYPE,
