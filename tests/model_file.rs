@@ -263,3 +263,16 @@ fn scaling_both_segments_scales_every_length_and_moment_arm() {
     }
     assert_eq!(base.with_scaled_segments(1.0, 1.0), base);
 }
+
+#[test]
+fn every_segment_scale_the_api_allows_gives_a_valid_model() {
+    // The extremes of SCALE_RANGE, alone and mixed: an attachment's distance from its surface
+    // grows with its body, and must not then read as "on the wrong body".
+    let base = ModelFile::default_model();
+    let (lo, hi) = elbow_effort::fe_jobs::SCALE_RANGE;
+    for (upper, forearm) in [(lo, lo), (hi, hi), (lo, hi), (hi, lo), (1.0, hi), (hi, 1.0)] {
+        base.with_scaled_segments(upper, forearm)
+            .validate()
+            .unwrap_or_else(|e| panic!("upper × {upper}, forearm × {forearm}: {e}"));
+    }
+}

@@ -431,6 +431,10 @@ impl ModelFile {
         m.joint.hinge_medial_offset_mm *= upper;
         m.joint.hinge_lateral_offset_mm *= upper;
         m.joint.hinge_radius_mm *= upper;
+        // An attachment's distance from its body's surface grows with the body: the tolerance
+        // that catches points on the wrong body grows with the larger segment (it need not
+        // shrink, since the distances do).
+        m.attachment_tolerance_mm *= upper.max(forearm).max(1.0);
         m
     }
 
