@@ -234,6 +234,7 @@ paths:
         required: false
         schema:
           type: string
+          pattern: ^[1-9][0-9]{0,17}$
       responses:
         '200':
           description: A page of jobs, newest first
@@ -474,7 +475,7 @@ paths:
         content:
           application/json:
             schema:
-              $ref: '#/components/schemas/SolveRequest'
+              $ref: '#/components/schemas/SolveBody'
         required: true
       responses:
         '200':
@@ -560,7 +561,7 @@ paths:
         content:
           application/json:
             schema:
-              $ref: '#/components/schemas/SolveRequest'
+              $ref: '#/components/schemas/SweepBody'
         required: true
       responses:
         '200':
@@ -1118,12 +1119,14 @@ components:
       allOf:
       - $ref: '#/components/schemas/Job'
       - type: object
-        required:
-        - result
         properties:
           result:
-            type: object
-            description: The result (`GET /jobs/{id}/result`), when the job succeeded.
+            type:
+            - object
+            - 'null'
+            description: |-
+              The result (`GET /jobs/{id}/result`) when the job succeeded; null when it failed or was
+              cancelled (its `error` says why).
       description: A finished job with its result (`?wait=` that saw it finish).
     JointChoice:
       type: string
@@ -1178,9 +1181,8 @@ components:
           - number
           - 'null'
           format: double
-          description: Elbow–wrist distance, mm (default 253.8).
-          maximum: 508
-          minimum: 127
+          description: Elbow–wrist distance, mm (default 253.8; 0.5–2 times it, as above).
+          exclusiveMinimum: 0
         forearm_mass_kg:
           type:
           - number
@@ -1223,9 +1225,10 @@ components:
           - number
           - 'null'
           format: double
-          description: Shoulder–elbow distance, mm (default 290.7).
-          maximum: 582
-          minimum: 145
+          description: |-
+            Shoulder–elbow distance, mm (default 290.7; 0.5–2 times it, the exact bounds in the
+            request body's rule).
+          exclusiveMinimum: 0
         upper_arm_mass_kg:
           type:
           - number
@@ -1384,60 +1387,118 @@ components:
           items:
             type: string
           description: The values that would have been accepted, when they are a short list.
-    SolveRequest:
-      type: object
-      description: The body of `POST /solve` and `POST /sweeps`.
-      properties:
-        angle:
-          type:
-          - number
-          - 'null'
-          format: double
-          description: One aperture, degrees (0–180). Give `angle` or `angles`, not both.
-          example: 94.0
-          maximum: 180
-          minimum: 0
-        angles:
-          type:
-          - array
-          - 'null'
-          items:
-            type: number
+    SolveBody:
+      allOf:
+      - type: object
+        description: The body of `POST /solve` and `POST /sweeps`.
+        properties:
+          angle:
+            type:
+            - number
+            - 'null'
             format: double
-          description: |-
-            Several apertures, degrees (at most 37; a sweep needs 3 distinct ones and defaults to
-            the paper's 44…164 every 10).
-        direction:
-          oneOf:
-          - $ref: '#/components/schemas/Direction'
-            description: '`down` (flexors), `up` (extensors) or `both` (default).'
-          - type: 'null'
-        h:
-          type:
-          - number
-          - 'null'
-          format: double
-          description: |-
-            Mesh size, mm (default the model's 4; 1–20, and small enough sizes are refused when the
-            solve would not fit in memory).
-          example: 4.0
-          maximum: 20
-          minimum: 1
-        load:
-          type:
-          - number
-          - 'null'
-          format: double
-          description: External vertical wrist load, N (default 150).
-          example: 150.0
-          maximum: 10000
-          minimum: 0
-        model:
-          oneOf:
-          - $ref: '#/components/schemas/ModelOverrides'
-            description: Changes to the default model.
-          - type: 'null'
-      additionalProperties: false
+            description: One aperture, degrees (0–180). Give `angle` or `angles`, not both.
+            example: 94.0
+            maximum: 180
+            minimum: 0
+          angles:
+            type:
+            - array
+            - 'null'
+            items:
+              type: number
+              format: double
+            description: |-
+              Several apertures, degrees (at most 37; a sweep needs 3 distinct ones and defaults to
+              the paper's 44…164 every 10).
+          direction:
+            oneOf:
+            - $ref: '#/components/schemas/Direction'
+              description: '`down` (flexors), `up` (extensors) or `both` (default).'
+            - type: 'null'
+          h:
+            type:
+            - number
+            - 'null'
+            format: double
+            description: |-
+              Mesh size, mm (default the model's 3.5; 1–20, and small enough sizes are refused when the
+              solve would not fit in memory).
+            example: 4.0
+            maximum: 20
+            minimum: 1
+          load:
+            type:
+            - number
+            - 'null'
+            format: double
+            description: External vertical wrist load, N (default 150).
+            example: 150.0
+            maximum: 10000
+            minimum: 0
+          model:
+            oneOf:
+            - $ref: '#/components/schemas/ModelOverrides'
+              description: Changes to the default model.
+            - type: 'null'
+        additionalProperties: false
+      - anyOf:
+        - required:
+          - angle
+          properties:
+            angle:
+              type: number
+              maximum: 180
+              minimum: 0
+            angles:
+              type: 'null'
+        - required:
+          - angles
+          properties:
+            angle:
+              type: 'null'
+            angles:
+              type: array
+              items:
+                type: number
+                maximum: 180
+                minimum: 0
+              maxItems: 37
+              minItems: 1
+              uniqueItems: true
+        description: Exactly one of `angle` and `angles` (null counts as absent); the angles distinct.
+      - properties:
+          model:
+            allOf:
+            - allOf:
+              - anyOf:
+                - properties:
+                    upper_arm_scale:
+                      type: 'null'
+                - properties:
+                    upper_arm_length_mm:
+                      type: 'null'
+                description: '`upper_arm_scale` or `upper_arm_length_mm`, not both'
+              - properties:
+                  upper_arm_length_mm:
+                    description: 0.5–2 times the default 290.7243711834286 mm
+                    maximum: 581.4487423668572
+                    minimum: 145.3621855917143
+            - allOf:
+              - anyOf:
+                - properties:
+                    forearm_scale:
+                      type: 'null'
+                - properties:
+                    forearm_length_mm:
+                      type: 'null'
+                description: '`forearm_scale` or `forearm_length_mm`, not both'
+              - properties:
+                  forearm_length_mm:
+                    description: 0.5–2 times the default 253.77363929297306 mm
+                    maximum: 507.5472785859461
+                    minimum: 126.88681964648653
+      description: What to solve.
     SurfaceCoefficients:
       type: object
       description: Eq. 12 surface of one muscle, f(α, W), α in degrees and W the equivalent wrist load in N.
@@ -1512,6 +1573,108 @@ components:
           type: array
           items:
             $ref: '#/components/schemas/SweepRow'
+    SweepBody:
+      allOf:
+      - type: object
+        description: The body of `POST /solve` and `POST /sweeps`.
+        properties:
+          angle:
+            type:
+            - number
+            - 'null'
+            format: double
+            description: One aperture, degrees (0–180). Give `angle` or `angles`, not both.
+            example: 94.0
+            maximum: 180
+            minimum: 0
+          angles:
+            type:
+            - array
+            - 'null'
+            items:
+              type: number
+              format: double
+            description: |-
+              Several apertures, degrees (at most 37; a sweep needs 3 distinct ones and defaults to
+              the paper's 44…164 every 10).
+          direction:
+            oneOf:
+            - $ref: '#/components/schemas/Direction'
+              description: '`down` (flexors), `up` (extensors) or `both` (default).'
+            - type: 'null'
+          h:
+            type:
+            - number
+            - 'null'
+            format: double
+            description: |-
+              Mesh size, mm (default the model's 3.5; 1–20, and small enough sizes are refused when the
+              solve would not fit in memory).
+            example: 4.0
+            maximum: 20
+            minimum: 1
+          load:
+            type:
+            - number
+            - 'null'
+            format: double
+            description: External vertical wrist load, N (default 150).
+            example: 150.0
+            maximum: 10000
+            minimum: 0
+          model:
+            oneOf:
+            - $ref: '#/components/schemas/ModelOverrides'
+              description: Changes to the default model.
+            - type: 'null'
+        additionalProperties: false
+      - description: A sweep takes `angles` — at least 3 distinct, default the paper's 44…164° every 10° — and no `angle` (null counts as absent).
+        properties:
+          angle:
+            type: 'null'
+          angles:
+            anyOf:
+            - type: 'null'
+            - type: array
+              items:
+                type: number
+                maximum: 180
+                minimum: 0
+              maxItems: 37
+              minItems: 3
+              uniqueItems: true
+      - properties:
+          model:
+            allOf:
+            - allOf:
+              - anyOf:
+                - properties:
+                    upper_arm_scale:
+                      type: 'null'
+                - properties:
+                    upper_arm_length_mm:
+                      type: 'null'
+                description: '`upper_arm_scale` or `upper_arm_length_mm`, not both'
+              - properties:
+                  upper_arm_length_mm:
+                    description: 0.5–2 times the default 290.7243711834286 mm
+                    maximum: 581.4487423668572
+                    minimum: 145.3621855917143
+            - allOf:
+              - anyOf:
+                - properties:
+                    forearm_scale:
+                      type: 'null'
+                - properties:
+                    forearm_length_mm:
+                      type: 'null'
+                description: '`forearm_scale` or `forearm_length_mm`, not both'
+              - properties:
+                  forearm_length_mm:
+                    description: 0.5–2 times the default 253.77363929297306 mm
+                    maximum: 507.5472785859461
+                    minimum: 126.88681964648653
+      description: What to sweep.
     SweepRow:
       type: object
       description: A row of the sweep table, in DESIGN.md's shape.

@@ -29,6 +29,8 @@ use crate::sweep::{self, SweepResult, SweepSettings};
 pub const MAX_JOB_LOAD_N: f64 = 10_000.0;
 /// Most angles one job may solve.
 pub const MAX_ANGLES: usize = 37;
+/// Largest aperture a job accepts, degrees (a straight arm).
+pub const MAX_APERTURE_DEG: f64 = 180.0;
 /// Fewest distinct angles a sweep needs (a curve with a residual).
 pub const MIN_SWEEP_ANGLES: usize = 3;
 /// Segment scale factors outside this range are refused (a child's arm to a giant's).
@@ -81,11 +83,12 @@ pub struct ModelOverrides {
     /// Forearm size relative to the default, 0.5–2.
     #[schema(minimum = 0.5, maximum = 2.0)]
     pub forearm_scale: Option<f64>,
-    /// Shoulder–elbow distance, mm (default 290.7).
-    #[schema(minimum = 145.0, maximum = 582.0)]
+    /// Shoulder–elbow distance, mm (default 290.7; 0.5–2 times it, the exact bounds in the
+    /// request body's rule).
+    #[schema(exclusive_minimum = 0.0)]
     pub upper_arm_length_mm: Option<f64>,
-    /// Elbow–wrist distance, mm (default 253.8).
-    #[schema(minimum = 127.0, maximum = 508.0)]
+    /// Elbow–wrist distance, mm (default 253.8; 0.5–2 times it, as above).
+    #[schema(exclusive_minimum = 0.0)]
     pub forearm_length_mm: Option<f64>,
     /// Upper-arm mass, kg (default 4.3).
     #[schema(exclusive_minimum = 0.0, maximum = 50.0)]
@@ -121,7 +124,7 @@ pub struct SolveRequest {
     pub load: Option<f64>,
     /// `down` (flexors), `up` (extensors) or `both` (default).
     pub direction: Option<Direction>,
-    /// Mesh size, mm (default the model's 4; 1–20, and small enough sizes are refused when the
+    /// Mesh size, mm (default the model's 3.5; 1–20, and small enough sizes are refused when the
     /// solve would not fit in memory).
     #[schema(minimum = 1.0, maximum = 20.0, example = 4.0)]
     pub h: Option<f64>,
@@ -269,11 +272,11 @@ impl SolveRequest {
         }
         if let Some(a) = angles
             .iter()
-            .find(|a| !(a.is_finite() && (0.0..=180.0).contains(*a)))
+            .find(|a| !(a.is_finite() && (0.0..=MAX_APERTURE_DEG).contains(*a)))
         {
             return Err(out_of_range(
                 field,
-                format!("apertures are 0–180°, got {a}"),
+                format!("apertures are 0–{MAX_APERTURE_DEG}°, got {a}"),
             ));
         }
         let mut distinct = angles.clone();
@@ -354,25 +357,37 @@ fn scale(
     default_length: f64,
     segment: &str,
 ) -> Result<f64, RequestError> {
-    let (s, field) = match (factor, length) {
-        (Some(_), Some(_)) => {
-            return Err(malformed(
-                &format!("model.{segment}_scale"),
-                format!("give {segment}_scale or {segment}_length_mm, not both"),
-            ))
-        }
-        (Some(f), None) => (f, format!("model.{segment}_scale")),
-        (None, Some(l)) => (l / default_length, format!("model.{segment}_length_mm")),
-        (None, None) => return Ok(1.0),
-    };
     let (lo, hi) = SCALE_RANGE;
-    if !(s.is_finite() && (lo..=hi).contains(&s)) {
-        return Err(out_of_range(
-            &field,
-            format!("the segment may be {lo}–{hi} times the default ({default_length:.1} mm), got {s:.3} times"),
-        ));
+    let (min_mm, max_mm) = length_range_mm(default_length);
+    match (factor, length) {
+        (Some(_), Some(_)) => Err(malformed(
+            &format!("model.{segment}_scale"),
+            format!("give {segment}_scale or {segment}_length_mm, not both"),
+        )),
+        (Some(f), None) if f.is_finite() && (lo..=hi).contains(&f) => Ok(f),
+        (Some(f), None) => Err(out_of_range(
+            &format!("model.{segment}_scale"),
+            format!("the segment may be {lo}–{hi} times the default, got {f}"),
+        )),
+        // The bounds are compared as lengths, the numbers the API documents; the quotient is
+        // then kept inside the scale range against the last bit of rounding.
+        (None, Some(l)) if l.is_finite() && (min_mm..=max_mm).contains(&l) => {
+            Ok((l / default_length).clamp(lo, hi))
+        }
+        (None, Some(l)) => Err(out_of_range(
+            &format!("model.{segment}_length_mm"),
+            format!("the segment may be {min_mm}–{max_mm} mm ({lo}–{hi} times the default {default_length:.1} mm), got {l}"),
+        )),
+        (None, None) => Ok(1.0),
     }
-    Ok(s)
+}
+
+/// The absolute lengths a segment of `default_length` mm may be given: [`SCALE_RANGE`] times it.
+pub fn length_range_mm(default_length: f64) -> (f64, f64) {
+    (
+        SCALE_RANGE.0 * default_length,
+        SCALE_RANGE.1 * default_length,
+    )
 }
 
 /// What a `solve` job stores as its result: the sweep's rows and balance for the solved

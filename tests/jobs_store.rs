@@ -284,11 +284,33 @@ fn listing_filters_by_state_and_paginates() {
     ];
     assert_eq!(pages, expected);
 
-    let bad = queue.list(&ListQuery {
-        cursor: Some("not-a-cursor".into()),
-        ..ListQuery::default()
-    });
-    assert!(matches!(bad, Err(JobError::InvalidCursor(_))), "{bad:?}");
+    // What the API documents as a cursor (`^[1-9][0-9]{0,17}$`) and nothing else.
+    for text in [
+        "not-a-cursor",
+        "",
+        "0",
+        "-3",
+        "+3",
+        "03",
+        "1e3",
+        "1234567890123456789",
+    ] {
+        let bad = queue.list(&ListQuery {
+            cursor: Some(text.into()),
+            ..ListQuery::default()
+        });
+        assert!(
+            matches!(bad, Err(JobError::InvalidCursor(_))),
+            "{text:?}: {bad:?}"
+        );
+    }
+    let last_page = queue
+        .list(&ListQuery {
+            cursor: Some("999999999999999999".into()),
+            ..ListQuery::default()
+        })
+        .expect("an 18-digit cursor is well formed");
+    assert_eq!(last_page.jobs.len(), 5 + 1, "every job is older than it");
 }
 
 #[test]

@@ -379,9 +379,9 @@ impl JobStore for SqliteJobStore {
     fn list(&self, query: &ListQuery) -> Result<JobPage, JobError> {
         let before: Option<i64> = match &query.cursor {
             None => None,
-            Some(text) => match text.parse::<i64>() {
-                Ok(seq) if seq > 0 => Some(seq),
-                _ => return Err(JobError::InvalidCursor(text.clone())),
+            Some(text) => match cursor_seq(text) {
+                Some(seq) => Some(seq),
+                None => return Err(JobError::InvalidCursor(text.clone())),
             },
         };
         let limit = query.effective_limit();
@@ -699,6 +699,15 @@ impl JobStore for SqliteJobStore {
         )?;
         Ok(stats)
     }
+}
+
+/// The sequence number a cursor stands for: a positive decimal integer, as `next_cursor` writes
+/// it — no sign, no leading zero, at most 18 digits (the API documents exactly this pattern).
+fn cursor_seq(text: &str) -> Option<i64> {
+    let well_formed = (1..=18).contains(&text.len())
+        && text.bytes().all(|b| b.is_ascii_digit())
+        && !text.starts_with('0');
+    well_formed.then(|| text.parse().ok()).flatten()
 }
 
 #[cfg(test)]

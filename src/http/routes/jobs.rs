@@ -13,6 +13,7 @@ use utoipa::{IntoParams, ToSchema};
 use crate::fe_jobs::{SolveRequest, MAX_WAIT, VTU_ARTIFACT};
 use crate::http::error::{ApiError, Problem};
 use crate::http::params::QueryParams;
+use crate::http::routes::job_bodies::{SolveBody, SweepBody};
 use crate::http::state::{AppState, JobsState};
 use crate::jobs::{JobError, JobKind, JobRecord, JobState, ListQuery, NewJob, MAX_LIST_LIMIT};
 
@@ -92,8 +93,9 @@ impl From<&JobRecord> for Job {
 pub struct JobWithResult {
     #[serde(flatten)]
     pub job: Job,
-    /// The result (`GET /jobs/{id}/result`), when the job succeeded.
-    #[schema(value_type = Object)]
+    /// The result (`GET /jobs/{id}/result`) when the job succeeded; null when it failed or was
+    /// cancelled (its `error` says why).
+    #[schema(value_type = Option<Object>)]
     pub result: Option<serde_json::Value>,
 }
 
@@ -125,7 +127,7 @@ pub struct IdempotencyHeader {
 /// von Mises stress, joint reaction and wrist displacement; `result.vtu` the first one's field.
 #[utoipa::path(post, path = "/solve", tag = "jobs",
     params(WaitParams, IdempotencyHeader),
-    request_body(content = SolveRequest, description = "What to solve", content_type = "application/json"),
+    request_body(content = SolveBody, description = "What to solve", content_type = "application/json"),
     responses(
         (status = 200, description = "Finished within `wait`: the job with its result", body = JobWithResult),
         (status = 202, description = "Queued or running; follow `Location`", body = Job,
@@ -151,7 +153,7 @@ pub async fn post_solve(
 /// `{"dataset": "<id>"}`, which `/effort?dataset=<id>` and `/datasets/<id>/…` then serve.
 #[utoipa::path(post, path = "/sweeps", tag = "jobs",
     params(WaitParams, IdempotencyHeader),
-    request_body(content = SolveRequest, description = "What to sweep", content_type = "application/json"),
+    request_body(content = SweepBody, description = "What to sweep", content_type = "application/json"),
     responses(
         (status = 200, description = "Finished within `wait`: the job with its result", body = JobWithResult),
         (status = 202, description = "Queued or running; follow `Location`", body = Job,
@@ -322,6 +324,7 @@ pub struct ListParams {
     #[param(minimum = 1, maximum = 500)]
     limit: Option<u32>,
     /// `next_cursor` of the previous page.
+    #[param(pattern = "^[1-9][0-9]{0,17}$")]
     cursor: Option<String>,
 }
 

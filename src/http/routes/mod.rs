@@ -3,5 +3,6 @@
 pub mod datasets;
 pub mod effort;
 pub mod health;
+pub mod job_bodies;
 pub mod jobs;
 pub mod muscles;
