@@ -32,18 +32,22 @@ st --version
 
 # shellcheck source=scripts/lib-server.sh
 source scripts/lib-server.sh
-start_server "$BIN"
+# The job routes run real FE work: one worker, a short queue and a short time limit keep every
+# request the fuzzer sends (including `?wait=`) bounded, while the 202, 503-queue-full and
+# failed-by-time-limit paths all get exercised.
+start_server "$BIN" --workers 1 --queue-capacity 2 --job-time-limit-secs 3
 
+# Every check runs: schemathesis.toml enables all of them (see there why not `--checks all`).
+# --request-timeout 70: `?wait=` may hold a job POST for up to 60 s by contract.
 # --generation-database none: no example database carried over from earlier runs, so a run
 # depends on the seed alone. Reports go to the server's temp dir, not the work tree.
-st run "$BASE_URL/openapi.yaml" \
+st --config-file scripts/schemathesis.toml run "$BASE_URL/openapi.yaml" \
     --url "$BASE_URL" \
-    --checks all \
     --seed "$SEED" \
     --max-examples "$MAX_EXAMPLES" \
     --workers 1 \
     --wait-for-schema 30 \
-    --request-timeout 10 \
+    --request-timeout 70 \
     --generation-database none \
     --report-dir "$SERVER_DIR/report" \
     --no-color \
