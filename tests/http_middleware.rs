@@ -196,13 +196,9 @@ async fn cors_allows_configured_origins_only() {
     assert!(other.headers().get("access-control-allow-origin").is_none());
 }
 
-/// The value of the sample line that starts with `prefix` (a metric name with its labels).
+/// The value of the sample line that starts with `prefix`; a counter not yet created is 0.
 fn sample(text: &str, prefix: &str) -> f64 {
-    text.lines()
-        .find(|l| l.starts_with(prefix))
-        .and_then(|l| l.rsplit(' ').next())
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(0.0)
+    common::metric_sample(text, prefix).unwrap_or(0.0)
 }
 
 #[tokio::test]

@@ -129,12 +129,7 @@ async fn a_solve_is_submitted_polled_and_its_result_and_field_fetched() {
         .text()
         .await
         .unwrap();
-    let sample = |prefix: &str| -> Option<f64> {
-        metrics
-            .lines()
-            .find(|l| l.starts_with(prefix))
-            .and_then(|l| l.rsplit(' ').next()?.parse().ok())
-    };
+    let sample = |prefix: &str| common::metric_sample(&metrics, prefix);
     assert_eq!(sample(r#"jobs{state="succeeded"}"#), Some(1.0), "{metrics}");
     assert_eq!(sample(r#"jobs{state="queued"}"#), Some(0.0));
     assert_eq!(sample("job_queue_depth "), Some(0.0));

@@ -8,12 +8,6 @@ use axum::body::Body;
 use axum::http::{Request, StatusCode};
 use serde_json::json;
 
-fn sample(text: &str, prefix: &str) -> Option<f64> {
-    text.lines()
-        .find(|l| l.starts_with(prefix))
-        .and_then(|l| l.rsplit(' ').next()?.parse().ok())
-}
-
 async fn submit(app: &axum::Router, angle: f64) -> String {
     let request = Request::post("/solve")
         .header("content-type", "application/json")
@@ -39,11 +33,27 @@ async fn job_gauges_follow_the_store() {
     assert_eq!(common::send(&app, cancel).await.status, StatusCode::OK);
 
     let text = common::get(&app, "/metrics").await.text();
-    assert_eq!(sample(&text, "job_queue_depth "), Some(2.0), "{text}");
-    assert_eq!(sample(&text, r#"jobs{state="queued"}"#), Some(2.0));
-    assert_eq!(sample(&text, r#"jobs{state="cancelled"}"#), Some(1.0));
-    assert_eq!(sample(&text, r#"jobs{state="running"}"#), Some(0.0));
+    assert_eq!(
+        common::metric_sample(&text, "job_queue_depth "),
+        Some(2.0),
+        "{text}"
+    );
+    assert_eq!(
+        common::metric_sample(&text, r#"jobs{state="queued"}"#),
+        Some(2.0)
+    );
+    assert_eq!(
+        common::metric_sample(&text, r#"jobs{state="cancelled"}"#),
+        Some(1.0)
+    );
+    assert_eq!(
+        common::metric_sample(&text, r#"jobs{state="running"}"#),
+        Some(0.0)
+    );
     let capacity = elbow_effort::jobs::QueueConfig::default().capacity as f64;
-    assert_eq!(sample(&text, "job_queue_capacity "), Some(capacity));
+    assert_eq!(
+        common::metric_sample(&text, "job_queue_capacity "),
+        Some(capacity)
+    );
     assert!(text.contains("# TYPE jobs gauge"), "{text}");
 }

@@ -83,3 +83,11 @@ pub async fn send(app: &Router, request: Request<Body>) -> Reply {
 pub async fn get(app: &Router, uri: &str) -> Reply {
     send(app, Request::get(uri).body(Body::empty()).unwrap()).await
 }
+
+/// The value of the Prometheus sample line that starts with `prefix` (a metric name with its
+/// labels, or a bare name followed by a space), if the text has one.
+pub fn metric_sample(text: &str, prefix: &str) -> Option<f64> {
+    text.lines()
+        .find(|l| l.starts_with(prefix))
+        .and_then(|l| l.rsplit(' ').next()?.parse().ok())
+}
