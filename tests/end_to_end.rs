@@ -1,80 +1,18 @@
 //! End to end over real sockets: the `elbow-effort` binary as a user starts it, and the router
 //! served in-process on 127.0.0.1:0, both queried with an HTTP client.
 
-use std::io::{BufRead, BufReader};
-use std::process::{Child, Command, Stdio};
-use std::time::Duration;
+mod common;
 
-/// A running `elbow-effort serve` on a free port, stopped (SIGTERM) on drop.
-struct Server {
-    child: Child,
-    base: String,
-    _data_dir: tempfile::TempDir,
-}
+use std::process::Command;
 
-impl Server {
-    fn start() -> Self {
-        let data_dir = tempfile::tempdir().unwrap();
-        let mut child = Command::new(env!("CARGO_BIN_EXE_elbow-effort"))
-            .args(["serve", "--port", "0", "--data-dir"])
-            .arg(data_dir.path())
-            .env("RUST_LOG", "info")
-            .stderr(Stdio::piped())
-            .stdout(Stdio::null())
-            .spawn()
-            .expect("the binary starts");
-        let stderr = child.stderr.take().unwrap();
-        let (tx, rx) = std::sync::mpsc::channel();
-        // Keep draining stderr so the server never blocks on a full pipe.
-        std::thread::spawn(move || {
-            for line in BufReader::new(stderr).lines().map_while(Result::ok) {
-                if let Some(rest) = line.split("listening on http://").nth(1) {
-                    let _ = tx.send(rest.split_whitespace().next().unwrap_or("").to_string());
-                }
-            }
-        });
-        let address = rx
-            .recv_timeout(Duration::from_secs(30))
-            .expect("the server logs its address");
-        Self {
-            child,
-            base: format!("http://{address}"),
-            _data_dir: data_dir,
-        }
-    }
-
-    fn terminate(&mut self) -> std::process::ExitStatus {
-        let _ = Command::new("kill")
-            .args(["-TERM", &self.child.id().to_string()])
-            .status();
-        self.child.wait().unwrap()
-    }
-}
-
-impl Drop for Server {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
-}
-
-async fn wait_ready(client: &reqwest::Client, base: &str) {
-    for _ in 0..200 {
-        if let Ok(r) = client.get(format!("{base}/readyz")).send().await {
-            if r.status().is_success() {
-                return;
-            }
-        }
-        tokio::time::sleep(Duration::from_millis(50)).await;
-    }
-    panic!("{base} never became ready");
-}
+use common::server::Server;
 
 #[tokio::test]
 async fn the_binary_answers_the_papers_worked_example_over_a_socket() {
-    let mut server = Server::start();
+    let data_dir = tempfile::tempdir().unwrap();
+    let mut server = Server::start(data_dir.path(), &[]);
     let client = reqwest::Client::new();
-    wait_ready(&client, &server.base).await;
+    server.ready(&client).await;
     // The paper's §4: 235 N at 119° → long biceps 477 N, short biceps 245 N.
     for (muscle, paper) in [("long_biceps", 477.0), ("short_biceps", 245.0)] {
         let url = format!(
@@ -114,9 +52,10 @@ async fn the_binary_answers_the_papers_worked_example_over_a_socket() {
 
 #[tokio::test]
 async fn the_binary_serves_every_muscle_from_the_fe_dataset_by_default() {
-    let server = Server::start();
+    let data_dir = tempfile::tempdir().unwrap();
+    let server = Server::start(data_dir.path(), &[]);
     let client = reqwest::Client::new();
-    wait_ready(&client, &server.base).await;
+    server.ready(&client).await;
     let datasets: serde_json::Value = client
         .get(format!("{}/datasets", server.base))
         .send()
