@@ -14,18 +14,13 @@
 //!                    o (0, 0)   ↓ P = 150 N     free node (uz held: planar)
 //! ```
 
+mod fem_support;
+
 use elbow_effort::fem::mesh::{DofSet, LoadCase, Model, RodSection};
 use elbow_effort::fem::recover;
 use elbow_effort::fem::verification;
 use elbow_effort::fem::{SolverOptions, System};
-
-fn check(c: verification::Case) {
-    assert!(
-        c.passed,
-        "{}: computed {:e}, expected {:e}, rel_error {:e} > {:e} ({})",
-        c.name, c.computed, c.expected, c.rel_error, c.tolerance, c.what
-    );
-}
+use fem_support::check;
 
 #[test]
 fn solid_bar_stretches_by_pl_over_ea() {

@@ -12,15 +12,10 @@
 //!   r = 10 mm, L = 200 mm, E = 17200 MPa, ν = 0.3, P = 100 N
 //! ```
 
-use elbow_effort::fem::verification;
+mod fem_support;
 
-fn check(c: verification::Case) {
-    assert!(
-        c.passed,
-        "{}: computed {:e}, expected {:e}, rel_error {:e} > {:e} ({})",
-        c.name, c.computed, c.expected, c.rel_error, c.tolerance, c.what
-    );
-}
+use elbow_effort::fem::verification;
+use fem_support::check;
 
 #[test]
 fn tip_deflection_matches_euler_bernoulli_within_two_percent() {

@@ -5,17 +5,12 @@
 //! up to ρ g V; a straight Tet10's body-force vector has the textbook split (corners −1/20 of the
 //! weight, midnodes 1/5: Zienkiewicz & Taylor vol. 1, §8.8).
 
+mod fem_support;
+
 use elbow_effort::fem::element::solid;
 use elbow_effort::fem::mesh::{SolidKind, TET10_EDGES};
 use elbow_effort::fem::verification;
-
-fn check(c: verification::Case) {
-    assert!(
-        c.passed,
-        "{}: computed {:e}, expected {:e}, rel_error {:e} > {:e} ({})",
-        c.name, c.computed, c.expected, c.rel_error, c.tolerance, c.what
-    );
-}
+use fem_support::check;
 
 #[test]
 fn reactions_balance_loads_and_gravity() {

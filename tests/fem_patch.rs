@@ -10,18 +10,13 @@
 //!   u = a + B·x prescribed on every boundary node; interior nodes free
 //! ```
 
+mod fem_support;
+
 use elbow_effort::fem::mesh::SolidKind;
 use elbow_effort::fem::quadrature::{tet_1, tet_4, tet_conical, tri_7};
 use elbow_effort::fem::shape;
 use elbow_effort::fem::verification;
-
-fn check(c: verification::Case) {
-    assert!(
-        c.passed,
-        "{}: computed {:e}, expected {:e}, rel_error {:e} > {:e} ({})",
-        c.name, c.computed, c.expected, c.rel_error, c.tolerance, c.what
-    );
-}
+use fem_support::check;
 
 #[test]
 fn tet4_reproduces_a_uniform_strain_on_an_irregular_mesh() {

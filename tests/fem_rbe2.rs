@@ -9,17 +9,12 @@
 //!   x = 0  60×10×10    end face = dependents
 //! ```
 
+mod fem_support;
+
 use elbow_effort::fem::mesh::{DofSet, LoadCase, Model, Rbe2Dofs};
 use elbow_effort::fem::verification;
 use elbow_effort::fem::{FemError, SolverOptions, System};
-
-fn check(c: verification::Case) {
-    assert!(
-        c.passed,
-        "{}: computed {:e}, expected {:e}, rel_error {:e} > {:e} ({})",
-        c.name, c.computed, c.expected, c.rel_error, c.tolerance, c.what
-    );
-}
+use fem_support::check;
 
 #[test]
 fn an_offset_force_reaches_the_clamp_as_force_and_moment() {

@@ -1,17 +1,12 @@
 //! Singular models give typed errors that name the free body or DOFs — never NaN.
 
+mod fem_support;
+
 use elbow_effort::fem::mesh::{DofSet, LoadCase};
 use elbow_effort::fem::verification;
 use elbow_effort::fem::{generate, FemError, Material, Model, SolidBlock, SolidKind};
 use elbow_effort::fem::{SolverOptions, System};
-
-fn check(c: verification::Case) {
-    assert!(
-        c.passed,
-        "{}: computed {:e}, expected {:e}, rel_error {:e} > {:e} ({})",
-        c.name, c.computed, c.expected, c.rel_error, c.tolerance, c.what
-    );
-}
+use fem_support::check;
 
 #[test]
 fn an_unsupported_body_is_reported_by_name() {
