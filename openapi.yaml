@@ -670,7 +670,7 @@ components:
           description: Displacement of the wrist point, mm (world frame).
     Coefficients:
       type: object
-      description: Every muscle's fits, in DESIGN.md's shape.
+      description: 'Every muscle''s fits: its Eq. 4 curve and Eq. 12 surface, coefficients of α in degrees.'
       required:
       - dataset
       - reference_load_n
@@ -856,7 +856,7 @@ components:
       - both
     Effort:
       type: object
-      description: The answer for one muscle, in DESIGN.md's shape.
+      description: The answer for one muscle.
       required:
       - dataset
       - muscle
@@ -1341,7 +1341,6 @@ components:
       - biceps_long
       - BICshort
       - BRA
-      - brachii
       - BRD
       - long_supinator
       - TRIlong
@@ -1555,7 +1554,7 @@ components:
           description: 'Term names in the order of `coefficients`: p00, p10, p01, p11, p20, p21, p30, p31, p40.'
     Sweep:
       type: object
-      description: The sweep table in DESIGN.md's shape.
+      description: 'The sweep table: one row per angle, load case and muscle, and the statics of every solve.'
       required:
       - dataset
       - rows
@@ -1677,7 +1676,7 @@ components:
       description: What to sweep.
     SweepRow:
       type: object
-      description: A row of the sweep table, in DESIGN.md's shape.
+      description: 'A row of the sweep table: one muscle at one angle in one load case.'
       required:
       - angle_deg
       - load_case

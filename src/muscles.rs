@@ -1,7 +1,7 @@
 //! The seven elbow muscles: ids, aliases, groups and maximum isometric forces.
 //!
 //! The shared vocabulary of every layer (model files, datasets, the API); depends on nothing
-//! else in the crate. Ids, aliases and groups are DESIGN.md's; Fmax is Holzbaur et al. 2005
+//! else in the crate. Ids, aliases and groups are those of docs/CONVENTIONS.md; Fmax is Holzbaur et al. 2005
 //! (the OpenSim arm26 model's `max_isometric_force`).
 
 use std::fmt;
@@ -107,12 +107,12 @@ impl Muscle {
         }
     }
 
-    /// Other names accepted for the muscle (OpenSim's and the paper's), from DESIGN.md.
+    /// Other names accepted for the muscle (OpenSim's and the paper's), as docs/CONVENTIONS.md lists them.
     pub fn aliases(self) -> &'static [&'static str] {
         match self {
             Muscle::LongBiceps => &["BIClong", "biceps_long"],
             Muscle::ShortBiceps => &["BICshort"],
-            Muscle::Brachialis => &["BRA", "brachii"],
+            Muscle::Brachialis => &["BRA"],
             Muscle::Brachioradialis => &["BRD", "long_supinator"],
             Muscle::LongTriceps => &["TRIlong"],
             Muscle::LateralTriceps => &["TRIlat", "side_triceps"],
@@ -145,7 +145,7 @@ impl Muscle {
         }
     }
 
-    /// Maximum isometric force in N (Holzbaur et al. 2005, as DESIGN.md lists them).
+    /// Maximum isometric force in N (Holzbaur et al. 2005, as docs/CONVENTIONS.md lists them).
     pub fn max_isometric_force_n(self) -> f64 {
         match self {
             Muscle::LongBiceps => 624.3,

@@ -1,4 +1,4 @@
-//! The dependency rule of DESIGN.md, checked on the source: the numeric core (`fem`, `fit`) and
+//! The dependency rule of the crate map (`src/lib.rs`), checked on the source: the numeric core (`fem`, `fit`) and
 //! the domain layers never reach for the HTTP stack or the async runtime.
 
 use std::path::Path;

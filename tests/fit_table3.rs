@@ -183,7 +183,7 @@ fn table3_biceps_sse_is_the_degree_6_fit() {
     }
 }
 
-/// The printed, rounded monomials are ill-conditioned (DESIGN.md): evaluated at 164° they miss
+/// The printed, rounded monomials are ill-conditioned (docs/CONVENTIONS.md, Fitting): evaluated at 164° they miss
 /// the table badly, while our full-precision fit stays within its RMSE of every table value.
 #[test]
 fn full_precision_fit_tracks_the_table_where_rounded_coefficients_do_not() {

@@ -1,5 +1,5 @@
 //! Every route driven in-process with `tower::ServiceExt::oneshot`, checked against values derived
-//! independently: the paper's Table 2, the load model's closed form, DESIGN.md's shapes.
+//! independently: the paper's Table 2, the load model's closed form, the shapes of docs/CONVENTIONS.md.
 
 mod common;
 

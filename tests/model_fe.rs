@@ -1,6 +1,6 @@
 //! The elbow on the FE engine, checked against independent answers:
 //! - the condensed and the fully assembled model give the same rod forces (Guyan is exact);
-//! - every solve closes its statics about the elbow axis (DESIGN.md; acceptance: 0.5%);
+//! - every solve closes its statics about the elbow axis (docs/CONVENTIONS.md; acceptance: 0.5%);
 //! - support reactions balance the applied loads, forces and moments;
 //! - with near-rigid bones the hinge model reproduces the closed form of a rigid forearm on a
 //!   pin: F_i = k_i·r_i·M / Σ_j k_j·r_j², k_i = EA/L_path,i;

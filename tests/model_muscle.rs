@@ -202,7 +202,7 @@ fn wraps_lie_on_the_cylinder_within_its_length_and_never_cut_it() {
             assert!((arc[0] - w.t1).norm() < 1e-9 && (arc[8] - w.t2).norm() < 1e-9);
         }
     }
-    // Triceps wrap when flexed, the brachialis when extended (DESIGN.md).
+    // Triceps wrap when flexed, the brachialis when extended (docs/CONVENTIONS.md).
     assert!(set
         .path(Muscle::LateralTriceps, 44.0)
         .unwrap()

@@ -62,7 +62,7 @@ mod tests {
 
     #[test]
     fn forearm_weight_at_wrist_is_ten_and_a_half_newtons() {
-        // 2.5 kg · 9.81 m/s² · 0.43 = 10.54575 N (DESIGN.md: ≈ 10.5 N).
+        // 2.5 kg · 9.81 m/s² · 0.43 = 10.54575 N (docs/CONVENTIONS.md, Loads).
         assert!((PAPER.forearm_at_wrist_n() - 10.54575).abs() < 1e-12);
     }
 

@@ -125,7 +125,7 @@ pub struct DatasetSpec {
     pub model_hash: Option<String>,
 }
 
-/// A row of the sweep table, in DESIGN.md's shape.
+/// A row of the sweep table: one muscle at one angle in one load case.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct SweepRow {
     pub angle_deg: f64,

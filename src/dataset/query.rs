@@ -134,7 +134,7 @@ pub const UNITS: Units = Units {
     load: "N (vertical at the wrist: down for flexors, up for extensors)",
 };
 
-/// The answer for one muscle, in DESIGN.md's shape.
+/// The answer for one muscle.
 #[derive(Debug, Clone, PartialEq, Serialize, utoipa::ToSchema)]
 pub struct Effort {
     pub dataset: String,

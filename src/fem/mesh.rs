@@ -117,7 +117,7 @@ pub struct RodSection {
     /// Cross-section area, mm².
     pub area: f64,
     /// Length used in the stiffness EA/L, mm; `None` = the current distance of its nodes.
-    /// (A muscle uses its whole path length, DESIGN.md.)
+    /// (A muscle uses its whole path length: docs/CONVENTIONS.md.)
     pub stiffness_length: Option<f64>,
     /// Tension-only: a linear solve cannot enforce it, so recovery flags a rod that comes out in
     /// compression ([`crate::fem::recover::RodForce::violates_tension_only`]).

@@ -3,7 +3,7 @@
 //! Depends on [`crate::fem::assembly`] (the pattern) and metis-sys (METIS 5, vendored C).
 //! faer offers AMD, identity or a custom permutation; on tet10 meshes METIS' nested dissection
 //! passed as the custom permutation cuts factor fill and time by about a third to a half
-//! (CRATES.md, our `benches/fem_cylinder.rs`). The graph METIS sees is the node graph (the DOFs of
+//! (docs/DEPENDENCIES.md, our `benches/fem_cylinder.rs`). The graph METIS sees is the node graph (the DOFs of
 //! a node share one vertex, weighted by their number); its permutation is expanded to DOFs.
 
 use crate::fem::assembly::Pattern;

@@ -3,7 +3,7 @@
 //! Everything is fitted in a centred, scaled basis (x = (α − centre)/half_range) with a QR
 //! factorisation — never the normal equations — and only then converted to plain monomial
 //! coefficients of α in degrees, with their covariance carried through the same linear map.
-//! Degree-6 monomials in α ≈ 160 are too ill-conditioned to fit directly (DESIGN.md).
+//! Degree-6 monomials in α ≈ 160 are too ill-conditioned to fit directly (docs/CONVENTIONS.md, Fitting).
 //!
 //! Plain numerics: depends on std, faer, statrs and serde only; no HTTP, no async, no I/O, and
 //! nothing of `fem`, `model` or `dataset`.

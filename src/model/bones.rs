@@ -3,7 +3,7 @@
 //! A body's outer surface (bone plus its cartilage) is the zero level set of φ(x): negative
 //! inside, positive outside, |∇φ| ≈ 1 near the surface. φ is a smooth union of `add`
 //! primitives minus a sharp union of `subtract` primitives, all in the body's own frame (H for
-//! the humerus, F for the forearm bones). The default shapes are sized from DESIGN.md's
+//! the humerus, F for the forearm bones). The default shapes are sized from docs/CONVENTIONS.md's
 //! landmarks (elbow centre, axis, attachments, radial styloid); `docs/MODEL.md` says how.
 //!
 //! Only geometry lives here: no mesh, no muscles. Depends on nalgebra and serde only.

@@ -32,7 +32,7 @@ pub enum ModelError {
         supported: u32,
     },
 
-    /// A muscle id is not one of the seven known ids (DESIGN.md).
+    /// A muscle id is not one of the seven known ids (docs/CONVENTIONS.md, Muscles).
     #[error("unknown muscle id {id:?}; known ids: {known}")]
     UnknownMuscle {
         /// The id found in the file.

@@ -3,11 +3,11 @@
 //! Everything the elbow model is built from lives in one JSON document: the frames (elbow
 //! centre and axis, scapula origin), the procedural bone shapes and their cartilage layers, the
 //! materials (paper Table 1), the segment masses, the seven muscle paths (Holzbaur et al. 2005,
-//! as DESIGN.md lists them), the wrap cylinder, the rod properties, the joint model, the support,
+//! as docs/CONVENTIONS.md lists them), the wrap cylinder, the rod properties, the joint model, the support,
 //! gravity, the mesh size and the sweep angles. `docs/MODEL.md` ("Model file") documents the
 //! same fields for people who edit the file; the doc comments here are the reference.
 //!
-//! Units follow DESIGN.md: mm, N, MPa, kg for masses, kg/m³ for the densities a person reads
+//! Units follow docs/CONVENTIONS.md: mm, N, MPa, kg for masses, kg/m³ for the densities a person reads
 //! in Table 1 (the FE converts to t/mm³), degrees for angles in the file.
 //!
 //! Parsing is strict (`deny_unknown_fields`): a misspelt field is an error, not a silent default.
@@ -68,7 +68,7 @@ pub struct ModelFile {
     pub joint: JointSpec,
     /// Boundary condition: which part of the humerus the scapula holds fixed.
     pub support: SupportSpec,
-    /// Gravity vector in the humerus (world) frame, mm/s²; DESIGN.md: (0, −9810, 0).
+    /// Gravity vector in the humerus (world) frame, mm/s²; by default (0, −9810, 0) (docs/CONVENTIONS.md, Units).
     pub gravity_mm_s2: [f64; 3],
     /// Mesh settings.
     pub mesh: MeshSpec,
@@ -79,7 +79,7 @@ pub struct ModelFile {
     pub attachment_tolerance_mm: f64,
 }
 
-/// Frames of the model (DESIGN.md "The default elbow geometry").
+/// Frames of the model (docs/CONVENTIONS.md, "Posture and frames").
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Frames {
@@ -224,7 +224,7 @@ pub struct PathPoint {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MuscleSpec {
-    /// Muscle id (snake_case, one of the seven of DESIGN.md).
+    /// Muscle id (snake_case, one of the seven of docs/CONVENTIONS.md).
     pub id: String,
     /// Maximum isometric force, N (Holzbaur 2005).
     pub fmax_n: f64,

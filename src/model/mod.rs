@@ -4,7 +4,7 @@
 //! What lives here: everything about the elbow that does not need the FE engine. The FE model
 //! (assembly of rods, RBE2s, joint, loads) will build on these pieces; until then `model`
 //! depends on nothing of the crate outside itself, and it must never depend on `http`, `jobs`
-//! or `dataset` (DESIGN.md "Architecture": `sweep → model → fem`).
+//! or `dataset` (the crate map in `src/lib.rs`: `sweep → model → fem`).
 //!
 //! Map:
 //! - [`file`] — the model file (serde structs, validation, hash); [`error`] — its errors.

@@ -73,7 +73,7 @@ pub async fn get_dataset(
     }))
 }
 
-/// The sweep table in DESIGN.md's shape.
+/// The sweep table: one row per angle, load case and muscle, and the statics of every solve.
 #[derive(Debug, Serialize, ToSchema)]
 pub struct Sweep {
     pub dataset: String,
@@ -218,7 +218,7 @@ pub struct MuscleCoefficients {
     pub surface: SurfaceCoefficients,
 }
 
-/// Every muscle's fits, in DESIGN.md's shape.
+/// Every muscle's fits: its Eq. 4 curve and Eq. 12 surface, coefficients of α in degrees.
 #[derive(Debug, Serialize, ToSchema)]
 pub struct Coefficients {
     pub dataset: String,

@@ -147,7 +147,6 @@ pub enum MuscleName {
     biceps_long,
     BICshort,
     BRA,
-    brachii,
     BRD,
     long_supinator,
     TRIlong,
