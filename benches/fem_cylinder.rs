@@ -13,7 +13,8 @@
 //! ```
 
 use elbow_effort::fem::generate;
-use elbow_effort::fem::mesh::{DofSet, LoadCase, Model, SolidBlock, SolidKind};
+use elbow_effort::fem::mesh::{DofSet, LoadCase, Model, SolidBlock};
+use elbow_effort::fem::reference::SolidKind;
 use elbow_effort::fem::{Material, OrderingChoice, SolverOptions, System};
 use std::time::Instant;
 

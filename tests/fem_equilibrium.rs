@@ -8,7 +8,7 @@
 mod fem_support;
 
 use elbow_effort::fem::element::solid;
-use elbow_effort::fem::mesh::{SolidKind, TET10_EDGES};
+use elbow_effort::fem::reference::{SolidKind, TET10_EDGES};
 use elbow_effort::fem::verification;
 use fem_support::check;
 

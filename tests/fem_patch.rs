@@ -12,8 +12,8 @@
 
 mod fem_support;
 
-use elbow_effort::fem::mesh::SolidKind;
 use elbow_effort::fem::quadrature::{tet_1, tet_4, tet_conical, tri_7};
+use elbow_effort::fem::reference::{self, SolidKind};
 use elbow_effort::fem::shape;
 use elbow_effort::fem::verification;
 use fem_support::check;
@@ -40,7 +40,7 @@ fn tet10_has_exactly_the_six_rigid_modes_in_its_null_space() {
 
 #[test]
 fn tet10_shape_functions_are_nodal_and_sum_to_one() {
-    let nodes = shape::tet_node_coords(SolidKind::Tet10);
+    let nodes = reference::tet_node_coords(SolidKind::Tet10);
     let mut n = [0.0; 10];
     let mut dn = [[0.0; 3]; 10];
     for (a, &xi) in nodes.iter().enumerate() {

@@ -1,7 +1,7 @@
 //! Mesh quality: the paper's Jacobian criterion q = 1 − J_elem/J_ideal.
 
-use elbow_effort::fem::mesh::{SolidKind, TET10_EDGES};
 use elbow_effort::fem::quality::{element_quality, summary};
+use elbow_effort::fem::reference::{SolidKind, TET10_EDGES};
 use elbow_effort::fem::{generate, Material, Model, SolidBlock};
 
 fn with_midnodes(c: &[[f64; 3]; 4], bump: f64) -> Vec<[f64; 3]> {

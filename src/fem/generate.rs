@@ -1,7 +1,8 @@
 //! Structured tetrahedral meshes of a box and of a circular cylinder, Tet4 or Tet10, for the
 //! verification cases, tests and benches (the elbow's bones are meshed elsewhere).
 //!
-//! Depends on [`crate::fem::mesh`] only. A grid of hexahedral cells is cut into 6 tets each
+//! Depends on [`crate::fem::reference`] (element kinds, Tet10 edges) and the point type of
+//! [`crate::fem::mesh`] only. A grid of hexahedral cells is cut into 6 tets each
 //! (Kuhn/Freudenthal: one tet per axis permutation along the cell's main diagonal). Cells are
 //! mirrored per quadrant about the grid's centre in x and y, which keeps faces conforming
 //! (across a face normal to x only the x-mirroring changes, which leaves that face's diagonal
@@ -10,7 +11,8 @@
 //! midnodes are the points of the twice-finer grid (edge midpoints, face and cell centres), so a
 //! curved map gives curved (isoparametric) elements with boundary nodes on the exact surface.
 
-use crate::fem::mesh::{Point, SolidKind, TET10_EDGES};
+use crate::fem::mesh::Point;
+use crate::fem::reference::{SolidKind, TET10_EDGES};
 
 /// A generated mesh.
 #[derive(Clone, Debug)]

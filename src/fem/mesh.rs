@@ -2,76 +2,18 @@
 //! supports and load cases, plus topology queries (boundary faces, surface nodes, nodes near a
 //! point) that a model builder needs to place insertions and ties.
 //!
-//! Depends only on [`crate::fem::material`] and [`crate::fem::error`]. It knows nothing of DOF
-//! numbering, assembly or solving; it is plain data that the rest of `fem` reads.
-//!
-//! # Tet10 node ordering (VTK's quadratic tetra, cell type 24)
-//!
-//! Corners 0‥3, then the edge midnodes. A positive element has
-//! `(x1 − x0) × (x2 − x0) · (x3 − x0) > 0` (node 3 on the side the face 0‑1‑2 normal points to).
-//!
-//! ```text
-//!                 3
-//!                /|\
-//!               / | \
-//!              7  |  9
-//!             /   8   \
-//!            /    |    \
-//!           0 ----6---- 2        edges:  4:(0,1)  5:(1,2)  6:(2,0)
-//!            \    |    /                 7:(0,3)  8:(1,3)  9:(2,3)
-//!             4   |   5
-//!              \  |  /
-//!               \ | /
-//!                 1
-//! ```
-//!
-//! Gmsh numbers node 8 on edge (2,3) and 9 on (1,3): swap them when reading Gmsh files. Nothing
-//! inside `fem` ever permutes; the `.vtu` writer emits this order unchanged.
+//! Depends on [`crate::fem::reference`] (element kinds, tet faces), [`crate::fem::material`] and
+//! [`crate::fem::error`]. It knows nothing of element matrices, DOF numbering, assembly or
+//! solving; it is plain data that the rest of `fem` reads. The Tet10 node ordering that
+//! connectivities follow is drawn in [`crate::fem::reference`].
 
 use crate::fem::error::FemError;
 use crate::fem::material::Material;
+use crate::fem::reference::{SolidKind, TET10_FACES};
 use serde::{Deserialize, Serialize};
 
 /// A point or vector in model space, mm.
 pub type Point = [f64; 3];
-
-/// Edge → (corner, corner) of the tet10 midnodes 4‥9, in the order drawn in the module doc.
-pub const TET10_EDGES: [[usize; 2]; 6] = [[0, 1], [1, 2], [2, 0], [0, 3], [1, 3], [2, 3]];
-
-/// The four faces of a tet, each as (3 corners, 3 edge midnodes) local indices, ordered so the
-/// right-hand normal points out of a positive element.
-pub const TET10_FACES: [[usize; 6]; 4] = [
-    [0, 2, 1, 6, 5, 4], // opposite node 3
-    [0, 1, 3, 4, 8, 7], // opposite node 2
-    [1, 2, 3, 5, 9, 8], // opposite node 0
-    [0, 3, 2, 7, 9, 6], // opposite node 1
-];
-
-/// Solid element kinds.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-pub enum SolidKind {
-    /// 4-node linear tetrahedron.
-    Tet4,
-    /// 10-node quadratic tetrahedron (VTK ordering, module doc).
-    Tet10,
-}
-
-impl SolidKind {
-    /// Nodes per element.
-    pub fn nodes_per_element(self) -> usize {
-        match self {
-            SolidKind::Tet4 => 4,
-            SolidKind::Tet10 => 10,
-        }
-    }
-    /// Nodes per boundary face (3 or 6).
-    pub fn nodes_per_face(self) -> usize {
-        match self {
-            SolidKind::Tet4 => 3,
-            SolidKind::Tet10 => 6,
-        }
-    }
-}
 
 /// A block of solid elements of one kind and one material, belonging to one body.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -621,14 +563,6 @@ impl Model {
             }
         }
         out
-    }
-
-    /// Total mass of the solid blocks, t (density in t/mm³ × volume in mm³).
-    pub fn mass(&self) -> f64 {
-        self.solids
-            .iter()
-            .map(|b| b.material.density * crate::fem::element::solid::block_volume(self, b))
-            .sum()
     }
 }
 

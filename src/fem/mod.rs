@@ -9,6 +9,8 @@
 //!
 //! Layering inside the module, each using only what is above it:
 //!
+//! - [`reference`](mod@reference) — the reference tetrahedron: element kinds, Tet10 node order,
+//!   edges, faces.
 //! - [`error`] — the typed errors.
 //! - [`mesh`] — nodes, element blocks, rods, springs, RBE2s, supports, load cases; topology queries.
 //! - [`generate`] — structured box and cylinder meshes (tests, verification, benches).
@@ -93,6 +95,7 @@ pub mod ordering;
 pub mod quadrature;
 pub mod quality;
 pub mod recover;
+pub mod reference;
 pub mod shape;
 pub mod solve;
 pub mod verification;
@@ -103,6 +106,7 @@ pub use generate::GridMesh;
 pub use material::Material;
 pub use mesh::{
     Dof, DofSet, LoadCase, Model, NodalLoad, Point, Rbe2, Rbe2Dofs, Rod, RodSection, SolidBlock,
-    SolidKind, Spring, Support,
+    Spring, Support,
 };
+pub use reference::SolidKind;
 pub use solve::{OrderingChoice, Solution, SolverOptions, System};

@@ -2,7 +2,7 @@
 //! perfectly shaped element, → 1 as it degenerates; the paper accepts q ≤ 0.6, §2.1.4), and a
 //! summary per block.
 //!
-//! Depends on [`crate::fem::element::solid`], [`crate::fem::mesh`]. The paper does not define
+//! Depends on [`crate::fem::element::solid`], [`crate::fem::mesh`], [`crate::fem::reference`]. The paper does not define
 //! J_ideal; we read it as the scaled Jacobian of pre-processors: at each corner, det[e₁ e₂ e₃]
 //! of the three edges meeting there over |e₁||e₂||e₃|, divided by its value √2/2 for a regular
 //! tetrahedron — so J_elem/J_ideal = 1 for a regular tet and ≤ 0 for an inverted one — the
@@ -10,8 +10,8 @@
 //! distortion curved edges add). q = 1 − the smaller of the two.
 
 use crate::fem::element::solid::point_geometry;
-use crate::fem::mesh::{Model, Point, SolidKind};
-use crate::fem::shape::tet_node_coords;
+use crate::fem::mesh::{Model, Point};
+use crate::fem::reference::{tet_node_coords, SolidKind};
 use serde::Serialize;
 
 fn sub(a: Point, b: Point) -> Point {

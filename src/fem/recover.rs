@@ -2,8 +2,9 @@
 //! strains and stresses at Gauss points and averaged to nodes, von Mises, per-block maxima, and
 //! resultants (force and moment about a point) for equilibrium checks.
 //!
-//! Depends on [`crate::fem::solve`], [`crate::fem::assembly`], [`crate::fem::element`],
-//! [`crate::fem::material`], [`crate::fem::mesh`].
+//! Depends on [`crate::fem::solve`], [`crate::fem::assembly`], [`crate::fem::constraint`],
+//! [`crate::fem::element`], [`crate::fem::quadrature`], [`crate::fem::reference`],
+//! [`crate::fem::material`], [`crate::fem::mesh`], [`crate::fem::error`].
 //!
 //! Reactions come from the full-space residual r = K·u − f evaluated element by element: at a
 //! fixed DOF r is the support reaction; at an RBE2 dependent it is the force the spider applies
@@ -17,7 +18,7 @@ use crate::fem::error::FemError;
 use crate::fem::material::von_mises;
 use crate::fem::mesh::{LoadCase, Model, Point};
 use crate::fem::quadrature::QPoint;
-use crate::fem::shape;
+use crate::fem::reference::tet_node_coords;
 use crate::fem::solve::{Solution, System};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -292,7 +293,7 @@ pub fn stresses(model: &Model, sol: &Solution) -> StressField {
     for b in &model.solids {
         let k = b.kind.nodes_per_element();
         let rule: Vec<QPoint<3>> = solid::stiffness_rule(b.kind);
-        let node_xi = shape::tet_node_coords(b.kind);
+        let node_xi = tet_node_coords(b.kind);
         // elements in parallel (each one's values depend on it alone), accumulated in order
         type ElementStress = (Vec<[f64; 6]>, Vec<[f64; 6]>, Vec<[f64; 6]>);
         let per: Vec<ElementStress> = (0..b.len())

@@ -2,11 +2,12 @@
 //! the textbook (Zienkiewicz & Taylor vol. 1, §8.8, eqs. (8.38)–(8.40) for the quadratic
 //! tetrahedron). A shape function never sees a mesh.
 //!
-//! Depends on nothing. Reference tetrahedron: L0 = 1 − ξ − η − ζ, L1 = ξ, L2 = η, L3 = ζ.
-//! Tet10 node order: corners 0‥3, then midnodes of edges (0,1) (1,2) (2,0) (0,3) (1,3) (2,3)
-//! (VTK; drawn in [`crate::fem::mesh`]). Tri6: corners 0‥2, then (0,1) (1,2) (2,0).
+//! Depends on [`crate::fem::reference`] only (element kinds, the Tet10 edges). Reference
+//! tetrahedron: L0 = 1 − ξ − η − ζ, L1 = ξ, L2 = η, L3 = ζ. Tet10 node order: corners 0‥3, then
+//! midnodes of edges (0,1) (1,2) (2,0) (0,3) (1,3) (2,3) (VTK; drawn in
+//! [`crate::fem::reference`]). Tri6: corners 0‥2, then (0,1) (1,2) (2,0).
 
-use crate::fem::mesh::{SolidKind, TET10_EDGES};
+use crate::fem::reference::{SolidKind, TET10_EDGES};
 
 /// d L_k / d(ξ, η, ζ) of the barycentric coordinates.
 const DL: [[f64; 3]; 4] = [
@@ -44,28 +45,6 @@ pub fn tet(kind: SolidKind, xi: [f64; 3], n: &mut [f64], dn: &mut [[f64; 3]]) {
             }
         }
     }
-}
-
-/// Natural coordinates of the nodes of a tet (for evaluating fields at nodes).
-pub fn tet_node_coords(kind: SolidKind) -> Vec<[f64; 3]> {
-    let corners = [
-        [0.0, 0.0, 0.0],
-        [1.0, 0.0, 0.0],
-        [0.0, 1.0, 0.0],
-        [0.0, 0.0, 1.0],
-    ];
-    let mut v = corners.to_vec();
-    if kind == SolidKind::Tet10 {
-        for &[a, b] in &TET10_EDGES {
-            let c = corners;
-            v.push([
-                0.5 * (c[a][0] + c[b][0]),
-                0.5 * (c[a][1] + c[b][1]),
-                0.5 * (c[a][2] + c[b][2]),
-            ]);
-        }
-    }
-    v
 }
 
 /// Triangle shape functions (3 or 6 nodes) and natural derivatives at (s, t).

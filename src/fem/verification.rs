@@ -12,10 +12,9 @@ use crate::fem::condense;
 use crate::fem::element::{face, solid};
 use crate::fem::error::FemError;
 use crate::fem::generate::{self, GridMesh};
-use crate::fem::mesh::{
-    Dof, DofSet, LoadCase, Model, Point, Rbe2Dofs, RodSection, SolidBlock, SolidKind,
-};
+use crate::fem::mesh::{Dof, DofSet, LoadCase, Model, Point, Rbe2Dofs, RodSection, SolidBlock};
 use crate::fem::recover;
+use crate::fem::reference::SolidKind;
 use crate::fem::solve::{SolverOptions, System};
 use crate::fem::Material;
 use serde::Serialize;
@@ -269,7 +268,7 @@ fn rigid_modes(kind: SolidKind, name: &str) -> Case {
     ];
     let mut x = corners.to_vec();
     if kind == SolidKind::Tet10 {
-        for &[a, b] in &crate::fem::mesh::TET10_EDGES {
+        for &[a, b] in &crate::fem::reference::TET10_EDGES {
             x.push([
                 0.5 * (corners[a][0] + corners[b][0]) + 0.03,
                 0.5 * (corners[a][1] + corners[b][1]) - 0.02,

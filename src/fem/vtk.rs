@@ -1,11 +1,12 @@
 //! VTK XML unstructured grid (`.vtu`, ASCII) output that ParaView opens: points, cells (linear
-//! tetra 10, quadratic tetra 24 in the same node order as [`crate::fem::mesh`], lines 3 for
+//! tetra 10, quadratic tetra 24 in the same node order as [`crate::fem::reference`], lines 3 for
 //! rods), point data (displacement, von Mises) and cell data (block id, body id, rod id, rod
 //! force).
 //!
-//! Depends on [`crate::fem::mesh`]; writes into any `std::io::Write` the caller hands it.
+//! Depends on [`crate::fem::mesh`] and [`crate::fem::reference`] (element kinds); writes into any `std::io::Write` the caller hands it.
 
-use crate::fem::mesh::{Model, Point, SolidKind};
+use crate::fem::mesh::{Model, Point};
+use crate::fem::reference::SolidKind;
 use std::io::{self, Write};
 
 /// Optional result fields to write beside the mesh.

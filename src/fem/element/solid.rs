@@ -1,7 +1,9 @@
 //! Isoparametric Tet4 and Tet10 solids, isotropic linear elastic: stiffness, consistent body
 //! force, strains at points, volume, Jacobians.
 //!
-//! Depends on [`crate::fem::shape`], [`crate::fem::quadrature`], [`crate::fem::material`].
+//! Depends on [`crate::fem::reference`], [`crate::fem::shape`], [`crate::fem::quadrature`],
+//! [`crate::fem::material`], and on [`crate::fem::mesh`] for the point type and for the two
+//! helpers at the end that gather an element's coordinates from a model.
 //!
 //! Stiffness K = ∫ Bᵀ D B dV (Zienkiewicz & Taylor vol. 1, eq. (6.9)), computed node pair by
 //! node pair in the equivalent isotropic form (Hughes, *The Finite Element Method*, 2000, §2.9):
@@ -12,8 +14,9 @@
 //! 4-point rule and, for curved Tet10s, with the degree-5 conical rule.
 
 use crate::fem::material::Material;
-use crate::fem::mesh::{Model, Point, SolidBlock, SolidKind, TET10_EDGES};
+use crate::fem::mesh::{Model, Point, SolidBlock};
 use crate::fem::quadrature::{tet_1, tet_4, tet_conical, QPoint};
+use crate::fem::reference::{SolidKind, TET10_EDGES};
 use crate::fem::shape;
 
 /// Largest node count of a solid element.
