@@ -218,11 +218,3 @@ pub fn cylinder(kind: SolidKind, r: f64, l: f64, n_across: usize, n_along: usize
         [r * x, r * y, l * u[2]]
     })
 }
-
-/// Cells across the diameter and along the axis for a cylinder at element size `h`.
-pub fn cylinder_cells(r: f64, l: f64, h: f64) -> (usize, usize) {
-    (
-        ((2.0 * r / h).round() as usize).max(2),
-        ((l / h).round() as usize).max(1),
-    )
-}

@@ -1,4 +1,4 @@
-//! Isotropic linear elasticity: Lamé constants, the constitutive matrix `D(E, ν)` in Voigt
+//! Isotropic linear elasticity: Lamé constants, the constitutive law σ = D(E, ν) ε in Voigt
 //! notation, and the von Mises equivalent stress.
 //!
 //! Depends on nothing else in `fem`. Voigt order everywhere in `fem`:
@@ -57,24 +57,9 @@ impl Material {
         self.youngs_modulus / (2.0 * (1.0 + self.poisson_ratio))
     }
 
-    /// Constitutive matrix D: σ = D ε (Voigt, engineering shear), as printed in Zienkiewicz &
-    /// Taylor, *The Finite Element Method* vol. 1, eq. (6.14): λ + 2μ on the normal diagonal,
-    /// λ off it, μ on the shear diagonal.
-    #[rustfmt::skip]
-    pub fn d_matrix(&self) -> [[f64; 6]; 6] {
-        let (l, m) = (self.lambda(), self.mu());
-        let a = l + 2.0 * m;
-        [
-            [a,   l,   l,   0.0, 0.0, 0.0],
-            [l,   a,   l,   0.0, 0.0, 0.0],
-            [l,   l,   a,   0.0, 0.0, 0.0],
-            [0.0, 0.0, 0.0, m,   0.0, 0.0],
-            [0.0, 0.0, 0.0, 0.0, m,   0.0],
-            [0.0, 0.0, 0.0, 0.0, 0.0, m  ],
-        ]
-    }
-
-    /// Stress from strain (Voigt): σ = λ tr(ε) I + 2μ ε (shear: τ = μ γ).
+    /// Stress from strain (Voigt): σ = D ε = λ tr(ε) I + 2μ ε (shear: τ = μ γ), with D as
+    /// printed in Zienkiewicz & Taylor, *The Finite Element Method* vol. 1, eq. (6.14): λ + 2μ on
+    /// the normal diagonal, λ off it, μ on the shear diagonal.
     pub fn stress(&self, eps: &[f64; 6]) -> [f64; 6] {
         let (l, m) = (self.lambda(), self.mu());
         let tr = eps[0] + eps[1] + eps[2];

@@ -370,9 +370,3 @@ pub fn stresses(model: &Model, sol: &Solution) -> StressField {
         block_max,
     }
 }
-
-/// Strain energy ½ uᵀ K u of a solution (full space), N·mm.
-pub fn strain_energy(model: &Model, sys: &System, sol: &Solution) -> f64 {
-    let ku = assembly::apply_full(model, sys.dofs(), sys.elements(), &sol.u);
-    0.5 * ku.iter().zip(&sol.u).map(|(a, b)| a * b).sum::<f64>()
-}
