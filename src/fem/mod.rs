@@ -12,12 +12,13 @@
 //! - [`reference`](mod@reference) — the reference tetrahedron: element kinds, Tet10 node order,
 //!   edges, faces.
 //! - [`error`] — the typed errors.
+//! - [`material`] — isotropic linear elasticity (Lamé constants, σ = D ε), von Mises.
 //! - [`mesh`] — nodes, element blocks, rods, springs, RBE2s, supports, load cases; topology queries.
 //! - [`generate`] — structured box and cylinder meshes (tests, verification, benches).
 //! - [`quadrature`], [`shape`] — reference-element rules and shape functions (no mesh in sight).
-//! - [`material`] — isotropic linear elasticity `D(E, ν)`, von Mises.
-//! - [`element`] — element matrices: [`element::solid`] (tet4, tet10), [`element::rod`],
-//!   [`element::spring`].
+//! - [`element`] — element matrices: [`element::solid`] (tet4, tet10), [`element::face`]
+//!   (tractions), [`element::rod`], [`element::spring`].
+//! - [`quality`] — the Jacobian quality criterion q = 1 − J_elem/J_ideal (defined there).
 //! - [`dofs`] — node → DOF numbering (3 translations, 3 rotations where an RBE2 needs them).
 //! - [`constraint`] — fixed DOFs and RBE2 as a master–slave reduction `u = T·u_r + g`.
 //! - [`assembly`] — sparsity pattern built once, values refilled; serial or parallel.
@@ -25,7 +26,6 @@
 //! - [`solve`] — [`solve::System`]: cached symbolic Cholesky, refactorization, many RHS.
 //! - [`recover`] — displacements, reactions, RBE2 forces, rod forces, stresses, von Mises.
 //! - [`condense`] — static (Guyan) condensation onto retained nodes.
-//! - [`quality`] — the Jacobian quality criterion 1 − J_elem/J_ideal.
 //! - [`vtk`] — VTK XML `.vtu` writer.
 //! - [`analytical`] — closed-form answers the verification cases compare against.
 //! - [`verification`] — the named verification cases shared by `verify` and the tests.

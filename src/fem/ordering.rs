@@ -1,10 +1,11 @@
 //! Fill-reducing orderings for the sparse Cholesky factorization.
 //!
-//! Depends on [`crate::fem::assembly`] (the pattern) and metis-sys (METIS 5, vendored C).
-//! faer offers AMD, identity or a custom permutation; on tet10 meshes METIS' nested dissection
-//! passed as the custom permutation cuts factor fill and time by about a third to a half
-//! (docs/DEPENDENCIES.md, our `benches/fem_cylinder.rs`). The graph METIS sees is the node graph (the DOFs of
-//! a node share one vertex, weighted by their number); its permutation is expanded to DOFs.
+//! Depends on [`crate::fem::assembly`] (the pattern), [`crate::fem::error`] and metis-sys (METIS 5,
+//! vendored C). faer offers AMD, identity or a custom permutation; on tet10 meshes METIS' nested
+//! dissection passed as the custom permutation cuts factor fill and time by about a third to a half
+//! (docs/DEPENDENCIES.md, our `benches/fem_cylinder.rs`). The graph METIS sees is the node graph
+//! (the DOFs of a node share one vertex, weighted by their number); its permutation is expanded to
+//! DOFs.
 
 use crate::fem::assembly::Pattern;
 use crate::fem::error::FemError;

@@ -5,7 +5,7 @@
 //! cases as one multi-column right-hand side and reports ‖K_r u_r − f_r‖/‖f_r‖ for each.
 //!
 //! Depends on [`crate::fem::assembly`], [`crate::fem::constraint`], [`crate::fem::ordering`],
-//! [`crate::fem::dofs`], [`crate::fem::mesh`] and faer 0.24's supernodal sparse Cholesky
+//! [`crate::fem::dofs`], [`crate::fem::mesh`], [`crate::fem::error`] and faer 0.24's supernodal sparse Cholesky
 //! (`factorize_symbolic_cholesky`, then `factorize_numeric_llt` into a reused buffer).
 //!
 //! Singularity: before factorizing, every body must be held ([`crate::fem::constraint::restraint`])

@@ -1,7 +1,8 @@
 //! Fixed DOFs: which full DOFs the supports remove (their values come from the load case).
 //!
-//! Depends on [`crate::fem::mesh`] and [`crate::fem::dofs`]. Elimination, not penalty: a fixed
-//! DOF leaves the unknowns; its prescribed value moves to the right-hand side (lifting).
+//! Depends on [`crate::fem::mesh`], [`crate::fem::dofs`] and [`crate::fem::error`]. Elimination,
+//! not penalty: a fixed DOF leaves the unknowns; its prescribed value moves to the right-hand side
+//! (lifting).
 
 use crate::fem::dofs::DofMap;
 use crate::fem::error::FemError;

@@ -1,7 +1,7 @@
 //! RBE2 constraint equations, imposed exactly by master–slave elimination.
 //!
-//! Depends on [`crate::fem::mesh`] and [`crate::fem::dofs`]. For a dependent node j of an RBE2
-//! with independent node i and offset r = x_j − x_i (small rotations):
+//! Depends on [`crate::fem::mesh`], [`crate::fem::dofs`] and [`crate::fem::error`]. For a dependent
+//! node j of an RBE2 with independent node i and offset r = x_j − x_i (small rotations):
 //!
 //! ```text
 //! u_j = u_i + θ × r,   i.e.  u_j,c = u_i,c + Σ_m (e_m × r)_c θ_m
