@@ -450,11 +450,11 @@ pub fn solve(args: &crate::config::SolveArgs) -> Result<String, String> {
 /// `elbow-effort verify`: the FE verification cases (the same functions the tests assert on);
 /// an error — so a non-zero exit — when any fails, with the report still printed.
 pub fn verify(args: &crate::config::VerifyArgs) -> Result<String, String> {
-    let report = crate::fem::verification::run_all();
+    let report = crate::verification::run_all();
     let text = if args.json {
         serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?
     } else {
-        crate::fem::verification::render_table(&report)
+        crate::verification::render_table(&report)
     };
     if report.all_passed() {
         Ok(text)

@@ -24,3 +24,4 @@ pub mod jobs;
 pub mod model;
 pub mod muscles;
 pub mod sweep;
+pub mod verification;

@@ -1,7 +1,7 @@
 //! Axial members: a solid bar and ROD trusses.
 //!
 //! Reference: PL/(EA); Timoshenko, *Strength of Materials* I, §2.8 (the statically
-//! indeterminate 3-bar truss; closed form in `fem::analytical::ThreeBarTruss`).
+//! indeterminate 3-bar truss; closed form in `verification::analytical::ThreeBarTruss`).
 //!
 //! ```text
 //!   (−a, h) o        o (0, h)       o (a, h)     supports (fixed)
@@ -18,8 +18,8 @@ mod fem_support;
 
 use elbow_effort::fem::mesh::{DofSet, LoadCase, Model, RodSection};
 use elbow_effort::fem::recover;
-use elbow_effort::fem::verification;
 use elbow_effort::fem::{SolverOptions, System};
+use elbow_effort::verification;
 use fem_support::check;
 
 #[test]

@@ -2,7 +2,7 @@
 //!
 //! Reference: Timoshenko & Goodier, *Theory of Elasticity*, §120–124 (Saint-Venant flexure of a
 //! circular bar); its axis tip deflection equals Euler–Bernoulli's PL³/(3EI) when the root's
-//! axis tangent is held (derivation in `fem::analytical::SaintVenantCantilever`).
+//! axis tangent is held (derivation in `verification::analytical::SaintVenantCantilever`).
 //! Goal: within 2 % of PL³/(3EI) at L/r = 20, and the error falls as h³ (slope of a log–log
 //! least-squares fit over four meshes).
 //!
@@ -14,7 +14,7 @@
 
 mod fem_support;
 
-use elbow_effort::fem::verification;
+use elbow_effort::verification;
 use fem_support::check;
 
 #[test]

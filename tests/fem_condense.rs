@@ -2,8 +2,8 @@
 
 use elbow_effort::fem::condense::condense;
 use elbow_effort::fem::mesh::{DofSet, LoadCase};
-use elbow_effort::fem::verification;
 use elbow_effort::fem::{generate, Material, Model, SolidBlock, SolidKind, SolverOptions, System};
+use elbow_effort::verification;
 
 #[test]
 fn condensed_stiffness_and_loads_reproduce_the_full_solve() {

@@ -9,7 +9,7 @@ mod fem_support;
 
 use elbow_effort::fem::element::solid;
 use elbow_effort::fem::reference::{SolidKind, TET10_EDGES};
-use elbow_effort::fem::verification;
+use elbow_effort::verification;
 use fem_support::check;
 
 #[test]

@@ -15,7 +15,7 @@ mod fem_support;
 use elbow_effort::fem::quadrature::{tet_1, tet_4, tet_conical, tri_7};
 use elbow_effort::fem::reference::{self, SolidKind};
 use elbow_effort::fem::shape;
-use elbow_effort::fem::verification;
+use elbow_effort::verification;
 use fem_support::check;
 
 #[test]

@@ -12,8 +12,8 @@
 mod fem_support;
 
 use elbow_effort::fem::mesh::{DofSet, LoadCase, Model, Rbe2Dofs};
-use elbow_effort::fem::verification;
 use elbow_effort::fem::{FemError, SolverOptions, System};
+use elbow_effort::verification;
 use fem_support::check;
 
 #[test]

@@ -3,9 +3,9 @@
 mod fem_support;
 
 use elbow_effort::fem::mesh::{DofSet, LoadCase};
-use elbow_effort::fem::verification;
 use elbow_effort::fem::{generate, FemError, Material, Model, SolidBlock, SolidKind};
 use elbow_effort::fem::{SolverOptions, System};
+use elbow_effort::verification;
 use fem_support::check;
 
 #[test]

@@ -1,6 +1,6 @@
 //! The `verify` report's JSON shape and table (the CLI prints these).
 
-use elbow_effort::fem::verification::{self, render_table, VerificationReport};
+use elbow_effort::verification::{self, render_table, VerificationReport};
 
 #[test]
 fn report_serializes_to_the_documented_shape() {

@@ -7,7 +7,8 @@
 //! caller hands it — `vtk` writes into any `std::io::Write`). The words of those layers do not
 //! appear here, so that an architecture test grepping for them stays meaningful.
 //!
-//! Layering inside the module, each using only what is above it:
+//! Layering inside the module, each using only what is above it (the verification cases that
+//! exercise all of it live outside, in `crate::verification`):
 //!
 //! - [`reference`](mod@reference) — the reference tetrahedron: element kinds, Tet10 node order,
 //!   edges, faces.
@@ -27,8 +28,6 @@
 //! - [`recover`] — displacements, reactions, RBE2 forces, rod forces, stresses, von Mises.
 //! - [`condense`] — static (Guyan) condensation onto retained nodes.
 //! - [`vtk`] — VTK XML `.vtu` writer.
-//! - [`analytical`] — closed-form answers the verification cases compare against.
-//! - [`verification`] — the named verification cases shared by `verify` and the tests.
 
 //! # A model builder's round trip
 //!
@@ -81,7 +80,6 @@
 // rewrites would hide that correspondence.
 #![allow(clippy::needless_range_loop)]
 
-pub mod analytical;
 pub mod assembly;
 pub mod condense;
 pub mod constraint;
@@ -98,7 +96,6 @@ pub mod recover;
 pub mod reference;
 pub mod shape;
 pub mod solve;
-pub mod verification;
 pub mod vtk;
 
 pub use error::{FemError, FreeDof};

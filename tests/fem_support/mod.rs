@@ -1,7 +1,7 @@
 //! Shared by the `fem_*` tests: the assertion on one verification case, which states the
 //! computed and independent values when it fails.
 
-use elbow_effort::fem::verification;
+use elbow_effort::verification;
 
 pub fn check(c: verification::Case) {
     assert!(
