@@ -1,6 +1,6 @@
 //! Mesh quality: the paper's Jacobian criterion q = 1 − J_elem/J_ideal.
 
-use elbow_effort::fem::quality::{element_quality, summary};
+use elbow_effort::fem::quality::{scaled_jacobian_distortion, summary};
 use elbow_effort::fem::reference::{SolidKind, TET10_EDGES};
 use elbow_effort::fem::{generate, Material, Model, SolidBlock};
 
@@ -27,8 +27,8 @@ const REGULAR: [[f64; 3]; 4] = [
 fn a_regular_tetrahedron_is_perfect() {
     // orient positively
     let c = [REGULAR[0], REGULAR[2], REGULAR[1], REGULAR[3]];
-    assert!(element_quality(SolidKind::Tet4, &c).abs() < 1e-12);
-    assert!(element_quality(SolidKind::Tet10, &with_midnodes(&c, 0.0)).abs() < 1e-12);
+    assert!(scaled_jacobian_distortion(SolidKind::Tet4, &c).abs() < 1e-12);
+    assert!(scaled_jacobian_distortion(SolidKind::Tet10, &with_midnodes(&c, 0.0)).abs() < 1e-12);
 }
 
 #[test]
@@ -42,7 +42,7 @@ fn a_cube_corner_tetrahedron_scores_one_minus_its_scaled_jacobian() {
         [0.0, 1.0, 0.0],
         [0.0, 0.0, 1.0],
     ];
-    let q = element_quality(SolidKind::Tet4, &c);
+    let q = scaled_jacobian_distortion(SolidKind::Tet4, &c);
     assert!((q - (1.0 - 1.0 / 2f64.sqrt())).abs() < 1e-12, "q = {q}");
 }
 
@@ -50,8 +50,8 @@ fn a_cube_corner_tetrahedron_scores_one_minus_its_scaled_jacobian() {
 fn inverted_and_curved_elements_score_worse() {
     let c = [REGULAR[0], REGULAR[2], REGULAR[1], REGULAR[3]];
     let inv = [c[0], c[2], c[1], c[3]];
-    assert!(element_quality(SolidKind::Tet4, &inv) > 1.0);
-    let curved = element_quality(SolidKind::Tet10, &with_midnodes(&c, 0.3));
+    assert!(scaled_jacobian_distortion(SolidKind::Tet4, &inv) > 1.0);
+    let curved = scaled_jacobian_distortion(SolidKind::Tet10, &with_midnodes(&c, 0.3));
     assert!(curved > 0.05 && curved < 1.0, "q = {curved}");
 }
 

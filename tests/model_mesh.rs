@@ -4,10 +4,13 @@
 
 use std::collections::HashSet;
 
+use elbow_effort::fem::element::solid::{corner_volume, point_geometry};
+use elbow_effort::fem::quality::scaled_jacobian_distortion;
+use elbow_effort::fem::reference::{SolidKind, TET10_EDGES};
 use elbow_effort::model::bones::Primitive;
 use elbow_effort::model::mesher::{
-    connected_components, jacobian_distortion, mean_ratio, mesh_bodies, part_volumes, quality,
-    tet10_jacobian_det, tet_volume, CartilageLayer, MeshBody, Tet10Mesh, Tissue, TET10_EDGES,
+    connected_components, mean_ratio, mesh_bodies, part_volumes, quality, CartilageLayer, MeshBody,
+    Tet10Mesh, Tissue,
 };
 use elbow_effort::model::nodesets::{nearest_node, part_index};
 use elbow_effort::model::pose::flexion_rad;
@@ -123,7 +126,7 @@ fn check_valid(mesh: &Tet10Mesh) {
     let mut used = vec![false; mesh.nodes.len()];
     for t in &mesh.tets {
         let x = t.map(|i| mesh.nodes[i]);
-        assert!(tet_volume([x[0], x[1], x[2], x[3]]) > 0.0);
+        assert!(corner_volume(&x[..4]) > 0.0);
         for (e, [a, b]) in TET10_EDGES.iter().enumerate() {
             let mid = [0, 1, 2].map(|d| 0.5 * (x[*a][d] + x[*b][d]));
             assert_eq!(x[4 + e], mid);
@@ -147,7 +150,13 @@ fn elbow_meshes_are_valid_connected_and_share_nodes_where_bodies_touch() {
         assert_eq!(seg.components(), 1);
         let q = quality(&seg.mesh);
         assert_eq!(q.above_0_6, 0);
-        assert!(q.max_jacobian_distortion.abs() < 1e-12);
+        // Straight-sided tet10s: curvature adds nothing to the Jacobian criterion.
+        for t in &seg.mesh.tets {
+            let x = t.map(|i| seg.mesh.nodes[i]);
+            let q10 = scaled_jacobian_distortion(SolidKind::Tet10, &x);
+            let q4 = scaled_jacobian_distortion(SolidKind::Tet4, &x[..4]);
+            assert!((q10 - q4).abs() < 1e-12, "{q10} vs {q4}");
+        }
         // Kuhn tets score 0.76; snapped boundary tets are flatter but stay valid elements.
         assert!(q.min_mean_ratio > 0.05, "{}", q.min_mean_ratio);
         // Each body on its own is one connected piece too.
@@ -314,8 +323,10 @@ fn jacobian_criterion_is_zero_for_straight_elements_and_grows_with_curvature() {
         x[4 + e] = [0, 1, 2].map(|d| 0.5 * (x[*a][d] + x[*b][d]));
     }
     // The reference tet maps onto itself: det J = 1 everywhere.
-    assert!((tet10_jacobian_det(&x, 0.2, 0.3, 0.1) - 1.0).abs() < 1e-12);
-    assert!(jacobian_distortion(&x).abs() < 1e-12);
+    assert!((point_geometry(SolidKind::Tet10, &x, [0.2, 0.3, 0.1]).det - 1.0).abs() < 1e-12);
+    // Straight-sided, so curvature adds nothing: the tet10 scores what its corner tet scores.
+    let straight = scaled_jacobian_distortion(SolidKind::Tet10, &x);
+    assert!((straight - scaled_jacobian_distortion(SolidKind::Tet4, &x[..4])).abs() < 1e-12);
     let regular = [
         [1.0, 1.0, 1.0],
         [1.0, -1.0, -1.0],
@@ -327,10 +338,13 @@ fn jacobian_criterion_is_zero_for_straight_elements_and_grows_with_curvature() {
     // Pull the midside node of edge (0,1) towards corner 0: det J drops at corner 0.
     let mut bent = x;
     bent[4] = [0.2, 0.0, 0.0];
-    let q = jacobian_distortion(&bent);
+    let q = scaled_jacobian_distortion(SolidKind::Tet10, &bent);
     assert!(q > 0.5, "{q}");
     bent[4] = [0.1, 0.0, 0.0];
-    assert!(jacobian_distortion(&bent) > 0.6, "beyond the paper's limit");
+    assert!(
+        scaled_jacobian_distortion(SolidKind::Tet10, &bent) > 0.6,
+        "beyond the paper's limit"
+    );
 }
 
 #[test]

@@ -15,32 +15,24 @@
 //! 4. Each cube is split into the 6 Kuhn (Freudenthal) tetrahedra along its main diagonal;
 //!    this split is conforming across the whole grid, so all bodies and tissues of a segment
 //!    share nodes wherever their cubes touch (bone–cartilage, ulna–radius): the paper's
-//!    coincident nodes, without any tie.
-//! 5. Midside nodes are added once per edge → tet10 (straight-sided).
+//!    coincident nodes, without any tie. Then (4b) every corner node on the outer surface is
+//!    snapped onto the implicit surface, each move kept only as far as every tet around it stays
+//!    within the paper's limit of the one Jacobian criterion,
+//!    [`crate::fem::quality::scaled_jacobian_distortion`] (unsnapped Kuhn tets score 0.42).
+//! 5. Midside nodes are added once per edge, at its midpoint → tet10 (straight-sided).
 //!
-//! Tet10 node order (VTK quadratic tetra), positive orientation det[p1−p0, p2−p0, p3−p0] > 0:
-//! ```text
-//!            3
-//!          / | \          corners 0 1 2 3
-//!         7  |  9         4 = (0,1)  5 = (1,2)  6 = (2,0)
-//!        /   8   \        7 = (0,3)  8 = (1,3)  9 = (2,3)
-//!       0 -6-|--- 2
-//!        \   |   /
-//!         4  |  5
-//!           \| /
-//!            1
-//! ```
-//! The boundary is a staircase of cube faces (boundary nodes are not moved onto the implicit
-//! surface): every element is an exact Kuhn tetrahedron, so the Jacobian criterion is met
-//! everywhere; the staircase costs accuracy in the surface stresses, not in the statics.
+//! Tet10 node order: VTK's quadratic tetra ([`crate::fem::reference`] draws it), positive
+//! orientation det[p1−p0, p2−p0, p3−p0] > 0.
 //!
-//! Plain numerics: std, nalgebra and rayon; knows nothing of muscles or files.
+//! Depends on `crate::fem` for the reference element (the Tet10 edges), the corner-tet volume
+//! and the quality criterion, and on [`super::bones`] for its [`Implicit`] impls; otherwise
+//! plain numerics (std, nalgebra and rayon); knows nothing of muscles or files.
 
-use nalgebra::{Matrix3, Point3, Vector3};
+use crate::fem::element::solid::{corner_det, corner_volume};
+use crate::fem::quality::{scaled_jacobian_distortion, ACCEPTED_DISTORTION};
+use crate::fem::reference::{SolidKind, TET10_EDGES};
+use nalgebra::{Point3, Vector3};
 use rayon::prelude::*;
-
-/// The VTK tet10 edges: midside node 4 + e joins corners `TET10_EDGES[e]`.
-pub const TET10_EDGES: [[usize; 2]; 6] = [[0, 1], [1, 2], [2, 0], [0, 3], [1, 3], [2, 3]];
 
 /// Something with an implicit function (< 0 inside) and a bounding box.
 pub trait Implicit: Sync {
@@ -302,14 +294,9 @@ pub fn mesh_bodies(bodies: &[MeshBody<'_>], h: f64) -> Tet10Mesh {
         for kt in KUHN {
             let mut codes = kt;
             // Kuhn tets of odd permutations come out negatively oriented: swap 1 and 2.
-            let p =
-                |b: u8| Vector3::new((b & 1) as f64, ((b >> 1) & 1) as f64, ((b >> 2) & 1) as f64);
-            let m = Matrix3::from_columns(&[
-                p(codes[1]) - p(codes[0]),
-                p(codes[2]) - p(codes[0]),
-                p(codes[3]) - p(codes[0]),
-            ]);
-            if m.determinant() < 0.0 {
+            let unit_cube_corner =
+                |b: u8| [(b & 1) as f64, ((b >> 1) & 1) as f64, ((b >> 2) & 1) as f64];
+            if corner_det(&codes.map(unit_cube_corner)) < 0.0 {
                 codes.swap(1, 2);
             }
             let corners = codes.map(|b| cv[b as usize]);
@@ -419,14 +406,12 @@ fn keep_largest_pieces(grid: &Grid, label: &mut [u8], dropped: &mut [usize]) {
 /// Largest snap move, as a fraction of h: beyond half a cell a corner would cross its
 /// neighbours.
 const SNAP_LIMIT: f64 = 0.5;
-/// The paper's Jacobian criterion (as `fem::quality` reads it) that a snapped tet must keep:
-/// q = 1 − J_elem/J_ideal ≤ 0.6 (an unsnapped Kuhn tet has 0.42).
-const SNAP_MAX_QUALITY: f64 = 0.6;
 
 /// Moves every corner node on the segment's outer surface (a grid vertex with an empty cell
 /// around it) to the nearest point of the union of the bodies, φ = min_b sdf_b = 0, by one
 /// Newton step p − φ∇φ/|∇φ|² capped at [`SNAP_LIMIT`]·h. Moves that would invert a tet or
-/// push it past the paper's quality limit [`SNAP_MAX_QUALITY`] are halved until they do not
+/// push it past the paper's quality limit (q ≤ [`ACCEPTED_DISTORTION`] of
+/// [`scaled_jacobian_distortion`]; an unsnapped Kuhn tet has 0.42) are halved until they do not
 /// (or undone), so the mesh keeps every element within the limit.
 fn snap_boundary(
     grid: &Grid,
@@ -519,8 +504,8 @@ fn snap_boundary(
             for &t in list {
                 let cn = corner_tets[t].0;
                 let x = cn.map(|c| nodes[c]);
-                let q = crate::fem::quality::element_quality(crate::fem::SolidKind::Tet4, &x);
-                if tet_volume(x) <= 0.0 || q > SNAP_MAX_QUALITY {
+                let q = scaled_jacobian_distortion(SolidKind::Tet4, &x);
+                if corner_volume(&x) <= 0.0 || q > ACCEPTED_DISTORTION {
                     bad.extend(cn.iter().filter_map(|c| index.get(c).copied()));
                 }
             }
@@ -541,83 +526,10 @@ fn snap_boundary(
     }
 }
 
-/// Signed volume of the corner tetrahedron: det[p1−p0, p2−p0, p3−p0] / 6.
-pub fn tet_volume(p: [[f64; 3]; 4]) -> f64 {
-    let v = |a: [f64; 3]| Vector3::from(a);
-    let m = Matrix3::from_columns(&[v(p[1]) - v(p[0]), v(p[2]) - v(p[0]), v(p[3]) - v(p[0])]);
-    m.determinant() / 6.0
-}
-
-/// Gradients of the ten tet10 shape functions with respect to (r, s, t), where the
-/// barycentric coordinates are L0 = 1 − r − s − t, L1 = r, L2 = s, L3 = t and
-/// N_i = L_i(2L_i − 1) (corners), N_{ij} = 4 L_i L_j (edges, VTK order).
-fn tet10_shape_gradients(r: f64, s: f64, t: f64) -> [[f64; 3]; 10] {
-    let l = [1.0 - r - s - t, r, s, t];
-    // dL/d(r,s,t)
-    let dl: [[f64; 3]; 4] = [
-        [-1.0, -1.0, -1.0],
-        [1.0, 0.0, 0.0],
-        [0.0, 1.0, 0.0],
-        [0.0, 0.0, 1.0],
-    ];
-    let mut g = [[0.0; 3]; 10];
-    for i in 0..4 {
-        for d in 0..3 {
-            g[i][d] = (4.0 * l[i] - 1.0) * dl[i][d];
-        }
-    }
-    for (e, [a, b]) in TET10_EDGES.iter().enumerate() {
-        for d in 0..3 {
-            g[4 + e][d] = 4.0 * (l[*a] * dl[*b][d] + l[*b] * dl[*a][d]);
-        }
-    }
-    g
-}
-
-/// Determinant of the tet10 Jacobian ∂x/∂(r, s, t) at (r, s, t).
-pub fn tet10_jacobian_det(x: &[[f64; 3]; 10], r: f64, s: f64, t: f64) -> f64 {
-    let g = tet10_shape_gradients(r, s, t);
-    let mut j = Matrix3::zeros();
-    for (a, ga) in g.iter().enumerate() {
-        for row in 0..3 {
-            for col in 0..3 {
-                j[(row, col)] += x[a][row] * ga[col];
-            }
-        }
-    }
-    j.determinant()
-}
-
-/// The paper's Jacobian criterion, 1 − J_elem / J_ideal: J_elem is the smallest Jacobian
-/// determinant over the corners, the edge midpoints and the centroid; J_ideal is the
-/// determinant of the straight-sided element with the same corners (6 × its volume).
-/// 0 for a straight-sided tet10; the paper accepts ≤ 0.6.
-pub fn jacobian_distortion(x: &[[f64; 3]; 10]) -> f64 {
-    let ideal = 6.0 * tet_volume([x[0], x[1], x[2], x[3]]);
-    const SAMPLES: [[f64; 3]; 11] = [
-        [0.0, 0.0, 0.0],
-        [1.0, 0.0, 0.0],
-        [0.0, 1.0, 0.0],
-        [0.0, 0.0, 1.0],
-        [0.5, 0.0, 0.0],
-        [0.5, 0.5, 0.0],
-        [0.0, 0.5, 0.0],
-        [0.0, 0.0, 0.5],
-        [0.5, 0.0, 0.5],
-        [0.0, 0.5, 0.5],
-        [0.25, 0.25, 0.25],
-    ];
-    let jmin = SAMPLES
-        .iter()
-        .map(|&[r, s, t]| tet10_jacobian_det(x, r, s, t))
-        .fold(f64::INFINITY, f64::min);
-    1.0 - jmin / ideal
-}
-
 /// Mean-ratio shape quality of the corner tet: 12 (3V)^{2/3} / Σ edge², 1 for the regular
 /// tetrahedron, 0 for a flat one (a Kuhn tet scores 0.76).
 pub fn mean_ratio(p: [[f64; 3]; 4]) -> f64 {
-    let v = tet_volume(p);
+    let v = corner_volume(&p);
     let mut sum = 0.0;
     for a in 0..4 {
         for b in a + 1..4 {
@@ -634,9 +546,10 @@ pub struct QualitySummary {
     pub elements: usize,
     /// Smallest corner-tet volume, mm³ (must be > 0).
     pub min_volume_mm3: f64,
-    /// Largest Jacobian distortion 1 − J_elem/J_ideal.
-    pub max_jacobian_distortion: f64,
-    /// Elements whose distortion exceeds 0.6 (the paper's limit).
+    /// Largest q of the Jacobian criterion, [`scaled_jacobian_distortion`] (the measure behind
+    /// the sweep's `mesh.worst_quality`).
+    pub worst_distortion: f64,
+    /// Elements whose q exceeds [`ACCEPTED_DISTORTION`] = 0.6 (the paper's limit).
     pub above_0_6: usize,
     /// Smallest mean ratio.
     pub min_mean_ratio: f64,
@@ -650,14 +563,18 @@ pub fn quality(mesh: &Tet10Mesh) -> QualitySummary {
         .map(|t| {
             let x: [[f64; 3]; 10] = t.map(|i| mesh.nodes[i]);
             let c = [x[0], x[1], x[2], x[3]];
-            (tet_volume(c), jacobian_distortion(&x), mean_ratio(c))
+            (
+                corner_volume(&c),
+                scaled_jacobian_distortion(SolidKind::Tet10, &x),
+                mean_ratio(c),
+            )
         })
         .collect();
     QualitySummary {
         elements: per.len(),
         min_volume_mm3: per.iter().map(|q| q.0).fold(f64::INFINITY, f64::min),
-        max_jacobian_distortion: per.iter().map(|q| q.1).fold(f64::NEG_INFINITY, f64::max),
-        above_0_6: per.iter().filter(|q| q.1 > 0.6).count(),
+        worst_distortion: per.iter().map(|q| q.1).fold(f64::NEG_INFINITY, f64::max),
+        above_0_6: per.iter().filter(|q| q.1 > ACCEPTED_DISTORTION).count(),
         min_mean_ratio: per.iter().map(|q| q.2).fold(f64::INFINITY, f64::min),
     }
 }
@@ -666,7 +583,7 @@ pub fn quality(mesh: &Tet10Mesh) -> QualitySummary {
 pub fn part_volumes(mesh: &Tet10Mesh) -> Vec<f64> {
     let mut v = vec![0.0; mesh.parts.len()];
     for (t, &p) in mesh.tets.iter().zip(&mesh.tet_part) {
-        v[p] += tet_volume([t[0], t[1], t[2], t[3]].map(|i| mesh.nodes[i]));
+        v[p] += corner_volume(&[t[0], t[1], t[2], t[3]].map(|i| mesh.nodes[i]));
     }
     v
 }

@@ -112,14 +112,22 @@ fn load_rule(kind: SolidKind, x: &[Point]) -> Vec<QPoint<3>> {
     }
 }
 
-/// Six times the signed volume of the corner tetrahedron, (x₁ − x₀) × (x₂ − x₀) · (x₃ − x₀):
-/// negative for corners numbered the wrong way round.
+/// Six times the signed volume of the corner tetrahedron, det[x₁ − x₀, x₂ − x₀, x₃ − x₀] (the
+/// differences as columns): negative for corners numbered the wrong way round. Expanded along the
+/// first row in the same order as det J in [`point_geometry`], so for a Tet4 the two agree to the
+/// last bit.
 pub fn corner_det(x: &[Point]) -> f64 {
     let a = [x[1][0] - x[0][0], x[1][1] - x[0][1], x[1][2] - x[0][2]];
     let b = [x[2][0] - x[0][0], x[2][1] - x[0][1], x[2][2] - x[0][2]];
     let c = [x[3][0] - x[0][0], x[3][1] - x[0][1], x[3][2] - x[0][2]];
-    a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0])
-        + a[2] * (b[0] * c[1] - b[1] * c[0])
+    a[0] * (b[1] * c[2] - b[2] * c[1]) - b[0] * (a[1] * c[2] - a[2] * c[1])
+        + c[0] * (a[1] * b[2] - a[2] * b[1])
+}
+
+/// Signed volume of the corner tetrahedron, [`corner_det`] / 6 (the volume of a straight-sided
+/// element; negative when inverted).
+pub fn corner_volume(x: &[Point]) -> f64 {
+    corner_det(x) / 6.0
 }
 
 /// Element stiffness, row-major `(3n) × (3n)` into `k` (DOF order: node a, component i → 3a + i).
