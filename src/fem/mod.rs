@@ -7,15 +7,19 @@
 //! caller hands it — `vtk` writes into any `std::io::Write`). The words of those layers do not
 //! appear here, so that an architecture test grepping for them stays meaningful.
 //!
-//! Layering inside the module, each using only what is above it:
+//! Layering inside the module, each using only what is above it (the verification cases that
+//! exercise all of it live outside, in `crate::verification`):
 //!
+//! - [`reference`](mod@reference) — the reference tetrahedron: element kinds, Tet10 node order,
+//!   edges, faces.
 //! - [`error`] — the typed errors.
+//! - [`material`] — isotropic linear elasticity (Lamé constants, σ = D ε), von Mises.
 //! - [`mesh`] — nodes, element blocks, rods, springs, RBE2s, supports, load cases; topology queries.
 //! - [`generate`] — structured box and cylinder meshes (tests, verification, benches).
 //! - [`quadrature`], [`shape`] — reference-element rules and shape functions (no mesh in sight).
-//! - [`material`] — isotropic linear elasticity `D(E, ν)`, von Mises.
-//! - [`element`] — element matrices: [`element::solid`] (tet4, tet10), [`element::rod`],
-//!   [`element::spring`].
+//! - [`element`] — element matrices: [`element::solid`] (tet4, tet10), [`element::face`]
+//!   (tractions), [`element::rod`], [`element::spring`].
+//! - [`quality`] — the Jacobian quality criterion q = 1 − J_elem/J_ideal (defined there).
 //! - [`dofs`] — node → DOF numbering (3 translations, 3 rotations where an RBE2 needs them).
 //! - [`constraint`] — fixed DOFs and RBE2 as a master–slave reduction `u = T·u_r + g`.
 //! - [`assembly`] — sparsity pattern built once, values refilled; serial or parallel.
@@ -23,10 +27,7 @@
 //! - [`solve`] — [`solve::System`]: cached symbolic Cholesky, refactorization, many RHS.
 //! - [`recover`] — displacements, reactions, RBE2 forces, rod forces, stresses, von Mises.
 //! - [`condense`] — static (Guyan) condensation onto retained nodes.
-//! - [`quality`] — the Jacobian quality criterion 1 − J_elem/J_ideal.
 //! - [`vtk`] — VTK XML `.vtu` writer.
-//! - [`analytical`] — closed-form answers the verification cases compare against.
-//! - [`verification`] — the named verification cases shared by `verify` and the tests.
 
 //! # A model builder's round trip
 //!
@@ -79,7 +80,6 @@
 // rewrites would hide that correspondence.
 #![allow(clippy::needless_range_loop)]
 
-pub mod analytical;
 pub mod assembly;
 pub mod condense;
 pub mod constraint;
@@ -93,9 +93,9 @@ pub mod ordering;
 pub mod quadrature;
 pub mod quality;
 pub mod recover;
+pub mod reference;
 pub mod shape;
 pub mod solve;
-pub mod verification;
 pub mod vtk;
 
 pub use error::{FemError, FreeDof};
@@ -103,6 +103,7 @@ pub use generate::GridMesh;
 pub use material::Material;
 pub use mesh::{
     Dof, DofSet, LoadCase, Model, NodalLoad, Point, Rbe2, Rbe2Dofs, Rod, RodSection, SolidBlock,
-    SolidKind, Spring, Support,
+    Spring, Support,
 };
+pub use reference::SolidKind;
 pub use solve::{OrderingChoice, Solution, SolverOptions, System};
