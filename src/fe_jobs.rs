@@ -35,6 +35,12 @@ pub const MAX_APERTURE_DEG: f64 = 180.0;
 pub const MIN_SWEEP_ANGLES: usize = 3;
 /// Segment scale factors outside this range are refused (a child's arm to a giant's).
 pub const SCALE_RANGE: (f64, f64) = (0.5, 2.0);
+/// The kind of a `POST /solve` job.
+pub const SOLVE: JobKind = JobKind::new("solve");
+/// The kind of a `POST /sweeps` job.
+pub const SWEEP: JobKind = JobKind::new("sweep");
+/// Every kind this runner runs.
+pub const KIND_NAMES: [&str; 2] = ["solve", "sweep"];
 /// The artifact under which a sweep job keeps its sweep (fixture format), to rebuild its
 /// dataset after a restart.
 pub const SWEEP_ARTIFACT: &str = "sweep.json";
@@ -203,7 +209,7 @@ fn estimate_bytes(file: &ModelFile, h_mm: f64, joint: JointModel) -> u64 {
 impl SolveRequest {
     /// Checks the request and builds the model and settings it runs. `kind` decides the rules
     /// on angles (a solve needs some; a sweep defaults to the paper's).
-    pub fn plan(&self, kind: JobKind, limits: &JobLimits) -> Result<Plan, RequestError> {
+    pub fn plan(&self, kind: &JobKind, limits: &JobLimits) -> Result<Plan, RequestError> {
         let base = ModelFile::default_model();
         let angles = self.angles(kind, &base)?;
         let load = self.load.unwrap_or(crate::model::fe::REFERENCE_LOAD_N);
@@ -248,12 +254,12 @@ impl SolveRequest {
         })
     }
 
-    fn angles(&self, kind: JobKind, base: &ModelFile) -> Result<Vec<f64>, RequestError> {
+    fn angles(&self, kind: &JobKind, base: &ModelFile) -> Result<Vec<f64>, RequestError> {
         let angles = match (&self.angle, &self.angles) {
             (Some(_), Some(_)) => return Err(malformed("angle", "give angle or angles, not both")),
             (Some(a), None) => vec![*a],
             (None, Some(list)) => list.clone(),
-            (None, None) if kind == JobKind::Sweep => base.sweep.angles_deg.clone(),
+            (None, None) if *kind == SWEEP => base.sweep.angles_deg.clone(),
             (None, None) => return Err(malformed("angle", "angle or angles is required")),
         };
         let field = if self.angle.is_some() {
@@ -285,7 +291,7 @@ impl SolveRequest {
         if distinct.len() != angles.len() {
             return Err(out_of_range(field, "angles repeat"));
         }
-        if kind == JobKind::Sweep && distinct.len() < MIN_SWEEP_ANGLES {
+        if *kind == SWEEP && distinct.len() < MIN_SWEEP_ANGLES {
             return Err(out_of_range(
                 field,
                 format!(
@@ -440,7 +446,7 @@ impl JobRunner for FeRunner {
         let request: SolveRequest = serde_json::from_value(job.request.clone())
             .map_err(|e| JobFailure::failed(format!("stored request does not parse: {e}")))?;
         let plan = request
-            .plan(job.kind, &self.limits)
+            .plan(&job.kind, &self.limits)
             .map_err(|e| JobFailure::failed(format!("request no longer valid: {e}")))?;
         // The engine reports progress through a closure; an interruption (cancel, time limit,
         // shutdown) is kept aside so the job ends in the state it asked for.
@@ -452,20 +458,17 @@ impl JobRunner for FeRunner {
                 text
             })
         };
-        let outcome = sweep::run_with_field(
-            &plan.file,
-            &plan.settings,
-            &progress,
-            job.kind == JobKind::Solve,
-        );
+        let outcome =
+            sweep::run_with_field(&plan.file, &plan.settings, &progress, job.kind == SOLVE);
         if let Some(why) = interrupted.lock().unwrap_or_else(|e| e.into_inner()).take() {
             return Err(JobFailure::Interrupted(why));
         }
         let (result, field) = outcome.map_err(|e| JobFailure::from_error(&e))?;
         ctx.step("storing", 1.0)?;
-        match job.kind {
-            JobKind::Solve => solve_output(result, field),
-            JobKind::Sweep => sweep_output(&job.id, &result),
+        if job.kind == SWEEP {
+            sweep_output(&job.id, &result)
+        } else {
+            solve_output(result, field)
         }
     }
 }
@@ -510,7 +513,7 @@ pub struct FeHooks {
 
 impl JobHooks for FeHooks {
     fn on_success(&self, job: &JobRecord, output: &JobOutput) {
-        if job.kind != JobKind::Sweep {
+        if job.kind != SWEEP {
             return;
         }
         let Some((_, bytes)) = output
@@ -530,11 +533,11 @@ impl JobHooks for FeHooks {
     }
 
     fn on_run_end(&self, job: &JobRecord, run: &RunSummary) {
-        let kind = job.kind.as_str();
-        metrics::histogram!("job_duration_seconds", "kind" => kind)
+        let kind = job.kind.as_str().to_string();
+        metrics::histogram!("job_duration_seconds", "kind" => kind.clone())
             .record(run.elapsed.as_secs_f64());
         for (stage, time) in &run.stages {
-            metrics::histogram!("fe_stage_seconds", "kind" => kind, "stage" => stage.clone())
+            metrics::histogram!("fe_stage_seconds", "kind" => kind.clone(), "stage" => stage.clone())
                 .record(time.as_secs_f64());
         }
     }
@@ -558,7 +561,7 @@ fn register_sweep(
 /// Start-up: registers the datasets of every sweep job that succeeded before (restarts lose no
 /// dataset). Returns how many were registered.
 pub fn register_finished_sweeps(queue: &JobQueue, registry: &DatasetRegistry) -> usize {
-    let jobs = match queue.succeeded(JobKind::Sweep) {
+    let jobs = match queue.succeeded(&SWEEP) {
         Ok(jobs) => jobs,
         Err(e) => {
             tracing::error!(error = %e, "cannot list finished sweeps");
@@ -586,9 +589,7 @@ pub fn solve_now(
     limits: &JobLimits,
     progress: &dyn sweep::Progress,
 ) -> Result<(SolveResult, Option<Vec<u8>>), String> {
-    let plan = request
-        .plan(JobKind::Solve, limits)
-        .map_err(|e| e.to_string())?;
+    let plan = request.plan(&SOLVE, limits).map_err(|e| e.to_string())?;
     let (result, field) = sweep::run_with_field(&plan.file, &plan.settings, progress, true)
         .map_err(|e| e.to_string())?;
     let output = solve_output(result, field).map_err(|e| format!("{e:?}"))?;

@@ -120,10 +120,10 @@ fn the_same_idempotency_key_and_body_returns_the_same_job() {
     let reordered = json!({"model": {"joint": "hinge", "h": 4.0}, "load": 150, "angle": 94});
 
     let first = queue
-        .submit(NewJob::new(JobKind::Solve, body).with_idempotency_key("k-1"))
+        .submit(NewJob::new(JobKind::new("solve"), body).with_idempotency_key("k-1"))
         .unwrap();
     let again = queue
-        .submit(NewJob::new(JobKind::Solve, reordered).with_idempotency_key("k-1"))
+        .submit(NewJob::new(JobKind::new("solve"), reordered).with_idempotency_key("k-1"))
         .unwrap();
 
     assert!(first.created);
@@ -142,8 +142,9 @@ fn the_same_key_with_another_body_is_a_conflict() {
         .job;
 
     let other_body = queue.submit(solve(95).with_idempotency_key("k-2"));
-    let other_kind = queue
-        .submit(NewJob::new(JobKind::Sweep, first.request.clone()).with_idempotency_key("k-2"));
+    let other_kind = queue.submit(
+        NewJob::new(JobKind::new("sweep"), first.request.clone()).with_idempotency_key("k-2"),
+    );
 
     for refused in [other_body, other_kind] {
         match refused {
@@ -236,7 +237,10 @@ fn listing_filters_by_state_and_paginates() {
     store.claim_next("w").unwrap();
     queue.cancel(&ids[2]).unwrap();
     let sweep = queue
-        .submit(NewJob::new(JobKind::Sweep, json!({"angles": [44, 94]})))
+        .submit(NewJob::new(
+            JobKind::new("sweep"),
+            json!({"angles": [44, 94]}),
+        ))
         .unwrap()
         .job
         .id;
@@ -255,14 +259,19 @@ fn listing_filters_by_state_and_paginates() {
         page.jobs.iter().map(|j| j.id.clone()).collect()
     };
 
-    let queued = list(Some(JobState::Queued), Some(JobKind::Solve), 50, None);
+    let queued = list(
+        Some(JobState::Queued),
+        Some(JobKind::new("solve")),
+        50,
+        None,
+    );
     assert_eq!(ids_of(&queued), [ids[4].clone(), ids[3].clone()]);
     assert_eq!(queued.next_cursor, None);
     let running = list(Some(JobState::Running), None, 50, None);
     assert_eq!(ids_of(&running), [ids[1].clone(), ids[0].clone()]);
     let cancelled = list(Some(JobState::Cancelled), None, 50, None);
     assert_eq!(ids_of(&cancelled), [ids[2].clone()]);
-    let sweeps = list(None, Some(JobKind::Sweep), 50, None);
+    let sweeps = list(None, Some(JobKind::new("sweep")), 50, None);
     assert_eq!(ids_of(&sweeps), std::slice::from_ref(&sweep));
 
     // All six, newest first, two per page.

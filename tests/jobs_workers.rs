@@ -340,7 +340,7 @@ fn a_success_is_announced_to_the_hook_before_waiters_wake() {
     .unwrap();
     let id = queue
         .submit(NewJob::new(
-            elbow_effort::jobs::JobKind::Sweep,
+            elbow_effort::jobs::JobKind::new("sweep"),
             json!({"angles": [44, 94]}),
         ))
         .unwrap()

@@ -1,5 +1,7 @@
-//! Background jobs: the persistent queue of FE re-solves (`solve`, `sweep`), its store, its
-//! workers, cancellation, limits and recovery — generic over what a job computes.
+//! Background jobs: a persistent queue, its store, its workers, cancellation, limits and
+//! recovery — generic over what a job computes. A job's kind is a name and its request a JSON
+//! payload, both chosen by the application (`app::jobs` plugs in the FE solves and sweeps);
+//! this module stores them and never interprets them.
 //!
 //! - [`record`] — kinds, states, the job record, outputs, list queries, statistics.
 //! - [`store`] — the [`JobStore`] trait: every state change as one atomic operation.
@@ -17,9 +19,9 @@
 //! running, and the next start's [`JobQueue::open`] queues them again.
 //!
 //! The dependency rule: std, rusqlite, serde, serde_json, sha2, humantime, uuid, thiserror and
-//! tracing. Never axum or tokio (workers are plain threads, so FE work never lands on the async
-//! runtime), never `fem`/`model` directly: the FE runner is plugged in from above as a
-//! [`JobRunner`].
+//! tracing, and no other module of the crate. Never axum or tokio (workers are plain threads, so
+//! long work never lands on the async runtime), never `fem`, `model`, `sweep` or `dataset`:
+//! what a job computes is plugged in from above as a [`JobRunner`].
 
 pub mod error;
 pub mod queue;
@@ -31,9 +33,9 @@ pub mod worker;
 pub use error::JobError;
 pub use queue::{JobQueue, QueueConfig};
 pub use record::{
-    now_timestamp, parse_timestamp, ArtifactInfo, JobKind, JobOutput, JobPage, JobRecord,
-    JobResult, JobState, ListQuery, NewJob, QueueStats, Recovery, Submitted, UnknownName,
-    MAX_LIST_LIMIT, RECENT_RUNS,
+    now_timestamp, parse_timestamp, ArtifactInfo, InvalidKind, JobKind, JobOutput, JobPage,
+    JobRecord, JobResult, JobState, ListQuery, NewJob, QueueStats, Recovery, Submitted,
+    UnknownName, MAX_KIND_LEN, MAX_LIST_LIMIT, RECENT_RUNS,
 };
 pub use sqlite::{SqliteJobStore, SqliteOptions, DB_FILE, SCHEMA_VERSION};
 pub use store::{JobStore, Outcome, Submission};

@@ -182,11 +182,12 @@ impl JobQueue {
         self.inner.store.list(query)
     }
 
-    /// Every succeeded job of `kind`, newest first (start-up re-registers sweep datasets).
-    pub fn succeeded(&self, kind: JobKind) -> Result<Vec<JobRecord>, JobError> {
+    /// Every succeeded job of `kind`, newest first (at start-up, an application rebuilds what
+    /// earlier jobs made).
+    pub fn succeeded(&self, kind: &JobKind) -> Result<Vec<JobRecord>, JobError> {
         let mut query = ListQuery {
             state: Some(JobState::Succeeded),
-            kind: Some(kind),
+            kind: Some(kind.clone()),
             limit: super::record::MAX_LIST_LIMIT,
             cursor: None,
         };

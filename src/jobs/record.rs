@@ -1,35 +1,66 @@
 //! The nouns of the job queue: kinds, states, the job record as a store returns it, what a runner
 //! hands back, and the query and statistics types the HTTP layer and the metrics read.
+//! A kind is a name the application chooses; nothing here knows which kinds exist.
 //!
 //! Plain data with serde derives; depends on std, serde, serde_json, thiserror and humantime
 //! only, so any store (SQLite today, PostgreSQL later) and any front end can share it.
 
+use std::borrow::Cow;
 use std::fmt;
 use std::str::FromStr;
 use std::time::{Duration, SystemTime};
 
 use serde::{Deserialize, Serialize};
 
-/// What a job computes. The FE runner decides what each kind means; the queue only stores it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum JobKind {
-    /// One configuration (`POST /solve`).
-    Solve,
-    /// A full sweep that becomes a dataset (`POST /sweeps`).
-    Sweep,
-}
+/// What a job computes: a name the application chose (`solve`, `sweep`, …), stored with the job
+/// and shown by the API. The queue never interprets it — the runner the application plugs in
+/// decides what each kind means — so it only checks that the name is one a database column and
+/// a URL can hold: 1–[`MAX_KIND_LEN`] characters of `a–z`, `0–9` and `_`.
+#[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(try_from = "String", into = "String")]
+pub struct JobKind(Cow<'static, str>);
+
+/// Longest kind name.
+pub const MAX_KIND_LEN: usize = 64;
 
 impl JobKind {
-    pub const ALL: [JobKind; 2] = [JobKind::Solve, JobKind::Sweep];
+    /// A kind named by the application. `const`, so a kind declared as a constant with a bad
+    /// name fails to compile; called at run time with a bad name, it panics — names read from
+    /// outside go through [`JobKind::parse`].
+    pub const fn new(name: &'static str) -> Self {
+        assert!(is_kind_name(name), "a job kind is 1–64 of a–z, 0–9 and _");
+        Self(Cow::Borrowed(name))
+    }
 
-    /// The name stored in the database and shown in the API.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Self::Solve => "solve",
-            Self::Sweep => "sweep",
+    /// A kind name read from outside (the store, a client).
+    pub fn parse(name: &str) -> Result<Self, InvalidKind> {
+        if is_kind_name(name) {
+            Ok(Self(Cow::Owned(name.to_string())))
+        } else {
+            Err(InvalidKind(name.to_string()))
         }
     }
+
+    /// The name stored in the database and shown in the API.
+    pub fn as_str(&self) -> &str {
+        &self.0
+    }
+}
+
+const fn is_kind_name(name: &str) -> bool {
+    let bytes = name.as_bytes();
+    if bytes.is_empty() || bytes.len() > MAX_KIND_LEN {
+        return false;
+    }
+    let mut i = 0;
+    while i < bytes.len() {
+        let b = bytes[i];
+        if !(b.is_ascii_lowercase() || b.is_ascii_digit() || b == b'_') {
+            return false;
+        }
+        i += 1;
+    }
+    true
 }
 
 impl fmt::Display for JobKind {
@@ -39,15 +70,31 @@ impl fmt::Display for JobKind {
 }
 
 impl FromStr for JobKind {
-    type Err = UnknownName;
+    type Err = InvalidKind;
 
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        Self::ALL
-            .into_iter()
-            .find(|k| k.as_str() == s)
-            .ok_or_else(|| UnknownName(s.to_string()))
+        Self::parse(s)
     }
 }
+
+impl TryFrom<String> for JobKind {
+    type Error = InvalidKind;
+
+    fn try_from(name: String) -> Result<Self, Self::Error> {
+        Self::parse(&name)
+    }
+}
+
+impl From<JobKind> for String {
+    fn from(kind: JobKind) -> Self {
+        kind.0.into_owned()
+    }
+}
+
+/// A text that cannot be a [`JobKind`] name.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("'{0}' is not a job kind name (1–64 of a–z, 0–9 and _)")]
+pub struct InvalidKind(pub String);
 
 /// Where a job is in its life. `Queued → Running → Succeeded | Failed | Cancelled`; a running job
 /// goes back to `Queued` when its process shuts down or dies; a queued one may be cancelled.
@@ -104,7 +151,7 @@ impl FromStr for JobState {
     }
 }
 
-/// A kind or state name that is not one of ours.
+/// A state name that is not one of ours.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error("unknown name '{0}'")]
 pub struct UnknownName(pub String);
@@ -325,4 +372,27 @@ pub fn now_timestamp() -> String {
 /// Parses a timestamp written by [`now_timestamp`].
 pub fn parse_timestamp(text: &str) -> Option<SystemTime> {
     humantime::parse_rfc3339(text).ok()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn kind_names_are_checked_and_kept_as_given() {
+        assert_eq!(JobKind::parse("sweep").unwrap(), JobKind::new("sweep"));
+        assert_eq!(JobKind::new("fe_solve_2").as_str(), "fe_solve_2");
+        for bad in ["", "Solve", "a b", "é", &"x".repeat(MAX_KIND_LEN + 1)] {
+            assert!(JobKind::parse(bad).is_err(), "{bad:?}");
+        }
+    }
+
+    #[test]
+    fn a_kind_serialises_as_its_name() {
+        let kind = JobKind::new("solve");
+        assert_eq!(serde_json::to_value(&kind).unwrap(), "solve");
+        let back: JobKind = serde_json::from_value("solve".into()).unwrap();
+        assert_eq!(back, kind);
+        assert!(serde_json::from_value::<JobKind>("no way".into()).is_err());
+    }
 }

@@ -209,10 +209,7 @@ impl ToSql for JobKind {
 
 impl FromSql for JobKind {
     fn column_result(value: ValueRef<'_>) -> FromSqlResult<Self> {
-        value
-            .as_str()?
-            .parse()
-            .map_err(|e| FromSqlError::Other(Box::new(e)))
+        JobKind::parse(value.as_str()?).map_err(|e| FromSqlError::Other(Box::new(e)))
     }
 }
 
@@ -282,7 +279,7 @@ fn not_held(conn: &Connection, id: &str, worker: &str) -> JobError {
 
 /// SHA-256 (hex) of the kind and the request's canonical JSON (object keys sorted at every
 /// level), so that key order in the client's body does not make "another request".
-pub(crate) fn request_hash(kind: JobKind, request: &serde_json::Value) -> String {
+pub(crate) fn request_hash(kind: &JobKind, request: &serde_json::Value) -> String {
     let mut hasher = Sha256::new();
     hasher.update(kind.as_str().as_bytes());
     hasher.update(b"\n");
@@ -324,7 +321,7 @@ fn seconds_since(started_at: Option<&str>, now: SystemTime) -> Option<f64> {
 
 impl JobStore for SqliteJobStore {
     fn submit(&self, job: &NewJob, capacity: usize) -> Result<Submission, JobError> {
-        let hash = request_hash(job.kind, &job.request);
+        let hash = request_hash(&job.kind, &job.request);
         let mut conn = self.conn();
         let tx = conn.transaction_with_behavior(TransactionBehavior::Immediate)?;
         if let Some(key) = &job.idempotency_key {
@@ -721,16 +718,16 @@ mod tests {
         let b = json!({"model": {"e": 1, "h": 4.0}, "angle": 94});
         let c = json!({"angle": 95, "model": {"h": 4.0, "e": 1}});
         assert_eq!(
-            request_hash(JobKind::Solve, &a),
-            request_hash(JobKind::Solve, &b)
+            request_hash(&JobKind::new("solve"), &a),
+            request_hash(&JobKind::new("solve"), &b)
         );
         assert_ne!(
-            request_hash(JobKind::Solve, &a),
-            request_hash(JobKind::Solve, &c)
+            request_hash(&JobKind::new("solve"), &a),
+            request_hash(&JobKind::new("solve"), &c)
         );
         assert_ne!(
-            request_hash(JobKind::Solve, &a),
-            request_hash(JobKind::Sweep, &a)
+            request_hash(&JobKind::new("solve"), &a),
+            request_hash(&JobKind::new("sweep"), &a)
         );
     }
 }

@@ -33,7 +33,10 @@ pub fn open_queue(dir: &Path, config: QueueConfig) -> JobQueue {
 
 /// A solve request that tells jobs apart by its angle.
 pub fn solve(angle: u32) -> NewJob {
-    NewJob::new(JobKind::Solve, json!({ "angle": angle, "load": 150 }))
+    NewJob::new(
+        JobKind::new("solve"),
+        json!({ "angle": angle, "load": 150 }),
+    )
 }
 
 /// A runner from a closure (the bound gives the closure its argument types).

@@ -10,7 +10,7 @@ use axum::Json;
 use serde::Serialize;
 use utoipa::{IntoParams, ToSchema};
 
-use crate::fe_jobs::{SolveRequest, MAX_WAIT, VTU_ARTIFACT};
+use crate::fe_jobs::{SolveRequest, KIND_NAMES, MAX_WAIT, SOLVE, SWEEP, VTU_ARTIFACT};
 use crate::http::error::{ApiError, Problem};
 use crate::http::params::QueryParams;
 use crate::http::routes::job_bodies::{SolveBody, SweepBody};
@@ -65,9 +65,10 @@ impl From<&JobRecord> for Job {
     fn from(r: &JobRecord) -> Self {
         Job {
             id: r.id.clone(),
-            kind: match r.kind {
-                JobKind::Solve => KindName::Solve,
-                JobKind::Sweep => KindName::Sweep,
+            kind: if r.kind == SWEEP {
+                KindName::Sweep
+            } else {
+                KindName::Solve
             },
             state: match r.state {
                 JobState::Queued => StateName::Queued,
@@ -144,7 +145,7 @@ pub async fn post_solve(
     headers: HeaderMap,
     body: Bytes,
 ) -> Result<Response, ApiError> {
-    submit(JobKind::Solve, state, raw, headers, body).await
+    submit(SOLVE, state, raw, headers, body).await
 }
 
 /// Run a full sweep in the background; on success it becomes a dataset
@@ -170,7 +171,7 @@ pub async fn post_sweeps(
     headers: HeaderMap,
     body: Bytes,
 ) -> Result<Response, ApiError> {
-    submit(JobKind::Sweep, state, raw, headers, body).await
+    submit(SWEEP, state, raw, headers, body).await
 }
 
 async fn submit(
@@ -193,7 +194,7 @@ async fn submit(
     check_json_content_type(&headers)?;
     let request = parse_body(&body)?;
     let jobs = state.jobs()?.clone();
-    request.plan(kind, &jobs.limits)?;
+    request.plan(&kind, &jobs.limits)?;
     let key = idempotency_key(&headers)?;
     // The stored request is the parsed one re-serialised, so two bodies that differ only in
     // spacing or key order are the same request for idempotency.
@@ -352,7 +353,7 @@ pub async fn list_jobs(
         .choice("state", &states)?
         .map(|s| s.parse::<JobState>().expect("listed names parse"));
     let kind = params
-        .choice("kind", &["solve", "sweep"])?
+        .choice("kind", &KIND_NAMES)?
         .map(|k| k.parse::<JobKind>().expect("listed names parse"));
     let limit = match params.number("limit")? {
         None => 50,
