@@ -16,7 +16,7 @@ use axum::http::{Request, StatusCode};
 use http_body_util::BodyExt;
 use tower::ServiceExt;
 
-use elbow_effort::cli::offline_registry;
+use elbow_effort::app::startup::offline_registry;
 use elbow_effort::http::{router, AppState};
 
 const ENDPOINTS: [(&str, &str); 3] = [

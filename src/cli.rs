@@ -1,42 +1,35 @@
-//! The offline subcommands: `effort`, `fit`, `openapi`. Each prints to stdout — this is the
-//! CLI, not the service path — and goes through the same code the HTTP handlers use, so an
-//! offline answer and an API answer cannot differ.
+//! The offline subcommands: `effort`, `fit`, `sweep`, `compare`, `solve`, `verify`,
+//! `healthcheck`. Each prints to stdout — this is the CLI, not the service path — and goes
+//! through the same use cases (`app`) the HTTP handlers use, so an offline answer and an API
+//! answer cannot differ.
 
 use std::fmt::Write as _;
-use std::sync::Arc;
 
+use crate::app::datasets::{coefficients_of, dataset};
+use crate::app::effort::{evaluate, parse_method, EffortInput, EffortResponse};
+use crate::app::startup::offline_registry;
+use crate::app::AppError;
 use crate::config::{EffortArgs, FitArgs};
 use crate::dataset::paper::paper_dataset;
-use crate::dataset::{Dataset, DatasetRegistry};
-use crate::http::routes::datasets::coefficients_of;
-use crate::http::routes::effort::{evaluate, parse_query, EffortResponse};
-use crate::http::{ApiError, AppState};
-
-/// The datasets available without a server: the paper's, and the `fe` sweep when the shipped
-/// fixture matches the default model (offline commands never start a sweep behind your back).
-pub fn offline_registry() -> Result<Arc<DatasetRegistry>, String> {
-    let registry = DatasetRegistry::new();
-    registry.insert(paper_dataset().map_err(|e| e.to_string())?);
-    if let Some(sweep) = shipped_fe_sweep() {
-        registry.insert(crate::dataset::fe::fe_dataset(&sweep).map_err(|e| e.to_string())?);
-    }
-    Ok(Arc::new(registry))
-}
-
-/// The shipped `fe` sweep, if it is the default model's under the current engine.
-pub fn shipped_fe_sweep() -> Option<crate::sweep::SweepResult> {
-    let file = crate::model::ModelFile::default_model();
-    let key = crate::sweep::SweepSettings::of_model(&file).cache_key(&file);
-    crate::dataset::fe::matching_sweep(crate::dataset::fe::FE_FIXTURE_JSON, &key)
-}
+use crate::dataset::Dataset;
 
 /// `elbow-effort effort …`: the answer `GET /effort` would give, as a table or as its JSON.
 pub fn effort(args: &EffortArgs) -> Result<String, String> {
-    let query = effort_query_string(args);
-    let state = AppState::new(offline_registry()?);
-    let answer = parse_query(Some(&query))
-        .and_then(|request| evaluate(&state, &request))
-        .map_err(describe_api_error)?;
+    let registry = offline_registry().map_err(|e| e.to_string())?;
+    let input = EffortInput {
+        muscle: &args.muscle,
+        angle_deg: args.angle,
+        load_n: args.load,
+        mass_kg: args.mass_kg,
+        dataset: args.dataset.as_deref(),
+        method: parse_method(&args.method).map_err(describe_app_error)?,
+        include_forearm: !args.no_forearm,
+        extrapolate: args.extrapolate,
+    };
+    let answer = input
+        .validate()
+        .and_then(|request| evaluate(&registry, &request))
+        .map_err(describe_app_error)?;
     if args.json {
         return serde_json::to_string_pretty(&answer).map_err(|e| e.to_string());
     }
@@ -80,49 +73,17 @@ pub fn effort(args: &EffortArgs) -> Result<String, String> {
     Ok(out)
 }
 
-fn effort_query_string(args: &EffortArgs) -> String {
-    let mut q = form_urlencoded::Serializer::new(String::new());
-    q.append_pair("muscle", &args.muscle);
-    q.append_pair("angle", &args.angle.to_string());
-    if let Some(load) = args.load {
-        q.append_pair("load", &load.to_string());
-    }
-    if let Some(mass) = args.mass_kg {
-        q.append_pair("mass_kg", &mass.to_string());
-    }
-    if let Some(dataset) = &args.dataset {
-        q.append_pair("dataset", dataset);
-    }
-    q.append_pair("method", &args.method);
-    q.append_pair(
-        "include_forearm",
-        if args.no_forearm { "false" } else { "true" },
-    );
-    q.append_pair(
-        "extrapolate",
-        if args.extrapolate { "true" } else { "false" },
-    );
-    q.finish()
-}
-
-fn describe_api_error(err: ApiError) -> String {
-    let problem = err.to_problem();
-    match problem.valid {
-        Some(valid) => format!("{} (valid: {})", problem.detail, valid.join(", ")),
-        None => problem.detail,
+fn describe_app_error(err: AppError) -> String {
+    match err.valid() {
+        Some(valid) => format!("{err} (valid: {})", valid.join(", ")),
+        None => err.to_string(),
     }
 }
 
 /// `elbow-effort fit …`: Table 3's layout — coefficients, their 95% bounds beneath, SSE, R², RMSE.
 pub fn fit(args: &FitArgs) -> Result<String, String> {
-    let registry = offline_registry()?;
-    let dataset = registry.get(&args.dataset).ok_or_else(|| {
-        format!(
-            "unknown dataset '{}' (valid: {})",
-            args.dataset,
-            registry.ids().join(", ")
-        )
-    })?;
+    let registry = offline_registry().map_err(|e| e.to_string())?;
+    let dataset = dataset(&registry, Some(&args.dataset)).map_err(describe_app_error)?;
     if args.json {
         return serde_json::to_string_pretty(&coefficients_of(&dataset)).map_err(|e| e.to_string());
     }
@@ -368,7 +329,7 @@ pub fn compare(args: &crate::config::CompareArgs) -> Result<String, String> {
 
 /// `elbow-effort solve`: one FE solve in the foreground, as `POST /solve` would run it.
 pub fn solve(args: &crate::config::SolveArgs) -> Result<String, String> {
-    use crate::fe_jobs::{solve_now, Direction, JobLimits, ModelOverrides, SolveRequest};
+    use crate::app::jobs::{solve_now, Direction, JobLimits, ModelOverrides, SolveRequest};
     let direction = match args.direction.as_str() {
         "down" => Direction::Down,
         "up" => Direction::Up,
@@ -399,7 +360,8 @@ pub fn solve(args: &crate::config::SolveArgs) -> Result<String, String> {
         bar.set_position((fraction * 1000.0) as u64);
         Ok(())
     };
-    let (result, vtu) = solve_now(&request, &JobLimits::default(), &progress)?;
+    let (result, vtu) =
+        solve_now(&request, &JobLimits::default(), &progress).map_err(|e| e.to_string())?;
     bar.finish_and_clear();
     if let (Some(path), Some(bytes)) = (&args.vtu, vtu) {
         std::fs::write(path, bytes).map_err(|e| format!("cannot write {}: {e}", path.display()))?;

@@ -13,10 +13,10 @@
 //!
 //! `fem` and `fit` are plain numerics: no HTTP, no async, no I/O beyond what a caller hands them.
 
+pub mod app;
 pub mod cli;
 pub mod config;
 pub mod dataset;
-pub mod fe_jobs;
 pub mod fem;
 pub mod fit;
 pub mod http;

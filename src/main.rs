@@ -10,12 +10,11 @@ use std::sync::Arc;
 use clap::Parser;
 use tokio::net::TcpListener;
 
+use elbow_effort::app::jobs::{FeHooks, FeRunner, JobLimits};
+use elbow_effort::app::startup::{jobs_dir, load_startup_datasets, register_finished_sweeps};
 use elbow_effort::cli;
 use elbow_effort::config::{Cli, Command, LogFormat, ServeConfig};
-use elbow_effort::dataset::fe;
-use elbow_effort::dataset::paper::paper_dataset;
 use elbow_effort::dataset::DatasetRegistry;
-use elbow_effort::fe_jobs::{self, FeHooks, FeRunner, JobLimits};
 use elbow_effort::http::{self, AppState};
 use elbow_effort::jobs::{default_workers, JobQueue, PoolConfig, QueueConfig, WorkerPool};
 
@@ -74,7 +73,7 @@ async fn run_service(config: ServeConfig) -> Result<(), String> {
         memory_bytes: (config.job_memory_gib.max(0.1) * (1u64 << 30) as f64) as u64,
     };
     let queue = JobQueue::open_sqlite(
-        fe_jobs::jobs_dir(&config.data_dir),
+        jobs_dir(&config.data_dir),
         QueueConfig {
             capacity: config.queue_capacity.max(1),
             ..QueueConfig::default()
@@ -94,8 +93,8 @@ async fn run_service(config: ServeConfig) -> Result<(), String> {
     let data_dir = config.data_dir.clone();
     let loader_queue = queue.clone();
     let loader = tokio::task::spawn_blocking(move || -> Result<(), String> {
-        load_startup_datasets(&loader_state, &data_dir)?;
-        let restored = fe_jobs::register_finished_sweeps(&loader_queue, &loader_state.registry);
+        load_startup_datasets(&loader_state.registry, &data_dir).map_err(|e| e.to_string())?;
+        let restored = register_finished_sweeps(&loader_queue, &loader_state.registry);
         if restored > 0 {
             tracing::info!(restored, "sweep datasets of earlier jobs registered");
         }
@@ -162,39 +161,6 @@ async fn run_service(config: ServeConfig) -> Result<(), String> {
         .map_err(|e| e.to_string())?;
     tracing::info!(requeued = ?report.requeued, still_running = ?report.still_running, "job workers stopped");
     tracing::info!("stopped");
-    Ok(())
-}
-
-/// The paper's dataset, then the `fe` sweep of the default model: from the shipped fixture when
-/// its key matches, else from the data-dir cache, else computed now (progress in the log).
-fn load_startup_datasets(state: &AppState, data_dir: &std::path::Path) -> Result<(), String> {
-    let start = std::time::Instant::now();
-    state
-        .registry
-        .insert(paper_dataset().map_err(|e| e.to_string())?);
-    let last_logged = std::sync::Mutex::new((String::new(), -1.0_f64));
-    let log_progress = |stage: &str, fraction: f64| -> Result<(), String> {
-        let mut last = last_logged.lock().unwrap_or_else(|e| e.into_inner());
-        if last.0 != stage || fraction - last.1 >= 0.1 {
-            tracing::info!(
-                stage,
-                percent = (100.0 * fraction).round(),
-                "computing the fe sweep"
-            );
-            *last = (stage.to_string(), fraction);
-        }
-        Ok(())
-    };
-    let (sweep, origin) = fe::startup_sweep(data_dir, &log_progress).map_err(|e| e.to_string())?;
-    state
-        .registry
-        .insert(fe::fe_dataset(&sweep).map_err(|e| e.to_string())?);
-    tracing::info!(
-        origin = ?origin,
-        seconds = start.elapsed().as_secs_f64(),
-        key = %sweep.key,
-        "start-up datasets loaded"
-    );
     Ok(())
 }
 

@@ -127,7 +127,8 @@ async fn the_binary_serves_every_muscle_from_the_fe_dataset_by_default() {
 
 #[tokio::test]
 async fn the_router_serves_over_a_loopback_socket() {
-    let state = elbow_effort::http::AppState::new(elbow_effort::cli::offline_registry().unwrap());
+    let state =
+        elbow_effort::http::AppState::new(elbow_effort::app::startup::offline_registry().unwrap());
     state.mark_ready();
     let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
     let base = format!("http://{}", listener.local_addr().unwrap());

@@ -269,7 +269,7 @@ fn every_segment_scale_the_api_allows_gives_a_valid_model() {
     // The extremes of SCALE_RANGE, alone and mixed: an attachment's distance from its surface
     // grows with its body, and must not then read as "on the wrong body".
     let base = ModelFile::default_model();
-    let (lo, hi) = elbow_effort::fe_jobs::SCALE_RANGE;
+    let (lo, hi) = elbow_effort::app::jobs::SCALE_RANGE;
     for (upper, forearm) in [(lo, lo), (hi, hi), (lo, hi), (hi, lo), (1.0, hi), (hi, 1.0)] {
         base.with_scaled_segments(upper, forearm)
             .validate()

@@ -10,7 +10,7 @@ use axum::body::Body;
 use axum::http::{Request, StatusCode};
 use serde_json::{json, Value};
 
-use elbow_effort::fe_jobs::{length_range_mm, MAX_ANGLES, MIN_SWEEP_ANGLES};
+use elbow_effort::app::jobs::{length_range_mm, MAX_ANGLES, MIN_SWEEP_ANGLES};
 use elbow_effort::model::ModelFile;
 
 /// A JSON Schema (2020-12) evaluator for the keywords the job bodies use. Numbers compare as

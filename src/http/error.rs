@@ -2,14 +2,17 @@
 //!
 //! Every failure a handler can meet becomes one [`ApiError`] variant whose doc names its status;
 //! `status()` is the one match from variant to status code. 5xx details are logged, never
-//! returned. Library errors (`dataset::QueryError`, …) convert with `From` so `?` works.
+//! returned. The application's [`AppError`] converts with `From` so `?` works, keeping its
+//! kind, parameter, valid values and message — and, for a failure, its source.
 
 use axum::http::{header, HeaderValue, StatusCode};
 use axum::response::{IntoResponse, Response};
 use serde::Serialize;
 use utoipa::ToSchema;
 
-use crate::dataset::QueryError;
+use crate::app::error::BoxError;
+use crate::app::AppError;
+use crate::jobs::JobError;
 
 /// Media type of every error body.
 pub const PROBLEM_JSON: &str = "application/problem+json";
@@ -80,9 +83,10 @@ pub enum ApiError {
     /// 503: too many requests in flight; retry after a moment.
     #[error("the service is at its concurrency limit: {0}")]
     Overloaded(String),
-    /// 500: a bug; the detail is logged, the client sees a generic message.
+    /// 500: a bug or a failure of the service; the source is logged, the client sees a
+    /// generic message.
     #[error("internal error: {0}")]
-    Internal(String),
+    Internal(#[source] BoxError),
 }
 
 impl ApiError {
@@ -107,6 +111,10 @@ impl ApiError {
             detail: detail.into(),
             valid: Some(valid),
         }
+    }
+
+    pub fn internal(source: impl Into<BoxError>) -> Self {
+        Self::Internal(source.into())
     }
 
     pub fn status(&self) -> StatusCode {
@@ -172,8 +180,9 @@ impl ApiError {
 
 impl IntoResponse for ApiError {
     fn into_response(self) -> Response {
-        if let Self::Internal(detail) = &self {
-            tracing::error!(%detail, "internal error");
+        if let Self::Internal(source) = &self {
+            // The crate's errors write their cause into their message, so that is the whole story.
+            tracing::error!(detail = %source, "internal error");
         }
         let mut response = problem_response(self.status(), &self.to_problem());
         if let Self::QueueFull {
@@ -198,56 +207,46 @@ pub fn problem_response(status: StatusCode, problem: &Problem) -> Response {
     response
 }
 
-impl From<QueryError> for ApiError {
-    fn from(err: QueryError) -> Self {
-        match &err {
-            QueryError::MuscleNotInDataset { available, .. }
-            | QueryError::NoMuscleOfSelection { available, .. } => ApiError::NotFound {
-                parameter: Some(err.parameter().to_string()),
-                detail: err.to_string(),
-                valid: Some(available.iter().map(|m| m.id().to_string()).collect()),
+impl From<AppError> for ApiError {
+    fn from(err: AppError) -> Self {
+        match err {
+            AppError::NotFound {
+                parameter,
+                detail,
+                valid,
+            } => ApiError::NotFound {
+                parameter: Some(parameter),
+                detail,
+                valid,
             },
-            _ => ApiError::unprocessable(err.parameter(), err.to_string()),
-        }
-    }
-}
-
-impl From<crate::jobs::JobError> for ApiError {
-    fn from(err: crate::jobs::JobError) -> Self {
-        use crate::jobs::JobError as E;
-        match &err {
-            E::NotFound { .. } => ApiError::NotFound {
-                parameter: Some("id".into()),
-                detail: err.to_string(),
-                valid: None,
+            AppError::Malformed {
+                parameter,
+                detail,
+                valid,
+            } => ApiError::BadRequest {
+                parameter: Some(parameter),
+                detail,
+                valid,
             },
-            E::ArtifactNotFound { available, .. } => ApiError::NotFound {
-                parameter: Some("id".into()),
-                detail: err.to_string(),
-                valid: Some(available.clone()),
-            },
-            E::QueueFull {
-                retry_after_secs, ..
-            } => ApiError::QueueFull {
-                detail: err.to_string(),
-                retry_after_secs: *retry_after_secs,
-            },
-            E::IdempotencyConflict { .. } => {
-                ApiError::unprocessable("Idempotency-Key", err.to_string())
+            AppError::OutOfRange { parameter, detail } => {
+                ApiError::Unprocessable { parameter, detail }
             }
-            E::InvalidState { .. } => ApiError::Conflict(err.to_string()),
-            E::InvalidCursor(_) => ApiError::bad_request("cursor", err.to_string()),
-            _ => ApiError::Internal(err.to_string()),
+            AppError::Conflict(detail) => ApiError::Conflict(detail),
+            AppError::NotReady(detail) => ApiError::NotReady(detail),
+            AppError::QueueFull {
+                detail,
+                retry_after_secs,
+            } => ApiError::QueueFull {
+                detail,
+                retry_after_secs,
+            },
+            AppError::Internal { source } => ApiError::Internal(source),
         }
     }
 }
 
-impl From<crate::fe_jobs::RequestError> for ApiError {
-    fn from(err: crate::fe_jobs::RequestError) -> Self {
-        if err.malformed {
-            ApiError::bad_request(err.field.clone(), err.to_string())
-        } else {
-            ApiError::unprocessable(err.field.clone(), err.to_string())
-        }
+impl From<JobError> for ApiError {
+    fn from(err: JobError) -> Self {
+        AppError::from(err).into()
     }
 }

@@ -5,7 +5,8 @@
 //! doubling — five reallocations and copies for a muscle group's ≈ 2.5 kB. [`effort_response`]
 //! writes the same bytes directly: keys and enum names are fixed literals, while numbers and
 //! strings still go through serde_json, so they are formatted exactly as before. Tests hold it
-//! byte for byte to serde_json's rendering of `EffortResponse`.
+//! byte for byte to serde_json's rendering of `EffortResponse`. Depends on the answer types of
+//! `app::effort` and `dataset::query`.
 
 use std::sync::LazyLock;
 
@@ -13,7 +14,7 @@ use axum::http::{header, HeaderValue};
 use axum::response::{IntoResponse, Response};
 
 use super::error::ApiError;
-use super::routes::effort::EffortResponse;
+use crate::app::effort::EffortResponse;
 use crate::dataset::query::{Effort, UNITS};
 
 /// About the size of one muscle's answer in JSON (≈ 500 bytes).
@@ -122,16 +123,21 @@ fn json_body(body: Vec<u8>) -> Response {
     ([(header::CONTENT_TYPE, content_type)], body).into_response()
 }
 
+/// The answer could not be written (a bug: every field serialises).
+#[derive(Debug, thiserror::Error)]
+#[error("cannot serialize the response: {0}")]
+struct SerializationFailed(#[source] serde_json::Error);
+
 fn serialization_failed(err: serde_json::Error) -> Response {
-    ApiError::Internal(format!("cannot serialize the response: {err}")).into_response()
+    ApiError::internal(SerializationFailed(err)).into_response()
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::app::effort::{evaluate, EffortGroup, EffortInput};
     use crate::dataset::query::Units;
     use crate::dataset::Method;
-    use crate::http::routes::effort::EffortGroup;
     use crate::muscles::Muscle;
 
     fn effort(muscle: Muscle) -> Effort {
@@ -178,23 +184,35 @@ mod tests {
     /// Real answers over a grid of queries: both methods, slack, extrapolated, groups.
     #[test]
     fn real_answers_match_serde_json_byte_for_byte() {
-        let state = crate::http::AppState::new(crate::cli::offline_registry().unwrap());
+        let registry = crate::app::startup::offline_registry().unwrap();
         let mut compared = 0;
         for muscle in ["long_biceps", "TRImed", "flexors", "extensors", "all"] {
-            for angle in ["44", "90.5", "164", "20"] {
-                for load in ["load=0", "load=5", "load=235", "mass_kg=800"] {
-                    for extra in [
-                        "",
-                        "&method=surface",
-                        "&include_forearm=false&extrapolate=true",
+            for angle_deg in [44.0, 90.5, 164.0, 20.0] {
+                for (load_n, mass_kg) in [
+                    (Some(0.0), None),
+                    (Some(5.0), None),
+                    (Some(235.0), None),
+                    (None, Some(800.0)),
+                ] {
+                    for (method, include_forearm, extrapolate) in [
+                        (Method::Curve, true, false),
+                        (Method::Surface, true, false),
+                        (Method::Curve, false, true),
                     ] {
-                        let query = format!("muscle={muscle}&angle={angle}&{load}{extra}");
-                        let Ok(request) = crate::http::routes::effort::parse_query(Some(&query))
-                        else {
+                        let input = EffortInput {
+                            muscle,
+                            angle_deg,
+                            load_n,
+                            mass_kg,
+                            dataset: None,
+                            method,
+                            include_forearm,
+                            extrapolate,
+                        };
+                        let Ok(request) = input.validate() else {
                             continue;
                         };
-                        if let Ok(answer) = crate::http::routes::effort::evaluate(&state, &request)
-                        {
+                        if let Ok(answer) = evaluate(&registry, &request) {
                             assert_same_as_serde(&answer);
                             compared += 1;
                         }

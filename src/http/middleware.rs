@@ -124,7 +124,7 @@ fn panic_problem(err: Box<dyn Any + Send + 'static>) -> Response {
         .cloned()
         .or_else(|| err.downcast_ref::<&str>().map(|s| s.to_string()))
         .unwrap_or_else(|| "unknown panic".into());
-    ApiError::Internal(format!("panic: {detail}")).into_response()
+    ApiError::internal(format!("panic: {detail}")).into_response()
 }
 
 /// Error responses without a body of their own (timeouts, 413s from the body limit, axum's

@@ -1,10 +1,12 @@
-//! What every handler shares: the dataset registry, readiness, and the rendered OpenAPI text.
+//! What every handler shares: the dataset registry, readiness, the job queue with its limits,
+//! and the rendered OpenAPI text.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
+use crate::app::datasets::dataset;
+use crate::app::jobs::JobLimits;
 use crate::dataset::{Dataset, DatasetRegistry};
-use crate::fe_jobs::JobLimits;
 use crate::jobs::JobQueue;
 
 use super::error::ApiError;
@@ -59,17 +61,6 @@ impl AppState {
 
     /// The named dataset, or the default one; a 404 lists the ids that exist.
     pub fn dataset(&self, id: Option<&str>) -> Result<Arc<Dataset>, ApiError> {
-        match id {
-            Some(id) => self.registry.get(id).ok_or_else(|| {
-                ApiError::not_found(
-                    "dataset",
-                    format!("unknown dataset '{id}'"),
-                    self.registry.ids(),
-                )
-            }),
-            None => self.registry.default_dataset().ok_or_else(|| {
-                ApiError::NotReady("no dataset is loaded yet; retry shortly".into())
-            }),
-        }
+        Ok(dataset(&self.registry, id)?)
     }
 }

@@ -11,7 +11,7 @@ use axum::Router;
 use http_body_util::BodyExt;
 use tower::ServiceExt;
 
-use elbow_effort::cli::offline_registry;
+use elbow_effort::app::startup::offline_registry;
 use elbow_effort::http::{router, AppState};
 
 /// The service as `serve` builds it, with the start-up datasets loaded, readiness set and a
@@ -21,7 +21,7 @@ pub fn app() -> Router {
     let queue =
         elbow_effort::jobs::JobQueue::open_sqlite(&dir, Default::default()).expect("a job store");
     let state = AppState::new(offline_registry().expect("datasets build"))
-        .with_jobs(queue, elbow_effort::fe_jobs::JobLimits::default());
+        .with_jobs(queue, elbow_effort::app::jobs::JobLimits::default());
     state.mark_ready();
     router(state)
 }

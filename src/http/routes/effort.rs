@@ -1,25 +1,25 @@
-//! `GET /effort`: the force a muscle (or group) must develop at an angle and load.
+//! `GET /effort`: the force a muscle (or group) must develop at an angle and load. The handler
+//! reads the query string into an [`EffortInput`] (400 for malformed text) and leaves every
+//! other rule and the answer to `app::effort`; the rest of this file documents the parameters.
 
 use std::borrow::Cow;
 
 use axum::extract::State;
 use axum::http::Uri;
 use axum::response::Response;
-use serde::Serialize;
 use utoipa::openapi::schema::{
     AllOfBuilder, AnyOfBuilder, ObjectBuilder, OneOfBuilder, Schema, SchemaType, Type,
 };
 use utoipa::openapi::RefOr;
 use utoipa::{PartialSchema, ToSchema};
 
-use crate::dataset::load_model::STANDARD_GRAVITY_M_S2;
-use crate::dataset::query::{BUILT_IN_ANGLE_RANGE_DEG, MAX_MASS_KG};
-use crate::dataset::{Effort, EffortQuery, Method};
+use crate::app::effort::{evaluate, parse_method, EffortInput, EffortRequest, EffortResponse};
+use crate::dataset::query::BUILT_IN_ANGLE_RANGE_DEG;
+use crate::dataset::Method;
 use crate::http::error::{ApiError, Problem};
 use crate::http::json;
 use crate::http::params::QueryParams;
 use crate::http::state::AppState;
-use crate::muscles::MuscleSelection;
 
 /// The parameters of `/effort`, one property each; an unknown parameter is a 400.
 //
@@ -169,28 +169,6 @@ pub const EFFORT_PARAMETERS: [&str; 8] = [
     "extrapolate",
 ];
 
-/// One muscle's effort, or a group's.
-#[derive(Debug, Serialize, ToSchema)]
-#[serde(untagged)]
-pub enum EffortResponse {
-    One(Effort),
-    Group(EffortGroup),
-}
-
-/// The efforts of every muscle of a group that the dataset has.
-#[derive(Debug, Serialize, ToSchema)]
-pub struct EffortGroup {
-    pub results: Vec<Effort>,
-}
-
-/// A parsed, validated `/effort` request.
-#[derive(Debug, Clone)]
-pub struct EffortRequest {
-    pub selection: MuscleSelection,
-    pub dataset: Option<String>,
-    pub query: EffortQuery,
-}
-
 /// Muscle effort at an angle and load
 ///
 /// The force each selected muscle must develop to hold the load at the wrist at this aperture
@@ -212,7 +190,7 @@ pub struct EffortRequest {
 pub async fn get_effort(State(state): State<AppState>, uri: Uri) -> Result<Response, ApiError> {
     // The URI, not `RawQuery`: the query is borrowed from it rather than copied.
     let request = parse_query(uri.query())?;
-    let answer = evaluate(&state, &request)?;
+    let answer = evaluate(&state.registry, &request)?;
     let (dataset, count) = match &answer {
         EffortResponse::One(e) => (e.dataset.as_str(), 1),
         EffortResponse::Group(g) => (
@@ -224,79 +202,30 @@ pub async fn get_effort(State(state): State<AppState>, uri: Uri) -> Result<Respo
     Ok(json::effort_response(&answer))
 }
 
-/// Parses and checks `/effort`'s query string (400 for form, 422 for range).
+/// Parses `/effort`'s query string (400 for malformed text) and checks it with the
+/// application's rules (400, 404, 422).
 pub fn parse_query(raw: Option<&str>) -> Result<EffortRequest, ApiError> {
     let params = QueryParams::parse(raw, &EFFORT_PARAMETERS)?;
-    let muscle_name = params.required_text("muscle")?;
-    let angle = params.required_number("angle")?;
-    let load = params.number("load")?;
-    let mass = params.number("mass_kg")?;
-    let method = match params.choice("method", &Method::NAMES)? {
-        Some(name) => Method::parse(name).unwrap_or_default(),
+    let muscle = params.required_text("muscle")?;
+    let angle_deg = params.required_number("angle")?;
+    let load_n = params.number("load")?;
+    let mass_kg = params.number("mass_kg")?;
+    let method = match params.text("method")? {
+        Some(name) => parse_method(name)?,
         None => Method::default(),
     };
     let include_forearm = params.boolean("include_forearm")?.unwrap_or(true);
     let extrapolate = params.boolean("extrapolate")?.unwrap_or(false);
-    let dataset = params.text("dataset")?.map(str::to_string);
-    let load_n = match (load, mass) {
-        (Some(_), Some(_)) => {
-            return Err(ApiError::bad_request(
-                "load",
-                "give either load or mass_kg, not both",
-            ))
-        }
-        (None, None) => {
-            return Err(ApiError::bad_request(
-                "load",
-                "query parameter 'load' (or 'mass_kg') is required",
-            ))
-        }
-        (Some(load), None) => load,
-        (None, Some(mass)) => {
-            if !(mass.is_finite() && (0.0..=MAX_MASS_KG).contains(&mass)) {
-                return Err(ApiError::unprocessable(
-                    "mass_kg",
-                    format!(
-                        "mass_kg must be a finite number between 0 and {MAX_MASS_KG}, got {mass}"
-                    ),
-                ));
-            }
-            mass * STANDARD_GRAVITY_M_S2
-        }
-    };
-    let selection = MuscleSelection::parse(muscle_name).map_err(|e| {
-        ApiError::not_found(
-            "muscle",
-            e.to_string(),
-            MuscleSelection::accepted_names()
-                .into_iter()
-                .map(String::from)
-                .collect(),
-        )
-    })?;
-    let query = EffortQuery {
-        angle_deg: angle,
+    let dataset = params.text("dataset")?;
+    let input = EffortInput {
+        muscle,
+        angle_deg,
         load_n,
+        mass_kg,
+        dataset,
         method,
         include_forearm,
         extrapolate,
     };
-    query.validate()?;
-    Ok(EffortRequest {
-        selection,
-        dataset,
-        query,
-    })
-}
-
-/// Answers a parsed request from the registry.
-pub fn evaluate(state: &AppState, request: &EffortRequest) -> Result<EffortResponse, ApiError> {
-    let dataset = state.dataset(request.dataset.as_deref())?;
-    let mut results = dataset.efforts(request.selection, &request.query)?;
-    if request.selection.is_single() {
-        if let Some(one) = results.pop() {
-            return Ok(EffortResponse::One(one));
-        }
-    }
-    Ok(EffortResponse::Group(EffortGroup { results }))
+    Ok(input.validate()?)
 }

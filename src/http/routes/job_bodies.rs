@@ -1,8 +1,9 @@
 //! The OpenAPI schemas of the `POST /solve` and `POST /sweeps` bodies: the fields of
 //! [`SolveRequest`] plus the angle and model rules that no per-field schema can state, so the document
 //! calls valid exactly the bodies the service accepts. Documentation only — parsing and
-//! validation stay in `fe_jobs` (`SolveRequest::plan`), which a test holds to the same rules.
-//! Depends on `fe_jobs` for the limits; nothing depends on this but the routes.
+//! validation stay in `app::jobs` (`SolveRequest::plan`), which a test holds to the same rules.
+//! Depends on `app::jobs` for the limits and `model` for the default model's lengths; nothing
+//! depends on this but the routes.
 
 use std::borrow::Cow;
 
@@ -12,7 +13,7 @@ use utoipa::openapi::schema::{
 use utoipa::openapi::RefOr;
 use utoipa::{PartialSchema, ToSchema};
 
-use crate::fe_jobs::{
+use crate::app::jobs::{
     length_range_mm, SolveRequest, MAX_ANGLES, MAX_APERTURE_DEG, MIN_SWEEP_ANGLES, SCALE_RANGE,
 };
 use crate::model::ModelFile;

@@ -1,6 +1,7 @@
 //! Background FE re-solves: `POST /solve`, `POST /sweeps`, and `/jobs…` to follow, fetch and
 //! cancel them. Every store call blocks on SQLite, so it runs on tokio's blocking pool; the FE
-//! work itself runs on the job workers' own threads.
+//! work itself runs on the job workers' own threads. The kinds, their request rules and what
+//! they store are `app::jobs`'; this file reads and writes HTTP.
 
 use axum::body::Bytes;
 use axum::extract::{Path, RawQuery, State};
@@ -8,21 +9,29 @@ use axum::http::{header, HeaderMap, HeaderValue, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::Json;
 use serde::Serialize;
-use utoipa::{IntoParams, ToSchema};
+use std::borrow::Cow;
+use std::time::Duration;
 
-use crate::fe_jobs::{SolveRequest, KIND_NAMES, MAX_WAIT, SOLVE, SWEEP, VTU_ARTIFACT};
+use utoipa::openapi::schema::{ObjectBuilder, Schema, Type};
+use utoipa::openapi::RefOr;
+use utoipa::{IntoParams, PartialSchema, ToSchema};
+
+use crate::app::jobs::{kind_names, FeJob, SolveJob, SolveRequest, SweepJob, VTU_ARTIFACT};
 use crate::http::error::{ApiError, Problem};
 use crate::http::params::QueryParams;
 use crate::http::routes::job_bodies::{SolveBody, SweepBody};
 use crate::http::state::{AppState, JobsState};
-use crate::jobs::{JobError, JobKind, JobRecord, JobState, ListQuery, NewJob, MAX_LIST_LIMIT};
+use crate::jobs::{JobError, JobKind, JobRecord, JobState, ListQuery, MAX_LIST_LIMIT};
+
+/// How long `?wait=` may block, at most.
+pub const MAX_WAIT: Duration = Duration::from_secs(60);
 
 /// A job as the API shows it.
 #[derive(Debug, Clone, Serialize, ToSchema)]
 pub struct Job {
     pub id: String,
-    #[schema(inline)]
-    pub kind: KindName,
+    #[schema(inline, value_type = KindName)]
+    pub kind: String,
     #[schema(inline)]
     pub state: StateName,
     /// Fraction done, 0–1.
@@ -42,12 +51,24 @@ pub struct Job {
     pub attempts: u32,
 }
 
-/// Job kinds.
-#[derive(Debug, Clone, Copy, Serialize, ToSchema)]
-#[serde(rename_all = "snake_case")]
-pub enum KindName {
-    Solve,
-    Sweep,
+/// The schema of a job kind: the names the application registers ([`kind_names`]).
+#[derive(Debug)]
+pub struct KindName;
+
+impl PartialSchema for KindName {
+    fn schema() -> RefOr<Schema> {
+        ObjectBuilder::new()
+            .schema_type(Type::String)
+            .description(Some("Job kinds."))
+            .enum_values(Some(kind_names()))
+            .into()
+    }
+}
+
+impl ToSchema for KindName {
+    fn name() -> Cow<'static, str> {
+        Cow::Borrowed("KindName")
+    }
 }
 
 /// Job states.
@@ -65,11 +86,7 @@ impl From<&JobRecord> for Job {
     fn from(r: &JobRecord) -> Self {
         Job {
             id: r.id.clone(),
-            kind: if r.kind == SWEEP {
-                KindName::Sweep
-            } else {
-                KindName::Solve
-            },
+            kind: r.kind.to_string(),
             state: match r.state {
                 JobState::Queued => StateName::Queued,
                 JobState::Running => StateName::Running,
@@ -145,7 +162,7 @@ pub async fn post_solve(
     headers: HeaderMap,
     body: Bytes,
 ) -> Result<Response, ApiError> {
-    submit(SOLVE, state, raw, headers, body).await
+    submit(&SolveJob, state, raw, headers, body).await
 }
 
 /// Run a full sweep in the background; on success it becomes a dataset
@@ -171,11 +188,11 @@ pub async fn post_sweeps(
     headers: HeaderMap,
     body: Bytes,
 ) -> Result<Response, ApiError> {
-    submit(SWEEP, state, raw, headers, body).await
+    submit(&SweepJob, state, raw, headers, body).await
 }
 
 async fn submit(
-    kind: JobKind,
+    fe_job: &dyn FeJob,
     state: AppState,
     raw: Option<String>,
     headers: HeaderMap,
@@ -194,13 +211,8 @@ async fn submit(
     check_json_content_type(&headers)?;
     let request = parse_body(&body)?;
     let jobs = state.jobs()?.clone();
-    request.plan(&kind, &jobs.limits)?;
-    let key = idempotency_key(&headers)?;
-    // The stored request is the parsed one re-serialised, so two bodies that differ only in
-    // spacing or key order are the same request for idempotency.
-    let value = serde_json::to_value(&request).map_err(|e| ApiError::Internal(e.to_string()))?;
-    let mut job = NewJob::new(kind, value);
-    if let Some(key) = key {
+    let mut job = fe_job.new_job(&request, &jobs.limits)?;
+    if let Some(key) = idempotency_key(&headers)? {
         job = job.with_idempotency_key(key);
     }
     let queue = jobs.queue.clone();
@@ -306,7 +318,7 @@ async fn blocking<T: Send + 'static>(
 ) -> Result<T, ApiError> {
     tokio::task::spawn_blocking(f)
         .await
-        .map_err(|e| ApiError::Internal(format!("job store task: {e}")))?
+        .map_err(ApiError::internal)?
         .map_err(ApiError::from)
 }
 
@@ -352,9 +364,10 @@ pub async fn list_jobs(
     let state_filter = params
         .choice("state", &states)?
         .map(|s| s.parse::<JobState>().expect("listed names parse"));
-    let kind = params
-        .choice("kind", &KIND_NAMES)?
-        .map(|k| k.parse::<JobKind>().expect("listed names parse"));
+    let kind = params.choice("kind", &kind_names())?.map(|k| {
+        k.parse::<JobKind>()
+            .expect("registered kind names are valid")
+    });
     let limit = match params.number("limit")? {
         None => 50,
         Some(l) if l.fract() == 0.0 && (1.0..=MAX_LIST_LIMIT as f64).contains(&l) => l as usize,

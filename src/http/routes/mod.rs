@@ -1,4 +1,6 @@
-//! One file per resource; request and response types live beside their handlers.
+//! One file per resource; request and response types live beside their handlers, except those
+//! the command line shares (the effort answer, a dataset's coefficients, the job request), which
+//! are the application's (`app`).
 
 pub mod datasets;
 pub mod effort;

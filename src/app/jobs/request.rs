@@ -1,29 +1,19 @@
-//! FE re-solves as background jobs: the request bodies of `POST /solve` and `POST /sweeps`,
-//! their validation and model overrides, the size estimate that refuses what would not fit in
-//! memory, the [`JobRunner`] that runs them on the sweep engine, and the hooks that turn a
-//! finished sweep into a dataset.
+//! The body of `POST /solve` and `POST /sweeps` (and of the `solve` subcommand): its wire types,
+//! their validation, the model overrides applied to the default model, and the [`Plan`] a valid
+//! request runs — the one place these rules live, so both edges refuse the same requests with
+//! the same messages.
 //!
-//! One engine: a solve is a sweep over the requested angles and load cases at the requested
-//! load ([`sweep::run_with_field`]), so a `/solve` of the default model at a paper angle gives
-//! the `fe` dataset's forces exactly. Depends on `jobs`, `sweep`, `model` and `dataset`; never
-//! on axum or tokio (runners run on the worker pool's threads).
-
-use std::path::Path;
-use std::sync::{Arc, Mutex};
-use std::time::Duration;
+//! Depends on `model` (the default model, its mesh-size rule), `sweep` (the settings a plan
+//! runs) and the memory estimate beside it; never on `jobs`, `http` or async.
 
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
-use crate::dataset::fe::dataset_from_sweep;
-use crate::dataset::{DatasetKind, DatasetRegistry};
-use crate::jobs::{
-    Interrupted, JobContext, JobFailure, JobHooks, JobKind, JobOutput, JobQueue, JobRecord,
-    JobRunner, JobState, RunSummary,
-};
+use super::estimate::estimate_bytes;
 use crate::model::file::{check_h, JointModel};
-use crate::model::{ModelFile, MuscleGroup};
-use crate::sweep::{self, SweepResult, SweepSettings};
+use crate::model::ModelFile;
+use crate::muscles::MuscleGroup;
+use crate::sweep::SweepSettings;
 
 /// Largest external load a job accepts, N (the effort API's limit).
 pub const MAX_JOB_LOAD_N: f64 = 10_000.0;
@@ -35,17 +25,16 @@ pub const MAX_APERTURE_DEG: f64 = 180.0;
 pub const MIN_SWEEP_ANGLES: usize = 3;
 /// Segment scale factors outside this range are refused (a child's arm to a giant's).
 pub const SCALE_RANGE: (f64, f64) = (0.5, 2.0);
-/// The kind of a `POST /solve` job.
-pub const SOLVE: JobKind = JobKind::new("solve");
-/// The kind of a `POST /sweeps` job.
-pub const SWEEP: JobKind = JobKind::new("sweep");
-/// Every kind this runner runs.
-pub const KIND_NAMES: [&str; 2] = ["solve", "sweep"];
-/// The artifact under which a sweep job keeps its sweep (fixture format), to rebuild its
-/// dataset after a restart.
-pub const SWEEP_ARTIFACT: &str = "sweep.json";
-/// The artifact of a solve's field.
-pub const VTU_ARTIFACT: &str = "result.vtu";
+
+/// How a kind of job reads `angle` and `angles`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AngleRule {
+    /// At least one angle must be given (a solve).
+    Given,
+    /// Defaults to the model's sweep angles, and needs [`MIN_SWEEP_ANGLES`] distinct ones to fit
+    /// its curves (a sweep).
+    Sweep,
+}
 
 /// Load direction(s) of a solve: the paper's two models.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, ToSchema)]
@@ -187,31 +176,12 @@ pub struct Plan {
     pub estimated_bytes: u64,
 }
 
-/// Peak memory of a segment factorization, measured on this machine (docs/PERFORMANCE.md):
-/// the upper arm at h = 2 mm (180 092 nodes) peaked at 4.35 GB; sparse Cholesky memory on
-/// these meshes grows like n^1.4 (the fem bench). Nodes grow like h⁻³.
-fn estimate_bytes(file: &ModelFile, h_mm: f64, joint: JointModel) -> u64 {
-    const MEASURED_NODES: f64 = 180_092.0;
-    const MEASURED_BYTES: f64 = 4.35e9;
-    const NODES_AT_4MM_UPPER: f64 = 25_281.0;
-    const NODES_AT_4MM_BOTH: f64 = 41_285.0;
-    let size = (file.upper_arm_length_mm() / 290.7).max(file.forearm_length_mm() / 253.8);
-    let nodes_at_4 = match joint {
-        // Condensed segment by segment: the larger segment sets the peak.
-        JointModel::Hinge => NODES_AT_4MM_UPPER,
-        // One model with both segments.
-        JointModel::CartilageTies => NODES_AT_4MM_BOTH,
-    };
-    let nodes = nodes_at_4 * (4.0 / h_mm).powi(3) * size.powi(3);
-    (MEASURED_BYTES * (nodes / MEASURED_NODES).powf(1.4)).max(2e8) as u64
-}
-
 impl SolveRequest {
-    /// Checks the request and builds the model and settings it runs. `kind` decides the rules
+    /// Checks the request and builds the model and settings it runs. `rule` decides the rules
     /// on angles (a solve needs some; a sweep defaults to the paper's).
-    pub fn plan(&self, kind: &JobKind, limits: &JobLimits) -> Result<Plan, RequestError> {
+    pub fn plan(&self, rule: AngleRule, limits: &JobLimits) -> Result<Plan, RequestError> {
         let base = ModelFile::default_model();
-        let angles = self.angles(kind, &base)?;
+        let angles = self.angles(rule, &base)?;
         let load = self.load.unwrap_or(crate::model::fe::REFERENCE_LOAD_N);
         if !(load.is_finite() && (0.0..=MAX_JOB_LOAD_N).contains(&load)) {
             return Err(out_of_range(
@@ -254,12 +224,12 @@ impl SolveRequest {
         })
     }
 
-    fn angles(&self, kind: &JobKind, base: &ModelFile) -> Result<Vec<f64>, RequestError> {
+    fn angles(&self, rule: AngleRule, base: &ModelFile) -> Result<Vec<f64>, RequestError> {
         let angles = match (&self.angle, &self.angles) {
             (Some(_), Some(_)) => return Err(malformed("angle", "give angle or angles, not both")),
             (Some(a), None) => vec![*a],
             (None, Some(list)) => list.clone(),
-            (None, None) if *kind == SWEEP => base.sweep.angles_deg.clone(),
+            (None, None) if rule == AngleRule::Sweep => base.sweep.angles_deg.clone(),
             (None, None) => return Err(malformed("angle", "angle or angles is required")),
         };
         let field = if self.angle.is_some() {
@@ -291,7 +261,7 @@ impl SolveRequest {
         if distinct.len() != angles.len() {
             return Err(out_of_range(field, "angles repeat"));
         }
-        if *kind == SWEEP && distinct.len() < MIN_SWEEP_ANGLES {
+        if rule == AngleRule::Sweep && distinct.len() < MIN_SWEEP_ANGLES {
             return Err(out_of_range(
                 field,
                 format!(
@@ -395,217 +365,3 @@ pub fn length_range_mm(default_length: f64) -> (f64, f64) {
         SCALE_RANGE.1 * default_length,
     )
 }
-
-/// What a `solve` job stores as its result: the sweep's rows and balance for the solved
-/// configuration(s), and the settings they came from.
-#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
-pub struct SolveResult {
-    /// One row per angle, load case and muscle, at the requested load (with gravity).
-    #[schema(value_type = Vec<Object>)]
-    pub rows: Vec<sweep::SweepRow>,
-    /// Statics, joint reaction, wrist displacement and peak von Mises per body of every solve.
-    #[schema(value_type = Vec<Object>)]
-    pub balance: Vec<sweep::SolveRecord>,
-    #[schema(value_type = Object)]
-    pub settings: SweepSettings,
-    #[schema(value_type = Object)]
-    pub mesh: sweep::MeshSummary,
-    pub model_hash: String,
-    /// Which configuration `result.vtu` holds.
-    #[schema(value_type = Object)]
-    pub vtu: Option<VtuConfiguration>,
-    #[schema(value_type = Object)]
-    pub timings: sweep::SweepTimings,
-}
-
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct VtuConfiguration {
-    pub angle_deg: f64,
-    pub load_case: MuscleGroup,
-}
-
-/// What a `sweep` job stores as its result.
-#[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
-pub struct SweepJobResult {
-    /// The id of the dataset it registered.
-    pub dataset: String,
-}
-
-/// The dataset id of a sweep job.
-pub fn dataset_id(job_id: &str) -> String {
-    format!("sweep-{}", &job_id[..job_id.len().min(8)])
-}
-
-/// Runs solve and sweep jobs on the FE engine.
-pub struct FeRunner {
-    pub limits: JobLimits,
-}
-
-impl JobRunner for FeRunner {
-    fn run(&self, job: &JobRecord, ctx: &JobContext) -> Result<JobOutput, JobFailure> {
-        let request: SolveRequest = serde_json::from_value(job.request.clone())
-            .map_err(|e| JobFailure::failed(format!("stored request does not parse: {e}")))?;
-        let plan = request
-            .plan(&job.kind, &self.limits)
-            .map_err(|e| JobFailure::failed(format!("request no longer valid: {e}")))?;
-        // The engine reports progress through a closure; an interruption (cancel, time limit,
-        // shutdown) is kept aside so the job ends in the state it asked for.
-        let interrupted: Mutex<Option<Interrupted>> = Mutex::new(None);
-        let progress = |stage: &str, fraction: f64| -> Result<(), String> {
-            ctx.step(stage, fraction).map_err(|why| {
-                let text = why.to_string();
-                *interrupted.lock().unwrap_or_else(|e| e.into_inner()) = Some(why);
-                text
-            })
-        };
-        let outcome =
-            sweep::run_with_field(&plan.file, &plan.settings, &progress, job.kind == SOLVE);
-        if let Some(why) = interrupted.lock().unwrap_or_else(|e| e.into_inner()).take() {
-            return Err(JobFailure::Interrupted(why));
-        }
-        let (result, field) = outcome.map_err(|e| JobFailure::from_error(&e))?;
-        ctx.step("storing", 1.0)?;
-        if job.kind == SWEEP {
-            sweep_output(&job.id, &result)
-        } else {
-            solve_output(result, field)
-        }
-    }
-}
-
-fn solve_output(result: SweepResult, field: Option<Vec<u8>>) -> Result<JobOutput, JobFailure> {
-    let vtu = result.solves.first().map(|s| VtuConfiguration {
-        angle_deg: s.angle_deg,
-        load_case: s.load_case,
-    });
-    let body = SolveResult {
-        rows: result.rows,
-        balance: result.solves,
-        settings: result.settings,
-        mesh: result.mesh,
-        model_hash: result.model_hash,
-        vtu,
-        timings: result.timings,
-    };
-    let value = serde_json::to_value(&body).map_err(|e| JobFailure::failed(e.to_string()))?;
-    let mut output = JobOutput::new(value);
-    if let Some(bytes) = field {
-        output = output.with_artifact(VTU_ARTIFACT, bytes);
-    }
-    Ok(output)
-}
-
-fn sweep_output(job_id: &str, result: &SweepResult) -> Result<JobOutput, JobFailure> {
-    let id = dataset_id(job_id);
-    // Fit now, so a sweep whose fits fail fails as a job rather than at registration.
-    dataset_from_sweep(&id, "job sweep", DatasetKind::Job, result)
-        .map_err(|e| JobFailure::from_error(&e))?;
-    let text = crate::dataset::fe::fixture_json(result).map_err(|e| JobFailure::from_error(&e))?;
-    let value = serde_json::to_value(SweepJobResult { dataset: id })
-        .map_err(|e| JobFailure::failed(e.to_string()))?;
-    Ok(JobOutput::new(value).with_artifact(SWEEP_ARTIFACT, text.into_bytes()))
-}
-
-/// Registers each finished sweep's dataset, and records job timings as metrics.
-pub struct FeHooks {
-    pub registry: Arc<DatasetRegistry>,
-}
-
-impl JobHooks for FeHooks {
-    fn on_success(&self, job: &JobRecord, output: &JobOutput) {
-        if job.kind != SWEEP {
-            return;
-        }
-        let Some((_, bytes)) = output
-            .artifacts
-            .iter()
-            .find(|(name, _)| name == SWEEP_ARTIFACT)
-        else {
-            tracing::error!(job = %job.id, "a sweep job finished without its sweep artifact");
-            return;
-        };
-        match register_sweep(&self.registry, &job.id, bytes) {
-            Ok(id) => tracing::info!(job = %job.id, dataset = %id, "sweep dataset registered"),
-            Err(e) => {
-                tracing::error!(job = %job.id, error = %e, "cannot register the sweep's dataset")
-            }
-        }
-    }
-
-    fn on_run_end(&self, job: &JobRecord, run: &RunSummary) {
-        let kind = job.kind.as_str().to_string();
-        metrics::histogram!("job_duration_seconds", "kind" => kind.clone())
-            .record(run.elapsed.as_secs_f64());
-        for (stage, time) in &run.stages {
-            metrics::histogram!("fe_stage_seconds", "kind" => kind.clone(), "stage" => stage.clone())
-                .record(time.as_secs_f64());
-        }
-    }
-}
-
-fn register_sweep(
-    registry: &DatasetRegistry,
-    job_id: &str,
-    bytes: &[u8],
-) -> Result<String, String> {
-    let fixture: crate::dataset::fe::FeFixture =
-        serde_json::from_slice(bytes).map_err(|e| e.to_string())?;
-    let id = dataset_id(job_id);
-    let title = format!("Sweep job {job_id}");
-    let dataset = dataset_from_sweep(&id, &title, DatasetKind::Job, &fixture.sweep)
-        .map_err(|e| e.to_string())?;
-    registry.insert(dataset);
-    Ok(id)
-}
-
-/// Start-up: registers the datasets of every sweep job that succeeded before (restarts lose no
-/// dataset). Returns how many were registered.
-pub fn register_finished_sweeps(queue: &JobQueue, registry: &DatasetRegistry) -> usize {
-    let jobs = match queue.succeeded(&SWEEP) {
-        Ok(jobs) => jobs,
-        Err(e) => {
-            tracing::error!(error = %e, "cannot list finished sweeps");
-            return 0;
-        }
-    };
-    let mut registered = 0;
-    for job in jobs.iter().filter(|j| j.state == JobState::Succeeded) {
-        match queue
-            .artifact(&job.id, SWEEP_ARTIFACT)
-            .map_err(|e| e.to_string())
-            .and_then(|bytes| register_sweep(registry, &job.id, &bytes))
-        {
-            Ok(_) => registered += 1,
-            Err(e) => tracing::error!(job = %job.id, error = %e, "cannot restore a sweep dataset"),
-        }
-    }
-    registered
-}
-
-/// Runs a solve in the foreground (the `solve` subcommand): the same engine and settings as a
-/// job, with a progress callback.
-pub fn solve_now(
-    request: &SolveRequest,
-    limits: &JobLimits,
-    progress: &dyn sweep::Progress,
-) -> Result<(SolveResult, Option<Vec<u8>>), String> {
-    let plan = request.plan(&SOLVE, limits).map_err(|e| e.to_string())?;
-    let (result, field) = sweep::run_with_field(&plan.file, &plan.settings, progress, true)
-        .map_err(|e| e.to_string())?;
-    let output = solve_output(result, field).map_err(|e| format!("{e:?}"))?;
-    let parsed: SolveResult = serde_json::from_value(output.result).map_err(|e| e.to_string())?;
-    let vtu = output
-        .artifacts
-        .into_iter()
-        .find(|(n, _)| n == VTU_ARTIFACT)
-        .map(|(_, b)| b);
-    Ok((parsed, vtu))
-}
-
-/// A job-store directory inside a data dir.
-pub fn jobs_dir(data_dir: &Path) -> std::path::PathBuf {
-    data_dir.join("jobs")
-}
-
-/// How long `?wait=` may block, at most.
-pub const MAX_WAIT: Duration = Duration::from_secs(60);

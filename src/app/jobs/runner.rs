@@ -1,0 +1,172 @@
+//! The jobs the application runs on the FE engine — one type per kind, each with its name, the
+//! rule its request's angles follow and what it stores — and [`FeRunner`], the [`JobRunner`]
+//! the worker pool calls, which finds a job's type by its kind name.
+//!
+//! One engine: a solve is a sweep over the requested angles and load cases at the requested
+//! load ([`sweep::run_with_field`]), so a `/solve` of the default model at a paper angle gives
+//! the `fe` dataset's forces exactly. Depends on `jobs`, `sweep`, the request rules and outputs
+//! beside it, and [`AppError`]; never on axum or tokio (runners run on the worker pool's
+//! threads).
+
+use std::sync::Mutex;
+
+use crate::app::error::AppError;
+use crate::app::jobs::output::{solve_output, solve_result, sweep_output, SolveResult};
+use crate::app::jobs::request::{AngleRule, JobLimits, SolveRequest};
+use crate::jobs::{
+    Interrupted, JobContext, JobFailure, JobKind, JobOutput, JobRecord, JobRunner, NewJob,
+};
+use crate::sweep::{self, SweepResult};
+
+/// One kind of FE job.
+pub trait FeJob: Send + Sync {
+    /// The kind name stored with every job of this type and shown by the API.
+    fn name(&self) -> &'static str;
+    /// How its requests read `angle` and `angles`.
+    fn angle_rule(&self) -> AngleRule;
+    /// Whether the engine also writes the field of the first configuration.
+    fn keeps_field(&self) -> bool;
+    /// What the job stores once the engine has run.
+    fn output(
+        &self,
+        job_id: &str,
+        result: SweepResult,
+        field: Option<Vec<u8>>,
+    ) -> Result<JobOutput, JobFailure>;
+
+    fn kind(&self) -> JobKind {
+        JobKind::new(self.name())
+    }
+
+    /// The job to queue for `request`, once it is known to run within `limits`. The stored
+    /// request is the parsed one re-serialised, so two bodies that differ only in spacing or
+    /// key order are the same request for idempotency.
+    fn new_job(&self, request: &SolveRequest, limits: &JobLimits) -> Result<NewJob, AppError> {
+        request.plan(self.angle_rule(), limits)?;
+        let value = serde_json::to_value(request).map_err(AppError::internal)?;
+        Ok(NewJob::new(self.kind(), value))
+    }
+}
+
+/// `POST /solve`: one or more configurations, their rows and balance, and the first one's field.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct SolveJob;
+
+impl SolveJob {
+    pub const NAME: &'static str = "solve";
+}
+
+impl FeJob for SolveJob {
+    fn name(&self) -> &'static str {
+        Self::NAME
+    }
+
+    fn angle_rule(&self) -> AngleRule {
+        AngleRule::Given
+    }
+
+    fn keeps_field(&self) -> bool {
+        true
+    }
+
+    fn output(
+        &self,
+        _job_id: &str,
+        result: SweepResult,
+        field: Option<Vec<u8>>,
+    ) -> Result<JobOutput, JobFailure> {
+        solve_output(result, field)
+    }
+}
+
+/// `POST /sweeps`: a full sweep that becomes a dataset.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct SweepJob;
+
+impl SweepJob {
+    pub const NAME: &'static str = "sweep";
+}
+
+impl FeJob for SweepJob {
+    fn name(&self) -> &'static str {
+        Self::NAME
+    }
+
+    fn angle_rule(&self) -> AngleRule {
+        AngleRule::Sweep
+    }
+
+    fn keeps_field(&self) -> bool {
+        false
+    }
+
+    fn output(
+        &self,
+        job_id: &str,
+        result: SweepResult,
+        _field: Option<Vec<u8>>,
+    ) -> Result<JobOutput, JobFailure> {
+        sweep_output(job_id, &result)
+    }
+}
+
+/// Every kind of job the application runs.
+pub const FE_JOBS: [&dyn FeJob; 2] = [&SolveJob, &SweepJob];
+
+/// The kind names of [`FE_JOBS`] (the `kind` filter of the job list accepts these).
+pub fn kind_names() -> Vec<&'static str> {
+    FE_JOBS.iter().map(|job| job.name()).collect()
+}
+
+/// The job type of a kind, if the application has one.
+pub fn fe_job(kind: &JobKind) -> Option<&'static dyn FeJob> {
+    FE_JOBS.into_iter().find(|job| job.name() == kind.as_str())
+}
+
+/// Runs every kind of [`FE_JOBS`] on the FE engine.
+pub struct FeRunner {
+    pub limits: JobLimits,
+}
+
+impl JobRunner for FeRunner {
+    fn run(&self, job: &JobRecord, ctx: &JobContext) -> Result<JobOutput, JobFailure> {
+        let fe_job = fe_job(&job.kind)
+            .ok_or_else(|| JobFailure::failed(format!("no runner for job kind '{}'", job.kind)))?;
+        let request: SolveRequest = serde_json::from_value(job.request.clone())
+            .map_err(|e| JobFailure::failed(format!("stored request does not parse: {e}")))?;
+        let plan = request
+            .plan(fe_job.angle_rule(), &self.limits)
+            .map_err(|e| JobFailure::failed(format!("request no longer valid: {e}")))?;
+        // The engine reports progress through a closure; an interruption (cancel, time limit,
+        // shutdown) is kept aside so the job ends in the state it asked for.
+        let interrupted: Mutex<Option<Interrupted>> = Mutex::new(None);
+        let progress = |stage: &str, fraction: f64| -> Result<(), String> {
+            ctx.step(stage, fraction).map_err(|why| {
+                let text = why.to_string();
+                *interrupted.lock().unwrap_or_else(|e| e.into_inner()) = Some(why);
+                text
+            })
+        };
+        let outcome =
+            sweep::run_with_field(&plan.file, &plan.settings, &progress, fe_job.keeps_field());
+        if let Some(why) = interrupted.lock().unwrap_or_else(|e| e.into_inner()).take() {
+            return Err(JobFailure::Interrupted(why));
+        }
+        let (result, field) = outcome.map_err(|e| JobFailure::from_error(&e))?;
+        ctx.step("storing", 1.0)?;
+        fe_job.output(&job.id, result, field)
+    }
+}
+
+/// Runs a solve in the foreground (the `solve` subcommand): the same rules, engine and result
+/// as a solve job, with a progress callback. Returns the result and the field.
+pub fn solve_now(
+    request: &SolveRequest,
+    limits: &JobLimits,
+    progress: &dyn sweep::Progress,
+) -> Result<(SolveResult, Option<Vec<u8>>), AppError> {
+    let plan = request.plan(SolveJob.angle_rule(), limits)?;
+    let (result, field) =
+        sweep::run_with_field(&plan.file, &plan.settings, progress, SolveJob.keeps_field())?;
+    Ok((solve_result(result), field))
+}

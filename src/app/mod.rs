@@ -1,0 +1,21 @@
+//! The application layer: every use case the two edges offer — the HTTP service (`http`) and the
+//! command line (`cli`) — written once, on typed inputs, so that an offline answer and an API
+//! answer cannot differ. The edges only read their text or flags into these inputs and render
+//! what comes back (problem+json and a status, or a message and an exit code).
+//!
+//! - [`effort`] — an effort question: [`effort::EffortInput`] → validated request → answer.
+//! - [`datasets`] — finding a dataset; its fitted coefficients.
+//! - [`jobs`] — the FE jobs: requests and their rules, one type per kind, the runner and hooks.
+//! - [`startup`] — the datasets a process starts with; finished sweeps after a restart.
+//! - [`error`] — [`AppError`], the kinds of refusal and failure the edges render.
+//!
+//! Depends on `jobs`, `dataset`, `sweep`, `model` and `muscles`; never on `http`, `cli`,
+//! `config`, axum, tokio or clap.
+
+pub mod datasets;
+pub mod effort;
+pub mod error;
+pub mod jobs;
+pub mod startup;
+
+pub use error::AppError;
