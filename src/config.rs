@@ -1,5 +1,7 @@
 //! Command-line and environment configuration (clap). Every flag of `serve` is also an
-//! environment variable `ELBOW_EFFORT_*`; `--help` lists both.
+//! environment variable `ELBOW_EFFORT_*`; `--help` lists both. An edge beside `cli`: clap types
+//! only, turned into the service's settings (`http::serve::ServiceSettings`, `HttpPolicy`) here
+//! and into the application's inputs by `cli`. Depends on `http` for those two types.
 
 use std::net::IpAddr;
 use std::path::PathBuf;
@@ -93,6 +95,21 @@ pub struct ServeConfig {
 }
 
 impl ServeConfig {
+    /// What the service runs with.
+    pub fn service_settings(&self) -> crate::http::serve::ServiceSettings {
+        crate::http::serve::ServiceSettings {
+            bind: self.bind,
+            port: self.port,
+            data_dir: self.data_dir.clone(),
+            workers: self.workers,
+            queue_capacity: self.queue_capacity,
+            job_time_limit: std::time::Duration::from_secs(self.job_time_limit_secs),
+            job_memory_gib: self.job_memory_gib,
+            shutdown_grace: std::time::Duration::from_secs(self.shutdown_grace_secs),
+            policy: self.http_policy(),
+        }
+    }
+
     pub fn http_policy(&self) -> crate::http::HttpPolicy {
         crate::http::HttpPolicy {
             request_timeout: std::time::Duration::from_secs(self.request_timeout_secs),

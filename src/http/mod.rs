@@ -1,15 +1,18 @@
 //! The HTTP service: the only module that imports axum.
 //!
-//! [`router`] builds the whole `Router` (no listener), so tests drive it with `oneshot` and
-//! `main` serves it. Routes and the OpenAPI document come from one table ([`api_router`]), so the
-//! spec cannot drift from what is served. Depends on `dataset` and `muscles`; never runs FE work
-//! on the async runtime.
+//! [`router`] builds the whole `Router` (no listener), so tests drive it with `oneshot`;
+//! [`serve::serve`] runs it with its job workers for `main`. Routes and the OpenAPI document come
+//! from one table ([`api_router`]), so the spec cannot drift from what is served. Handlers read
+//! HTTP into the application's inputs and render its answers and errors: the use cases are
+//! `app`'s. Depends on `app`, `jobs` (the queue it serves), `dataset`, `model` and `muscles` (the
+//! types it shows and documents); never runs FE work on the async runtime.
 
 pub mod error;
 pub mod json;
 pub mod middleware;
 pub mod params;
 pub mod routes;
+pub mod serve;
 pub mod state;
 pub mod telemetry;
 pub mod timeout;

@@ -1,0 +1,201 @@
+//! Running the service: open the job store, bind the socket, load the start-up datasets off the
+//! async runtime while `/healthz` already answers, start the job workers, serve until SIGTERM or
+//! Ctrl-C, then drain — in-flight requests within a grace period, running jobs back to the queue.
+//!
+//! Depends on `app` (start-up datasets, the FE runner and hooks), `jobs` (queue, workers) and
+//! the rest of `http`.
+
+use std::future::IntoFuture;
+use std::net::IpAddr;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Duration;
+
+use tokio::net::TcpListener;
+
+use crate::app::jobs::{FeHooks, FeRunner, JobLimits};
+use crate::app::startup::{jobs_dir, load_startup_datasets, register_finished_sweeps};
+use crate::app::AppError;
+use crate::dataset::DatasetRegistry;
+use crate::http::{router_with, AppState, HttpPolicy};
+use crate::jobs::{default_workers, JobError, JobQueue, PoolConfig, QueueConfig, WorkerPool};
+
+/// What `serve` is told (the command line and environment of `elbow-effort serve`).
+#[derive(Debug, Clone)]
+pub struct ServiceSettings {
+    pub bind: IpAddr,
+    pub port: u16,
+    /// Where the service keeps what it computes (caches, jobs).
+    pub data_dir: PathBuf,
+    /// Job worker threads; `None` for one per core minus one.
+    pub workers: Option<usize>,
+    pub queue_capacity: usize,
+    pub job_time_limit: Duration,
+    /// Memory one job may use, GiB.
+    pub job_memory_gib: f64,
+    /// How long in-flight requests may still take after the stop signal.
+    pub shutdown_grace: Duration,
+    pub policy: HttpPolicy,
+}
+
+/// Why the service could not start, or stopped abnormally.
+#[derive(Debug, thiserror::Error)]
+pub enum ServeError {
+    #[error("cannot create data dir {}: {source}", path.display())]
+    DataDir {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("cannot open the job store: {0}")]
+    JobStore(#[source] JobError),
+    #[error("cannot listen on {bind}:{port}: {source}")]
+    Listen {
+        bind: IpAddr,
+        port: u16,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("cannot start the job workers: {0}")]
+    Workers(#[source] JobError),
+    #[error("dataset loader crashed: {0}")]
+    LoaderCrashed(#[source] tokio::task::JoinError),
+    #[error("cannot load the start-up datasets: {0}")]
+    Datasets(#[source] AppError),
+    /// The runtime, the socket or the server failed.
+    #[error(transparent)]
+    Io(#[from] std::io::Error),
+    /// A task of the service panicked or was cancelled.
+    #[error(transparent)]
+    Task(#[from] tokio::task::JoinError),
+}
+
+/// Runs the service on a new tokio runtime until it is stopped.
+pub fn serve(settings: ServiceSettings) -> Result<(), ServeError> {
+    std::fs::create_dir_all(&settings.data_dir).map_err(|source| ServeError::DataDir {
+        path: settings.data_dir.clone(),
+        source,
+    })?;
+    let runtime = tokio::runtime::Runtime::new()?;
+    runtime.block_on(run_service(settings))
+}
+
+async fn run_service(settings: ServiceSettings) -> Result<(), ServeError> {
+    let registry = Arc::new(DatasetRegistry::new());
+    let limits = JobLimits {
+        memory_bytes: (settings.job_memory_gib.max(0.1) * (1u64 << 30) as f64) as u64,
+    };
+    let queue = JobQueue::open_sqlite(
+        jobs_dir(&settings.data_dir),
+        QueueConfig {
+            capacity: settings.queue_capacity.max(1),
+            ..QueueConfig::default()
+        },
+    )
+    .map_err(ServeError::JobStore)?;
+    let recovery = queue.recovery().clone();
+    tracing::info!(?recovery, "job store open");
+    let state = AppState::new(Arc::clone(&registry)).with_jobs(queue.clone(), limits);
+    let listener = TcpListener::bind((settings.bind, settings.port))
+        .await
+        .map_err(|source| ServeError::Listen {
+            bind: settings.bind,
+            port: settings.port,
+            source,
+        })?;
+    let address = listener.local_addr()?;
+
+    // Datasets load off the async runtime; the socket answers /healthz meanwhile.
+    let loader_state = state.clone();
+    let data_dir = settings.data_dir.clone();
+    let loader_queue = queue.clone();
+    let loader = tokio::task::spawn_blocking(move || -> Result<(), AppError> {
+        load_startup_datasets(&loader_state.registry, &data_dir)?;
+        let restored = register_finished_sweeps(&loader_queue, &loader_state.registry);
+        if restored > 0 {
+            tracing::info!(restored, "sweep datasets of earlier jobs registered");
+        }
+        loader_state.mark_ready();
+        Ok(())
+    });
+    // FE work runs on the pool's own threads, never on the async runtime.
+    let pool = WorkerPool::start(
+        &queue,
+        Arc::new(FeRunner { limits }),
+        Arc::new(FeHooks {
+            registry: Arc::clone(&registry),
+        }),
+        PoolConfig {
+            workers: settings.workers.unwrap_or_else(default_workers).max(1),
+            time_limit: Some(settings.job_time_limit.max(Duration::from_secs(1))),
+            ..PoolConfig::default()
+        },
+    )
+    .map_err(ServeError::Workers)?;
+    tracing::info!(%address, data_dir = %settings.data_dir.display(), "listening on http://{address}");
+
+    // One signal, two listeners: the server stops accepting, and a deadline bounds how long
+    // in-flight requests may still take.
+    let (stop_tx, stop_rx) = tokio::sync::watch::channel(false);
+    tokio::spawn(async move {
+        shutdown_signal().await;
+        let _ = stop_tx.send(true);
+    });
+    let app = router_with(state, &settings.policy);
+    let mut server_stop = stop_rx.clone();
+    let server = axum::serve(listener, app).with_graceful_shutdown(async move {
+        let _ = server_stop.wait_for(|stop| *stop).await;
+    });
+    let mut server = tokio::spawn(server.into_future());
+
+    // A dataset that cannot be built is a broken installation: stop rather than serve unready.
+    loader
+        .await
+        .map_err(ServeError::LoaderCrashed)?
+        .map_err(ServeError::Datasets)?;
+    tracing::info!(datasets = ?registry.ids(), "ready");
+
+    let grace = settings.shutdown_grace;
+    let mut deadline_stop = stop_rx;
+    let deadline = async move {
+        let _ = deadline_stop.wait_for(|stop| *stop).await;
+        tokio::time::sleep(grace).await;
+    };
+    tokio::select! {
+        served = &mut server => {
+            served??;
+        }
+        _ = deadline => {
+            tracing::warn!(grace_secs = grace.as_secs(), "shutdown deadline passed with requests in flight; closing them");
+            server.abort();
+        }
+    }
+    // Running jobs stop at their next checkpoint and go back to the queue: nothing is lost.
+    let report = tokio::task::spawn_blocking(move || pool.shutdown(grace)).await?;
+    tracing::info!(requeued = ?report.requeued, still_running = ?report.still_running, "job workers stopped");
+    tracing::info!("stopped");
+    Ok(())
+}
+
+/// Resolves on Ctrl-C or SIGTERM (PID 1 in a container gets SIGTERM).
+async fn shutdown_signal() {
+    let ctrl_c = async {
+        let _ = tokio::signal::ctrl_c().await;
+    };
+    #[cfg(unix)]
+    let terminate = async {
+        match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
+            Ok(mut signal) => {
+                signal.recv().await;
+            }
+            Err(_) => std::future::pending::<()>().await,
+        }
+    };
+    #[cfg(not(unix))]
+    let terminate = std::future::pending::<()>();
+    tokio::select! {
+        _ = ctrl_c => {},
+        _ = terminate => {},
+    }
+    tracing::info!("shutdown signal received");
+}
