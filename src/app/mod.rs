@@ -7,15 +7,20 @@
 //! - [`datasets`] — finding a dataset; its fitted coefficients.
 //! - [`jobs`] — the FE jobs: requests and their rules, one type per kind, the runner and hooks.
 //! - [`startup`] — the datasets a process starts with; finished sweeps after a restart.
+//! - [`sweep`], [`compare`], [`verify`] — the offline sweep, the comparison with the paper's
+//!   Table 2, the FE verification manual.
 //! - [`error`] — [`AppError`], the kinds of refusal and failure the edges render.
 //!
-//! Depends on `jobs`, `dataset`, `sweep`, `model` and `muscles`; never on `http`, `cli`,
-//! `config`, axum, tokio or clap.
+//! Depends on `jobs`, `dataset`, `sweep`, `model`, `muscles` and the verification cases
+//! of `fem`; never on `http`, `cli`, `config`, axum, tokio or clap.
 
+pub mod compare;
 pub mod datasets;
 pub mod effort;
 pub mod error;
 pub mod jobs;
 pub mod startup;
+pub mod sweep;
+pub mod verify;
 
 pub use error::AppError;

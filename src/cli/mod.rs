@@ -1,0 +1,169 @@
+//! The offline subcommands: `effort`, `fit`, `sweep`, `compare`, `solve`, `verify` and
+//! `healthcheck`. Each maps its flags to the application's input, calls the same use case the
+//! HTTP handlers call — so an offline answer and an API answer cannot differ — and renders what
+//! comes back as text or JSON for stdout; a refusal is a [`CliError`] with its exit code.
+//!
+//! - [`render`] — the tables.
+//! - [`error`] — [`CliError`].
+//! - [`healthcheck`] — the shell-free probe of a running service.
+//!
+//! Depends on `config` (the clap types), `app` (every use case) and the answer types of
+//! `dataset`, `model`, `sweep` and `muscles`; never on `http`.
+
+pub mod error;
+pub mod healthcheck;
+pub mod render;
+
+use std::time::Duration;
+
+use crate::app::compare::{compare_with_paper, load_sweep};
+use crate::app::datasets::{coefficients_of, dataset};
+use crate::app::effort::{evaluate, parse_method, EffortInput};
+use crate::app::jobs::{solve_now, Direction, JobLimits, ModelOverrides, SolveRequest};
+use crate::app::startup::offline_registry;
+use crate::app::sweep::{plan_sweep, save_fixture, SweepCommand};
+use crate::app::verify::{render_report, run_verification};
+use crate::config::{
+    CompareArgs, EffortArgs, FitArgs, HealthcheckArgs, JointArg, SolveArgs, SweepArgs, VerifyArgs,
+};
+use crate::model::file::JointModel;
+
+pub use error::{CliError, UsageError};
+
+/// `elbow-effort effort …`: the answer `GET /effort` would give, as a table or as its JSON.
+pub fn effort(args: &EffortArgs) -> Result<String, CliError> {
+    let registry = offline_registry()?;
+    let input = EffortInput {
+        muscle: &args.muscle,
+        angle_deg: args.angle,
+        load_n: args.load,
+        mass_kg: args.mass_kg,
+        dataset: args.dataset.as_deref(),
+        method: parse_method(&args.method)?,
+        include_forearm: !args.no_forearm,
+        extrapolate: args.extrapolate,
+    };
+    let answer = evaluate(&registry, &input.validate()?)?;
+    if args.json {
+        return Ok(serde_json::to_string_pretty(&answer)?);
+    }
+    Ok(render::effort_table(answer))
+}
+
+/// `elbow-effort fit …`: Table 3's layout — coefficients, their 95% bounds beneath, SSE, R², RMSE.
+pub fn fit(args: &FitArgs) -> Result<String, CliError> {
+    let registry = offline_registry()?;
+    let dataset = dataset(&registry, Some(&args.dataset))?;
+    if args.json {
+        return Ok(serde_json::to_string_pretty(&coefficients_of(&dataset))?);
+    }
+    Ok(render::table3_layout(&dataset))
+}
+
+/// `elbow-effort sweep`: the FE sweep offline, with a progress bar on a terminal.
+pub fn sweep(args: &SweepArgs) -> Result<String, CliError> {
+    let command = SweepCommand {
+        model: args.model.as_deref(),
+        h_mm: args.h,
+        angles_deg: args.angles.clone(),
+        joint: args.joint.map(|joint| match joint {
+            JointArg::Hinge => JointModel::Hinge,
+            JointArg::CartilageTies => JointModel::CartilageTies,
+        }),
+    };
+    let plan = plan_sweep(&command)?;
+    let bar = progress_bar()?;
+    let result = plan.run(&|stage: &str, fraction: f64| show_progress(&bar, stage, fraction))?;
+    bar.finish_and_clear();
+    if let Some(out) = &args.out {
+        save_fixture(out, &result)?;
+    }
+    if args.json {
+        return Ok(serde_json::to_string_pretty(&result)?);
+    }
+    Ok(render::sweep_table(&result))
+}
+
+/// `elbow-effort compare`: our sweep beside the paper's Table 2 — force and length of the five
+/// muscles the paper reports at its 13 angles, with the differences — as a Markdown table.
+pub fn compare(args: &CompareArgs) -> Result<String, CliError> {
+    let sweep = load_sweep(args.sweep.as_deref())?;
+    Ok(render::comparison_markdown(&compare_with_paper(sweep)?))
+}
+
+/// `elbow-effort solve`: one FE solve in the foreground, as `POST /solve` would run it.
+pub fn solve(args: &SolveArgs) -> Result<String, CliError> {
+    let direction = match args.direction.as_str() {
+        "down" => Direction::Down,
+        "up" => Direction::Up,
+        "both" => Direction::Both,
+        other => return Err(UsageError::Direction(other.to_string()).into()),
+    };
+    let model: Option<ModelOverrides> = match &args.model {
+        Some(text) => Some(serde_json::from_str(text).map_err(UsageError::ModelOverrides)?),
+        None => None,
+    };
+    let request = SolveRequest {
+        angle: args.angle,
+        angles: args.angles.clone(),
+        load: Some(args.load),
+        direction: Some(direction),
+        h: args.h,
+        model,
+    };
+    let bar = progress_bar()?;
+    let (result, vtu) = solve_now(&request, &JobLimits::default(), &|stage: &str, fraction| {
+        show_progress(&bar, stage, fraction)
+    })?;
+    bar.finish_and_clear();
+    if let (Some(path), Some(bytes)) = (&args.vtu, vtu) {
+        std::fs::write(path, bytes).map_err(|source| CliError::Write {
+            path: path.clone(),
+            source,
+        })?;
+    }
+    if args.json {
+        return Ok(serde_json::to_string_pretty(&result)?);
+    }
+    Ok(render::solve_table(&result))
+}
+
+/// `elbow-effort verify`: the FE verification cases (the same functions the tests assert on);
+/// an error — so a non-zero exit — when any fails, with the report still printed.
+pub fn verify(args: &VerifyArgs) -> Result<String, CliError> {
+    let report = run_verification();
+    let text = if args.json {
+        serde_json::to_string_pretty(&report)?
+    } else {
+        render_report(&report)
+    };
+    if report.all_passed() {
+        Ok(text)
+    } else {
+        Err(CliError::VerificationFailed { report: text })
+    }
+}
+
+/// `elbow-effort healthcheck`: Ok when the service answers its health URL with 200.
+pub fn healthcheck(args: &HealthcheckArgs) -> Result<String, CliError> {
+    let url = args
+        .url
+        .clone()
+        .unwrap_or_else(|| format!("http://127.0.0.1:{}/healthz", args.port));
+    healthcheck::probe(&url, Duration::from_secs(args.timeout_secs.max(1)))?;
+    Ok(String::new())
+}
+
+fn progress_bar() -> Result<indicatif::ProgressBar, CliError> {
+    let bar = indicatif::ProgressBar::new(1000);
+    bar.set_style(indicatif::ProgressStyle::with_template(
+        "{spinner} [{elapsed_precise}] {bar:40} {percent:>3}% {msg}",
+    )?);
+    Ok(bar)
+}
+
+fn show_progress(bar: &indicatif::ProgressBar, stage: &str, fraction: f64) -> Result<(), String> {
+    bar.set_message(stage.to_string());
+    bar.set_position((fraction * 1000.0) as u64);
+    Ok(())
+}
