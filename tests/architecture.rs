@@ -93,7 +93,7 @@ fn the_domain_layers_point_down_only() {
             "crate::dataset",
             "crate::jobs",
             "crate::http",
-            "crate::fe_jobs",
+            "crate::app",
             "tokio",
         ],
     );
@@ -108,6 +108,8 @@ fn the_domain_layers_point_down_only() {
             "crate::fem",
             "crate::model",
             "crate::sweep",
+            "crate::dataset",
+            "crate::app",
             "crate::http",
             "tokio",
             "axum",
@@ -118,7 +120,10 @@ fn the_domain_layers_point_down_only() {
         "the job core must stay FE- and HTTP-agnostic:\n{}",
         found.join("\n")
     );
-    let found = offenders(&["fe_jobs", "dataset"], &["crate::http", "axum", "tokio"]);
+    let found = offenders(
+        &["app", "dataset"],
+        &["crate::http", "crate::cli", "axum", "tokio", "clap"],
+    );
     assert!(
         found.is_empty(),
         "no HTTP below http:\n{}",
@@ -129,7 +134,9 @@ fn the_domain_layers_point_down_only() {
 #[test]
 fn only_http_imports_axum() {
     let found = offenders(
-        &["dataset", "fit", "fem", "model", "sweep", "jobs", "muscles"],
+        &[
+            "app", "dataset", "fit", "fem", "model", "sweep", "jobs", "muscles",
+        ],
         &["axum"],
     );
     assert!(
@@ -142,7 +149,7 @@ fn only_http_imports_axum() {
 #[test]
 fn the_service_path_does_not_print() {
     let found = offenders(
-        &["http", "dataset", "jobs"],
+        &["http", "app", "dataset", "jobs"],
         &["println!", "eprintln!", "dbg!"],
     );
     assert!(
