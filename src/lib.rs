@@ -1,15 +1,27 @@
 //! elbow-effort: how much force each elbow muscle must develop to hold a load at the wrist.
 //!
-//! Crate map, in dependency order (each part uses only the parts before it; nothing points
-//! back — `tests/architecture.rs` enforces the numeric core's independence):
+//! Crate map, from the top down (each part uses only parts below it; nothing points back up, and
+//! no two files import each other, directly or through others — `tests/architecture.rs` checks
+//! the rule on the source):
 //!
-//! - `fem` — finite elements: tet10 solids, rods, RBE2, sparse Cholesky, recovery, VTK.
-//! - `model` — the elbow: bones, muscles, posing, the two load cases (uses `fem`).
-//! - `sweep` — angles × load cases → table of forces, lengths, moment arms (uses `model`).
-//! - [`fit`] — curves (Eq. 4), surfaces (Eq. 12) and their statistics (uses nothing above).
-//! - [`dataset`] — the paper's and FE datasets, the load model, effort queries (uses `fit`).
-//! - `jobs` — background FE re-solves (queue, store, workers).
-//! - [`http`] — the axum service: routes, problem+json errors, OpenAPI.
+//! - `main` (the binary) — wiring: parses the command line, starts tracing, runs a command.
+//! - [`cli`] — the offline subcommands: flags to the application's inputs, answers to text.
+//!   Beside it [`config`], the clap types and the service's settings.
+//! - [`http`] — the axum service: routes, problem+json errors, OpenAPI, middleware, metrics,
+//!   the serving loop; the only module that imports axum.
+//! - [`app`] — the application: every use case both edges offer (efforts, datasets, FE jobs,
+//!   start-up, the offline sweep, the comparison with the paper, verification), on typed inputs,
+//!   with one error type the edges render.
+//! - [`jobs`] — background jobs, generic: the persistent queue, its store, its workers; a kind is
+//!   a name and a request a payload it does not interpret.
+//! - [`dataset`] — the paper's and FE datasets, the load model, effort queries.
+//! - [`sweep`] — angles × load cases → table of forces, lengths, moment arms.
+//! - [`model`] — the elbow: bones, muscles, posing, the two load cases, on the FE engine.
+//! - the FE verification cases — closed-form checks of the engine, above it (today
+//!   `fem::verification`).
+//! - [`fem`] — finite elements: tet10 solids, rods, RBE2, sparse Cholesky, recovery, VTK.
+//! - [`fit`] and [`muscles`], at the bottom — curves (Eq. 4), surfaces (Eq. 12) and their
+//!   statistics; the seven muscles, their names, groups and Fmax.
 //!
 //! `fem` and `fit` are plain numerics: no HTTP, no async, no I/O beyond what a caller hands them.
 
