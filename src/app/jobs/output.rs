@@ -3,7 +3,7 @@
 //! the API serves.
 //!
 //! Depends on `sweep` (its result types), `dataset` (a sweep's fits are checked before it is
-//! stored) and `jobs` (the output a runner hands back).
+//! stored), `jobs` (the output a runner hands back) and `muscles`.
 
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;

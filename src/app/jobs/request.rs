@@ -4,7 +4,7 @@
 //! the same messages.
 //!
 //! Depends on `model` (the default model, its mesh-size rule), `sweep` (the settings a plan
-//! runs) and the memory estimate beside it; never on `jobs`, `http` or async.
+//! runs), `muscles` and the memory estimate beside it; never on `jobs`, `http` or async.
 
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;

@@ -3,15 +3,15 @@
 //! work itself runs on the job workers' own threads. The kinds, their request rules and what
 //! they store are `app::jobs`'; this file reads and writes HTTP.
 
+use std::borrow::Cow;
+use std::time::Duration;
+
 use axum::body::Bytes;
 use axum::extract::{Path, RawQuery, State};
 use axum::http::{header, HeaderMap, HeaderValue, StatusCode};
 use axum::response::{IntoResponse, Response};
 use axum::Json;
 use serde::Serialize;
-use std::borrow::Cow;
-use std::time::Duration;
-
 use utoipa::openapi::schema::{ObjectBuilder, Schema, Type};
 use utoipa::openapi::RefOr;
 use utoipa::{IntoParams, PartialSchema, ToSchema};
