@@ -6,120 +6,21 @@
 //! the humerus, F for the forearm bones). The default shapes are sized from docs/CONVENTIONS.md's
 //! landmarks (elbow centre, axis, attachments, radial styloid); `docs/MODEL.md` says how.
 //!
-//! Only geometry lives here: no mesh, no muscles. Depends on nalgebra and serde only.
+//! The primitives and shapes themselves are the model file's data ([`super::shape_spec`]); here
+//! is what they mean as geometry: each primitive's implicit function and bounds, and a body's
+//! compiled shape. [`Primitive`] is re-exported so that its type and its geometry are found in
+//! one place.
+//!
+//! Only geometry lives here: no mesh, no muscles. Depends on nalgebra and the shape specs only.
 
 use nalgebra::{Point3, Vector3};
-use serde::{Deserialize, Serialize};
 
-use super::error::ModelError;
-use super::file::{finite3, positive, unit3};
+pub use super::shape_spec::Primitive;
+use super::shape_spec::ShapeSpec;
 
-/// One implicit primitive, as written in the model file (`"kind": "sphere"`, …). Lengths mm.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum Primitive {
-    /// Ball of radius `radius_mm` about `centre`.
-    Sphere {
-        /// Centre.
-        centre: [f64; 3],
-        /// Radius.
-        radius_mm: f64,
-    },
-    /// Tapered capsule: the set of balls whose centre runs from `a` to `b` with a radius
-    /// varying linearly from `radius_a_mm` to `radius_b_mm` (a round cone; its implicit
-    /// function is exact for equal radii and close to a distance for small tapers).
-    Capsule {
-        /// First end.
-        a: [f64; 3],
-        /// Second end.
-        b: [f64; 3],
-        /// Radius at `a`.
-        radius_a_mm: f64,
-        /// Radius at `b`.
-        radius_b_mm: f64,
-    },
-    /// Finite circular cylinder with flat ends.
-    Cylinder {
-        /// Centre (mid-length on the axis).
-        centre: [f64; 3],
-        /// Unit axis.
-        axis: [f64; 3],
-        /// Radius.
-        radius_mm: f64,
-        /// Half of the length.
-        half_length_mm: f64,
-    },
-    /// Axis-aligned ellipsoid (in the body frame).
-    Ellipsoid {
-        /// Centre.
-        centre: [f64; 3],
-        /// Semi-axes along x, y, z.
-        radii_mm: [f64; 3],
-    },
-    /// Torus: a tube of radius `minor_radius_mm` around a circle of radius `major_radius_mm`
-    /// centred at `centre`, in the plane normal to `axis`.
-    Torus {
-        /// Centre of the ring.
-        centre: [f64; 3],
-        /// Unit normal of the ring's plane.
-        axis: [f64; 3],
-        /// Ring radius.
-        major_radius_mm: f64,
-        /// Tube radius.
-        minor_radius_mm: f64,
-    },
-}
+// The implicit function of a file primitive: the one place the spec's numbers become geometry.
 
 impl Primitive {
-    /// Checks finiteness, positive sizes and unit axes.
-    pub fn validate(&self, field: &str) -> Result<(), ModelError> {
-        match self {
-            Primitive::Sphere { centre, radius_mm } => {
-                finite3(&format!("{field}.centre"), *centre)?;
-                positive(&format!("{field}.radius_mm"), *radius_mm)
-            }
-            Primitive::Capsule {
-                a,
-                b,
-                radius_a_mm,
-                radius_b_mm,
-            } => {
-                finite3(&format!("{field}.a"), *a)?;
-                finite3(&format!("{field}.b"), *b)?;
-                positive(&format!("{field}.radius_a_mm"), *radius_a_mm)?;
-                positive(&format!("{field}.radius_b_mm"), *radius_b_mm)
-            }
-            Primitive::Cylinder {
-                centre,
-                axis,
-                radius_mm,
-                half_length_mm,
-            } => {
-                finite3(&format!("{field}.centre"), *centre)?;
-                unit3(&format!("{field}.axis"), *axis)?;
-                positive(&format!("{field}.radius_mm"), *radius_mm)?;
-                positive(&format!("{field}.half_length_mm"), *half_length_mm)
-            }
-            Primitive::Ellipsoid { centre, radii_mm } => {
-                finite3(&format!("{field}.centre"), *centre)?;
-                radii_mm
-                    .iter()
-                    .try_for_each(|&r| positive(&format!("{field}.radii_mm"), r))
-            }
-            Primitive::Torus {
-                centre,
-                axis,
-                major_radius_mm,
-                minor_radius_mm,
-            } => {
-                finite3(&format!("{field}.centre"), *centre)?;
-                unit3(&format!("{field}.axis"), *axis)?;
-                positive(&format!("{field}.major_radius_mm"), *major_radius_mm)?;
-                positive(&format!("{field}.minor_radius_mm"), *minor_radius_mm)
-            }
-        }
-    }
-
     /// The implicit function at `p`: < 0 inside, > 0 outside, ≈ distance near the surface.
     pub fn sdf(&self, p: Point3<f64>) -> f64 {
         match self {
@@ -241,7 +142,7 @@ pub struct BodyShape {
 
 impl BodyShape {
     /// Compiles a shape spec.
-    pub fn new(spec: &super::file::ShapeSpec, blend_mm: f64) -> Self {
+    pub fn new(spec: &ShapeSpec, blend_mm: f64) -> Self {
         Self {
             add: spec.add.clone(),
             subtract: spec.subtract.clone(),
@@ -279,64 +180,4 @@ impl BodyShape {
 /// φ of a union of region primitives (sharp), used for cartilage regions.
 pub fn union_sdf(prims: &[Primitive], p: Point3<f64>) -> f64 {
     prims.iter().map(|q| q.sdf(p)).fold(f64::INFINITY, f64::min)
-}
-
-impl Primitive {
-    /// The primitive scaled by `s` about point `c`: positions move to c + s·(p − c), lengths
-    /// and radii scale by s, axes stay (geometric similarity).
-    pub fn scaled_about(&self, c: [f64; 3], s: f64) -> Primitive {
-        if s == 1.0 {
-            return self.clone();
-        }
-        let at = |p: [f64; 3]| {
-            [
-                c[0] + s * (p[0] - c[0]),
-                c[1] + s * (p[1] - c[1]),
-                c[2] + s * (p[2] - c[2]),
-            ]
-        };
-        match *self {
-            Primitive::Sphere { centre, radius_mm } => Primitive::Sphere {
-                centre: at(centre),
-                radius_mm: s * radius_mm,
-            },
-            Primitive::Capsule {
-                a,
-                b,
-                radius_a_mm,
-                radius_b_mm,
-            } => Primitive::Capsule {
-                a: at(a),
-                b: at(b),
-                radius_a_mm: s * radius_a_mm,
-                radius_b_mm: s * radius_b_mm,
-            },
-            Primitive::Cylinder {
-                centre,
-                axis,
-                radius_mm,
-                half_length_mm,
-            } => Primitive::Cylinder {
-                centre: at(centre),
-                axis,
-                radius_mm: s * radius_mm,
-                half_length_mm: s * half_length_mm,
-            },
-            Primitive::Ellipsoid { centre, radii_mm } => Primitive::Ellipsoid {
-                centre: at(centre),
-                radii_mm: radii_mm.map(|r| s * r),
-            },
-            Primitive::Torus {
-                centre,
-                axis,
-                major_radius_mm,
-                minor_radius_mm,
-            } => Primitive::Torus {
-                centre: at(centre),
-                axis,
-                major_radius_mm: s * major_radius_mm,
-                minor_radius_mm: s * minor_radius_mm,
-            },
-        }
-    }
 }

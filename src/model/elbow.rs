@@ -12,19 +12,20 @@ use std::time::Instant;
 
 use nalgebra::Point3;
 
-use super::bones::{union_sdf, BodyShape, Primitive};
+use super::bones::{union_sdf, BodyShape};
 use super::error::ModelError;
 use super::file::{check_h, ModelFile, SegmentId};
 use super::mass::{scale_densities, MassScaling};
 use super::mesher::{
     connected_components, mesh_bodies, CartilageLayer, Implicit, MeshBody, Tet10Mesh, Tissue,
 };
-use super::muscle::Muscle;
 use super::nodesets::{
     body_parts, contact_pairs, insertion_area, nodes_above_y, nodes_within, surface_faces,
     surface_nodes, ContactPair, HingePoint, SurfaceFace,
 };
 use super::pose::{flexion_rad, Kinematics};
+use super::shape_spec::Primitive;
+use crate::muscles::Muscle;
 
 /// Union of region primitives as an implicit (cartilage regions).
 struct Region<'a>(&'a [Primitive]);

@@ -12,16 +12,25 @@
 //!
 //! Parsing is strict (`deny_unknown_fields`): a misspelt field is an error, not a silent default.
 //! [`ModelFile::parse`] = parse + [`ModelFile::validate`]; a [`ModelFile`] obtained that way is
-//! known to be usable by the rest of `model`. This module depends on nothing outside `model`.
+//! known to be usable by the rest of `model`.
+//!
+//! Depends on the shape specs it is made of ([`super::shape_spec`]), the number checks
+//! ([`super::validate`]), the compiled bone shapes ([`super::bones`], to check that attachments
+//! lie on their bodies), the model's errors, and the crate's muscle ids (`crate::muscles`).
+//! Everything that interprets the file (posing, muscle paths, meshing, the FE) sits above it.
 
 use std::collections::BTreeSet;
 
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
-use super::bones::{BodyShape, Primitive};
+use super::bones::BodyShape;
 use super::error::ModelError;
-use super::muscle::Muscle;
+use super::shape_spec::Primitive;
+pub use super::shape_spec::ShapeSpec;
+pub use super::validate::UNIT_TOLERANCE;
+use super::validate::{finite, finite3, poisson, positive, unit3};
+use crate::muscles::Muscle;
 
 /// The format version this build reads and writes.
 pub const FORMAT_VERSION: u32 = 1;
@@ -30,8 +39,6 @@ pub const FORMAT_VERSION: u32 = 1;
 pub const H_MIN_MM: f64 = 1.0;
 /// Largest mesh size the mesher accepts (mm). Above it the shafts (≈ 13–20 mm thick) vanish.
 pub const H_MAX_MM: f64 = 20.0;
-/// Tolerance on |axis| = 1 for direction vectors given in the file.
-pub const UNIT_TOLERANCE: f64 = 1e-3;
 
 /// The default model shipped with the crate (`fixtures/models/default.json`).
 pub const DEFAULT_MODEL_JSON: &str = include_str!("../../fixtures/models/default.json");
@@ -166,16 +173,6 @@ pub struct BodySpec {
     pub shape: ShapeSpec,
     /// Cartilage layer on the joint surfaces, if any.
     pub cartilage: Option<CartilageSpec>,
-}
-
-/// A shape: union of `add` primitives (smoothly blended), minus the union of `subtract`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ShapeSpec {
-    /// Primitives whose union is the body (at least one).
-    pub add: Vec<Primitive>,
-    /// Primitives carved out afterwards (e.g. the ulna's trochlear notch), sharp.
-    pub subtract: Vec<Primitive>,
 }
 
 /// The cartilage layer of a body: the outermost part of the body inside the `regions`.
@@ -356,8 +353,6 @@ impl ModelFile {
         serde_json::to_string_pretty(self).expect("a model always serializes")
     }
 
-    /// Canonical serialization: compact JSON in struct field order. Parsing a file and
-    /// re-serializing gives the same bytes whatever the file's whitespace or key order.
     /// Upper-arm length (shoulder = humerus-frame origin → elbow centre), mm.
     pub fn upper_arm_length_mm(&self) -> f64 {
         let c = self.frames.elbow_centre_h;
@@ -438,6 +433,8 @@ impl ModelFile {
         m
     }
 
+    /// Canonical serialization: compact JSON in struct field order. Parsing a file and
+    /// re-serializing gives the same bytes whatever the file's whitespace or key order.
     pub fn canonical_json(&self) -> String {
         serde_json::to_string(self).expect("a model always serializes")
     }
@@ -759,56 +756,6 @@ pub fn check_h(h_mm: f64) -> Result<(), ModelError> {
         });
     }
     Ok(())
-}
-
-pub(crate) fn finite(field: &str, v: f64) -> Result<(), ModelError> {
-    if v.is_finite() {
-        Ok(())
-    } else {
-        Err(ModelError::OutOfRange {
-            field: field.into(),
-            detail: format!("{v} is not finite"),
-        })
-    }
-}
-
-pub(crate) fn finite3(field: &str, v: [f64; 3]) -> Result<(), ModelError> {
-    v.iter().try_for_each(|&x| finite(field, x))
-}
-
-pub(crate) fn positive(field: &str, v: f64) -> Result<(), ModelError> {
-    finite(field, v)?;
-    if v > 0.0 {
-        Ok(())
-    } else {
-        Err(ModelError::NotPositive {
-            field: field.into(),
-            value: v,
-        })
-    }
-}
-
-pub(crate) fn unit3(field: &str, v: [f64; 3]) -> Result<(), ModelError> {
-    finite3(field, v)?;
-    let norm = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-    if (norm - 1.0).abs() > UNIT_TOLERANCE {
-        return Err(ModelError::BadAxis {
-            field: field.into(),
-            norm,
-        });
-    }
-    Ok(())
-}
-
-fn poisson(field: &str, v: f64) -> Result<(), ModelError> {
-    if v > -1.0 && v < 0.5 {
-        Ok(())
-    } else {
-        Err(ModelError::OutOfRange {
-            field: field.into(),
-            detail: format!("Poisson's ratio {v} is not in (-1, 0.5)"),
-        })
-    }
 }
 
 fn material(field: &str, m: &Material) -> Result<(), ModelError> {

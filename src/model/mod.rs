@@ -24,6 +24,8 @@ pub mod mesher;
 pub mod muscle;
 pub mod nodesets;
 pub mod pose;
+pub mod shape_spec;
+pub mod validate;
 pub mod wrap;
 
 pub use elbow::{ElbowMeshes, SegmentMesh};
