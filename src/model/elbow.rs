@@ -111,6 +111,44 @@ impl SegmentMesh {
     }
 }
 
+/// The humerus frame spider holds the shaft's bone nodes between these heights above the elbow
+/// centre, mm: above the epiphysis, below the muscles' humerus points' mean height.
+pub const HUMERUS_FRAME_BAND_MM: (f64, f64) = (80.0, 100.0);
+
+/// A forearm point that gets an RBE2 spider (an insertion or the wrist) and its candidate nodes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ForearmAttachment {
+    /// Spider name: `<muscle>_insertion` after the first muscle inserting here, or `wrist`.
+    pub name: String,
+    /// The point, forearm frame, mm.
+    pub point_f: [f64; 3],
+    /// The muscles inserting here, in file order (none for a wrist that no muscle shares).
+    pub muscles: Vec<Muscle>,
+    /// Candidate dependents: the bone surface nodes around the point (see
+    /// [`ElbowMeshes::insertion_nodes`] and [`ElbowMeshes::wrist_nodes`]).
+    pub nodes: Vec<usize>,
+}
+
+/// Everything the FE model attaches to on the two meshed segments, gathered in one place: the
+/// support, the humerus frame band, the forearm attachments and the hinge points. The FE builds
+/// its spiders from this value in the order given here, which fixes its node numbering.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SegmentInterfaces {
+    /// Upper-arm nodes the support fixes ([`ElbowMeshes::support_nodes`]).
+    pub support_nodes: Vec<usize>,
+    /// Humerus bone nodes (sorted) in the shaft band [`HUMERUS_FRAME_BAND_MM`] above the elbow
+    /// centre: the dependents of the humerus frame spider.
+    pub humerus_frame_band: Vec<usize>,
+    /// One attachment per distinct insertion point, in the file order of the first muscle
+    /// inserting there; then the wrist's own, unless a muscle inserts at the wrist point.
+    pub forearm_attachments: Vec<ForearmAttachment>,
+    /// Index in `forearm_attachments` of the one the wrist load goes to.
+    pub wrist: usize,
+    /// The two hinge points (medial, lateral) with the bone nodes of each side; the hinge
+    /// joint's spiders.
+    pub hinge_points: [HingePoint; 2],
+}
+
 /// Both meshed segments of a model at mesh size h.
 #[derive(Debug, Clone)]
 pub struct ElbowMeshes {
@@ -228,6 +266,63 @@ impl ElbowMeshes {
     /// Fixed nodes of the support (humerus nodes at or above `support.fixed_above_y_mm`).
     pub fn support_nodes(&self, model: &ModelFile) -> Vec<usize> {
         nodes_above_y(&self.upper_arm.mesh, model.support.fixed_above_y_mm)
+    }
+
+    /// Humerus bone nodes (sorted) between the heights [`HUMERUS_FRAME_BAND_MM`] above the
+    /// elbow centre: a cross-section of the shaft.
+    pub fn humerus_frame_band(&self) -> Vec<usize> {
+        let (lo, hi) = HUMERUS_FRAME_BAND_MM;
+        let y_c = self.kin.centre.y;
+        let nodes = &self.upper_arm.mesh.nodes;
+        self.upper_arm
+            .bone_nodes()
+            .into_iter()
+            .filter(|&n| (lo..=hi).contains(&(nodes[n][1] - y_c)))
+            .collect()
+    }
+
+    /// The forearm attachments: one per distinct insertion point (file order), then the
+    /// wrist's unless it sits on an insertion point; and the index of the wrist's.
+    fn forearm_attachments(&self, model: &ModelFile) -> (Vec<ForearmAttachment>, usize) {
+        let mut attachments: Vec<ForearmAttachment> = Vec::new();
+        for spec in &model.muscles {
+            let muscle = Muscle::from_id(&spec.id).expect("validated muscle id");
+            let point_f = spec.points.last().expect("validated path").at;
+            match attachments.iter_mut().find(|a| a.point_f == point_f) {
+                Some(shared) => shared.muscles.push(muscle),
+                None => attachments.push(ForearmAttachment {
+                    name: format!("{muscle}_insertion"),
+                    point_f,
+                    muscles: vec![muscle],
+                    nodes: self.insertion_nodes(model, muscle),
+                }),
+            }
+        }
+        let wrist = match attachments.iter().position(|a| a.point_f == model.wrist_f) {
+            Some(shared) => shared,
+            None => {
+                attachments.push(ForearmAttachment {
+                    name: "wrist".into(),
+                    point_f: model.wrist_f,
+                    muscles: Vec::new(),
+                    nodes: self.wrist_nodes(model),
+                });
+                attachments.len() - 1
+            }
+        };
+        (attachments, wrist)
+    }
+
+    /// Every node set the FE model attaches to, in one value (see [`SegmentInterfaces`]).
+    pub fn interfaces(&self, model: &ModelFile) -> SegmentInterfaces {
+        let (forearm_attachments, wrist) = self.forearm_attachments(model);
+        SegmentInterfaces {
+            support_nodes: self.support_nodes(model),
+            humerus_frame_band: self.humerus_frame_band(),
+            forearm_attachments,
+            wrist,
+            hinge_points: self.hinge_points(model),
+        }
     }
 }
 

@@ -28,7 +28,8 @@ use std::collections::BTreeMap;
 use nalgebra::{DMatrix, Point3, Rotation3, Vector3};
 use serde::Serialize;
 
-use super::elbow::{ElbowMeshes, SegmentMesh};
+pub use super::elbow::HUMERUS_FRAME_BAND_MM;
+use super::elbow::{ElbowMeshes, SegmentInterfaces, SegmentMesh};
 use super::error::ModelError;
 use super::file::{JointModel, ModelFile};
 use super::mesher::Tissue;
@@ -76,23 +77,98 @@ pub struct ElbowFe {
     pub joint: JointModel,
     pub upper: SegmentFe,
     pub forearm: SegmentFe,
-    /// Hinge spider nodes (medial, lateral) in `upper.fem` (hinge joint only).
+    /// The spiders' independent nodes in `upper.fem` and `forearm.fem`.
+    spiders: Spiders,
+}
+
+/// The independent nodes of the spiders that tie the segments to the rods, the load and the
+/// joint (indices in the segments' own FE models).
+#[derive(Debug, Clone)]
+struct Spiders {
+    /// Hinge spider nodes (medial, lateral) in the upper arm (hinge joint only).
     upper_hinges: Vec<usize>,
-    /// Hinge spider nodes (medial, lateral) in `forearm.fem` (hinge joint only).
+    /// Hinge spider nodes (medial, lateral) in the forearm (hinge joint only).
     forearm_hinges: Vec<usize>,
-    /// Insertion spider node of every muscle in `forearm.fem` (shared by muscles that share
+    /// Insertion spider node of every muscle in the forearm (shared by muscles that share
     /// an insertion point).
     insertion: BTreeMap<Muscle, usize>,
-    /// Wrist spider node in `forearm.fem` (where the load goes).
+    /// Wrist spider node in the forearm (where the load goes).
     wrist: usize,
-    /// The humerus frame node in `upper.fem`: independent node (with rotations) of a `123456`
-    /// spider on a shaft cross-section; the humerus ends of the rods follow it rigidly.
+    /// The humerus frame node in the upper arm: independent node (with rotations) of a
+    /// `123456` spider on a shaft cross-section; the humerus ends of the rods follow it rigidly.
     humerus_frame: usize,
 }
 
-/// The humerus frame spider holds the shaft's bone nodes between these heights above the elbow
-/// centre, mm: above the epiphysis, below the muscles' humerus points' mean height.
-pub const HUMERUS_FRAME_BAND_MM: (f64, f64) = (80.0, 100.0);
+impl Spiders {
+    /// Fixes the support and adds every spider of the segments' interfaces, in their order:
+    /// the humerus frame, the forearm attachments, then (hinge joint) each hinge point's upper
+    /// and forearm spiders. A node is the dependent of one spider only: each spider takes the
+    /// candidates that no earlier spider took.
+    fn attach(
+        upper: &mut fem::Model,
+        forearm: &mut fem::Model,
+        interfaces: &SegmentInterfaces,
+        kin: &Kinematics,
+        joint: JointModel,
+    ) -> Result<Self, ModelError> {
+        let mut upper_used = vec![false; upper.nodes.len()];
+        let mut forearm_used = vec![false; forearm.nodes.len()];
+        for &node in &interfaces.support_nodes {
+            upper.fix(node, fem::DofSet::TRANSLATIONS);
+        }
+        let humerus_frame =
+            add_humerus_frame(upper, &interfaces.humerus_frame_band, kin, &mut upper_used)?;
+
+        let mut insertion = BTreeMap::new();
+        let mut wrist = None;
+        for (k, area) in interfaces.forearm_attachments.iter().enumerate() {
+            let node = add_spider(
+                forearm,
+                &area.name,
+                area.point_f,
+                &area.nodes,
+                &mut forearm_used,
+            )?;
+            for &m in &area.muscles {
+                insertion.insert(m, node);
+            }
+            if k == interfaces.wrist {
+                wrist = Some(node);
+            }
+        }
+        let wrist = wrist.expect("the wrist is one of the forearm attachments");
+
+        let (mut upper_hinges, mut forearm_hinges) = (Vec::new(), Vec::new());
+        if joint == JointModel::Hinge {
+            for hinge in &interfaces.hinge_points {
+                let world = hinge.world;
+                let in_f = world - kin.centre;
+                let name = format!("hinge_{}", hinge.name);
+                upper_hinges.push(add_spider(
+                    upper,
+                    &name,
+                    [world.x, world.y, world.z],
+                    &hinge.humerus_nodes,
+                    &mut upper_used,
+                )?);
+                forearm_hinges.push(add_spider(
+                    forearm,
+                    &name,
+                    [in_f.x, in_f.y, in_f.z],
+                    &hinge.forearm_nodes,
+                    &mut forearm_used,
+                )?);
+            }
+        }
+        Ok(Self {
+            upper_hinges,
+            forearm_hinges,
+            insertion,
+            wrist,
+            humerus_frame,
+        })
+    }
+}
 
 /// Forces and statics of one solved pose and load case.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -171,74 +247,8 @@ impl ElbowFe {
         let muscles = MuscleSet::new(file);
         let mut upper = segment_fe(file, &meshes.upper_arm);
         let mut forearm = segment_fe(file, &meshes.forearm);
-        let mut upper_used = vec![false; upper.fem.nodes.len()];
-        let mut forearm_used = vec![false; forearm.fem.nodes.len()];
-
-        for node in meshes.support_nodes(file) {
-            upper.fem.fix(node, fem::DofSet::TRANSLATIONS);
-        }
-        let humerus_frame =
-            add_humerus_frame(&mut upper.fem, &meshes.upper_arm, &kin, &mut upper_used)?;
-
-        let mut insertion = BTreeMap::new();
-        let mut spider_at: Vec<([f64; 3], usize)> = Vec::new();
-        for m in muscles.ids() {
-            let spec = file.muscle(m).expect("the set comes from the file");
-            let point = spec.points.last().expect("validated path").at;
-            let node = match spider_at.iter().find(|(p, _)| *p == point) {
-                Some(&(_, node)) => node,
-                None => {
-                    let candidates = meshes.insertion_nodes(file, m);
-                    let name = format!("{m}_insertion");
-                    let node = add_spider(
-                        &mut forearm.fem,
-                        &name,
-                        point,
-                        &candidates,
-                        &mut forearm_used,
-                    )?;
-                    spider_at.push((point, node));
-                    node
-                }
-            };
-            insertion.insert(m, node);
-        }
-        let wrist = match spider_at.iter().find(|(p, _)| *p == file.wrist_f) {
-            Some(&(_, node)) => node,
-            None => {
-                let candidates = meshes.wrist_nodes(file);
-                add_spider(
-                    &mut forearm.fem,
-                    "wrist",
-                    file.wrist_f,
-                    &candidates,
-                    &mut forearm_used,
-                )?
-            }
-        };
-
-        let (mut upper_hinges, mut forearm_hinges) = (Vec::new(), Vec::new());
-        if joint == JointModel::Hinge {
-            for hinge in meshes.hinge_points(file) {
-                let world = hinge.world;
-                let in_f = world - kin.centre;
-                let name = format!("hinge_{}", hinge.name);
-                upper_hinges.push(add_spider(
-                    &mut upper.fem,
-                    &name,
-                    [world.x, world.y, world.z],
-                    &hinge.humerus_nodes,
-                    &mut upper_used,
-                )?);
-                forearm_hinges.push(add_spider(
-                    &mut forearm.fem,
-                    &name,
-                    [in_f.x, in_f.y, in_f.z],
-                    &hinge.forearm_nodes,
-                    &mut forearm_used,
-                )?);
-            }
-        }
+        let interfaces = meshes.interfaces(file);
+        let spiders = Spiders::attach(&mut upper.fem, &mut forearm.fem, &interfaces, &kin, joint)?;
         Ok(Self {
             file: file.clone(),
             meshes,
@@ -247,11 +257,7 @@ impl ElbowFe {
             joint,
             upper,
             forearm,
-            upper_hinges,
-            forearm_hinges,
-            insertion,
-            wrist,
-            humerus_frame,
+            spiders,
         })
     }
 
@@ -461,10 +467,15 @@ impl ElbowFe {
             let deps = r.dependents.iter().map(|d| d + offset).collect();
             // A forearm hinge spider hangs on the humerus hinge node itself: both sides share
             // one independent node, which makes a ball joint at each hinge point.
-            match self.forearm_hinges.iter().position(|&h| h == r.independent) {
+            match self
+                .spiders
+                .forearm_hinges
+                .iter()
+                .position(|&h| h == r.independent)
+            {
                 Some(i) => {
                     let name = format!("forearm_{}", r.name);
-                    model.add_rbe2(&name, self.upper_hinges[i], deps, r.dofs);
+                    model.add_rbe2(&name, self.spiders.upper_hinges[i], deps, r.dofs);
                     joint_rbe2s.push(name);
                 }
                 None => {
@@ -503,18 +514,23 @@ impl ElbowFe {
         for path in self.paths(aperture_deg, group) {
             let origin = model.add_node(arr(path.line_from.coords));
             origins.push(origin);
-            let spider = self.insertion[&path.id] + offset;
+            let spider = self.spiders.insertion[&path.id] + offset;
             let rod = model.add_rod(path.id.id(), [origin, spider], self.rod_section(&path));
             rods.push((path.id, rod));
         }
         // The humerus ends of the rods move rigidly with the humerus frame node.
         if !origins.is_empty() {
-            model.add_rbe2("muscle_origins", self.humerus_frame, origins, Rbe2Dofs::All);
+            model.add_rbe2(
+                "muscle_origins",
+                self.spiders.humerus_frame,
+                origins,
+                Rbe2Dofs::All,
+            );
         }
         FullModel {
             model,
             rods,
-            wrist: self.wrist + offset,
+            wrist: self.spiders.wrist + offset,
             forearm_offset: offset,
             joint_rbe2s,
         }
@@ -522,14 +538,14 @@ impl ElbowFe {
 
     /// Spider nodes of the hinge (forearm model), insertions and wrist: the forearm's interface.
     fn forearm_interface(&self) -> Vec<usize> {
-        let mut nodes: Vec<usize> = self.forearm_hinges.clone();
-        for &n in self.insertion.values() {
+        let mut nodes: Vec<usize> = self.spiders.forearm_hinges.clone();
+        for &n in self.spiders.insertion.values() {
             if !nodes.contains(&n) {
                 nodes.push(n);
             }
         }
-        if !nodes.contains(&self.wrist) {
-            nodes.push(self.wrist);
+        if !nodes.contains(&self.spiders.wrist) {
+            nodes.push(self.spiders.wrist);
         }
         nodes
     }
@@ -543,8 +559,8 @@ impl ElbowFe {
             ));
         }
         let g = self.gravity();
-        let mut upper_retained = self.upper_hinges.clone();
-        upper_retained.push(self.humerus_frame);
+        let mut upper_retained = self.spiders.upper_hinges.clone();
+        upper_retained.push(self.spiders.humerus_frame);
         let upper = fem::condense::condense(
             &self.upper.fem,
             &upper_retained,
@@ -632,7 +648,7 @@ impl CondensedElbow<'_> {
         let (mut k, mut f) = (DMatrix::<f64>::zeros(n, n), DMatrix::<f64>::zeros(n, 2));
         self.add_upper(&mut k, &mut f, frame);
         self.add_forearm(&mut k, &mut f, &rotation);
-        let wrist_slot = self.slot(elbow.wrist);
+        let wrist_slot = self.slot(elbow.spiders.wrist);
         let direction = load_direction(group);
         for i in 0..3 {
             f[(3 * wrist_slot + i, 1)] += direction[i];
@@ -640,12 +656,12 @@ impl CondensedElbow<'_> {
         // A rod pulls its forearm spider B toward its humerus point A, which moves with the
         // humerus frame W: F = k·(e·u_B − e·u_A), u_A = u_W + θ_W × (A − x_W). As a vector c
         // over the unknowns: e at B, −e at u_W, e × (A − x_W) at θ_W; stiffness k·c·cᵀ.
-        let x_w = Vector3::from(elbow.upper.fem.nodes[elbow.humerus_frame]);
+        let x_w = Vector3::from(elbow.upper.fem.nodes[elbow.spiders.humerus_frame]);
         let paths = elbow.paths(aperture_deg, group);
         let rods: Vec<(Vec<(usize, f64)>, f64)> = paths
             .iter()
             .map(|p| {
-                let b = self.slot(elbow.insertion[&p.id]);
+                let b = self.slot(elbow.spiders.insertion[&p.id]);
                 let e = (p.line_to - p.line_from).normalize();
                 let arm = e.cross(&(p.line_from.coords - x_w));
                 let mut c = Vec::with_capacity(9);
@@ -734,7 +750,7 @@ impl CondensedElbow<'_> {
                     [local.x, local.y, local.z]
                 })
                 .collect();
-            let n_hinge = 3 * elbow.upper_hinges.len();
+            let n_hinge = 3 * elbow.spiders.upper_hinges.len();
             let upper_retained = uc[..n_hinge].iter().chain(&uc[frame..]).copied().collect();
             let pose = CondensedPose {
                 aperture_deg,
@@ -750,7 +766,7 @@ impl CondensedElbow<'_> {
     /// The upper arm's condensed stiffness and gravity (world frame): its hinge rows land on
     /// the shared hinge slots, its frame-node rows on the last six unknowns.
     fn add_upper(&self, k: &mut DMatrix<f64>, f: &mut DMatrix<f64>, frame: usize) {
-        let n_hinge = 3 * self.elbow.upper_hinges.len();
+        let n_hinge = 3 * self.elbow.spiders.upper_hinges.len();
         let nu = n_hinge + 6;
         let place = |i: usize| {
             if i < n_hinge {
@@ -827,7 +843,7 @@ impl CondensedElbow<'_> {
             about: [c.x, c.y, c.z],
             ..Default::default()
         };
-        for (slot, &node) in elbow.forearm_hinges.iter().enumerate() {
+        for (slot, &node) in elbow.spiders.forearm_hinges.iter().enumerate() {
             debug_assert_eq!(self.interface[slot], node);
             // External force on the forearm at this node: K*u − f* (forearm frame), to world.
             let local = Vector3::from_fn(|i, _| {
@@ -941,7 +957,7 @@ impl CondensedElbow<'_> {
         let k = pose.upper_retained.len() - 6;
         let u_w = Vector3::from_column_slice(&pose.upper_retained[k..k + 3]);
         let theta = Vector3::from_column_slice(&pose.upper_retained[k + 3..k + 6]);
-        let x_w = Vector3::from(elbow.upper.fem.nodes[elbow.humerus_frame]);
+        let x_w = Vector3::from(elbow.upper.fem.nodes[elbow.spiders.humerus_frame]);
         for &(_, rod) in &full.rods {
             let origin = full.model.rods[rod].nodes[0];
             let x = Vector3::from(full.model.nodes[origin]);
@@ -1105,32 +1121,25 @@ fn segment_fe(file: &ModelFile, segment: &SegmentMesh) -> SegmentFe {
 }
 
 /// The humerus frame spider: a `123456` RBE2 whose independent node sits at the centroid of the
-/// humerus bone nodes in a shaft band [`HUMERUS_FRAME_BAND_MM`] above the elbow centre.
+/// not-yet-used nodes of the humerus shaft band ([`HUMERUS_FRAME_BAND_MM`] above the elbow
+/// centre).
 fn add_humerus_frame(
     model: &mut fem::Model,
-    upper: &SegmentMesh,
+    band: &[usize],
     kin: &Kinematics,
     used: &mut Vec<bool>,
 ) -> Result<usize, ModelError> {
-    let (lo, hi) = HUMERUS_FRAME_BAND_MM;
-    let y_c = kin.centre.y;
-    let band: Vec<usize> = upper
-        .bone_nodes()
-        .into_iter()
-        .filter(|&n| {
-            let dy = upper.mesh.nodes[n][1] - y_c;
-            (lo..=hi).contains(&dy) && !used[n]
-        })
-        .collect();
+    let band: Vec<usize> = band.iter().copied().filter(|&n| !used[n]).collect();
     if band.is_empty() {
+        let (lo, hi) = HUMERUS_FRAME_BAND_MM;
         return Err(ModelError::EmptySpider {
             spider: "humerus_frame".into(),
-            point: [kin.centre.x, y_c + 0.5 * (lo + hi), kin.centre.z],
+            point: [kin.centre.x, kin.centre.y + 0.5 * (lo + hi), kin.centre.z],
         });
     }
     let centroid = band
         .iter()
-        .map(|&n| Vector3::from(upper.mesh.nodes[n]))
+        .map(|&n| Vector3::from(model.nodes[n]))
         .sum::<Vector3<f64>>()
         / band.len() as f64;
     for &n in &band {
