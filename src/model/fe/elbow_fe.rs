@@ -1,0 +1,142 @@
+//! The meshed, equipped elbow ([`ElbowFe`]): both segments as FE models with their spiders,
+//! the muscle set and the kinematics, for one joint model. What a pose needs whichever way it
+//! is solved: the muscles and paths of a load case, the rod sections, gravity, the external
+//! moment, and the pose's result.
+//!
+//! Depends on the rest of `model` (file, meshes, muscles, posing) and on the segment FE models,
+//! spiders and result types of this folder; the solve strategies build on it.
+
+use nalgebra::{Point3, Vector3};
+
+use super::segment::{segment_fe, SegmentFe};
+use super::solution::{load_direction, Balance, MuscleForce, PoseSolution};
+use super::spiders::Spiders;
+use crate::fem::{self, RodSection};
+use crate::model::elbow::ElbowMeshes;
+use crate::model::error::ModelError;
+use crate::model::file::{JointModel, ModelFile};
+use crate::model::muscle::{Muscle, MuscleGroup, MusclePath, MuscleSet};
+use crate::model::pose::{flexion_rad, Kinematics};
+
+/// The meshed, equipped elbow for one joint model; poses are made from it.
+#[derive(Debug, Clone)]
+pub struct ElbowFe {
+    pub file: ModelFile,
+    pub meshes: ElbowMeshes,
+    pub kin: Kinematics,
+    pub muscles: MuscleSet,
+    pub joint: JointModel,
+    pub upper: SegmentFe,
+    pub forearm: SegmentFe,
+    /// The spiders' independent nodes in `upper.fem` and `forearm.fem`.
+    pub(super) spiders: Spiders,
+}
+
+fn p3(p: [f64; 3]) -> Point3<f64> {
+    Point3::from(p)
+}
+
+/// A vector as the `[f64; 3]` that `fem` takes.
+pub(super) fn arr(v: Vector3<f64>) -> [f64; 3] {
+    [v.x, v.y, v.z]
+}
+
+impl ElbowFe {
+    /// Meshes and equips the model at mesh size `h_mm` for `joint`.
+    pub fn build(file: &ModelFile, h_mm: f64, joint: JointModel) -> Result<Self, ModelError> {
+        let meshes = ElbowMeshes::build(file, h_mm)?;
+        let kin = Kinematics::new(file);
+        let muscles = MuscleSet::new(file);
+        let mut upper = segment_fe(file, &meshes.upper_arm);
+        let mut forearm = segment_fe(file, &meshes.forearm);
+        let interfaces = meshes.interfaces(file);
+        let spiders = Spiders::attach(&mut upper.fem, &mut forearm.fem, &interfaces, &kin, joint)?;
+        Ok(Self {
+            file: file.clone(),
+            meshes,
+            kin,
+            muscles,
+            joint,
+            upper,
+            forearm,
+            spiders,
+        })
+    }
+
+    /// The muscles of a load case that this model has.
+    pub fn group_muscles(&self, group: MuscleGroup) -> Vec<Muscle> {
+        self.muscles
+            .ids()
+            .into_iter()
+            .filter(|m| m.group() == group)
+            .collect()
+    }
+
+    /// Muscle paths at an aperture, for the muscles of `group`.
+    pub fn paths(&self, aperture_deg: f64, group: MuscleGroup) -> Vec<MusclePath> {
+        self.group_muscles(group)
+            .into_iter()
+            .filter_map(|m| self.muscles.path(m, aperture_deg))
+            .collect()
+    }
+
+    /// ROD section of a muscle: E and A from the file, stiffness length = whole path length.
+    pub(super) fn rod_section(&self, path: &MusclePath) -> RodSection {
+        RodSection {
+            youngs_modulus: self.file.rod.young_mpa,
+            area: self.file.rod.area_mm2,
+            stiffness_length: Some(path.length_mm),
+            tension_only: true,
+        }
+    }
+
+    /// World gravity vector, mm/s².
+    pub fn gravity(&self) -> Vector3<f64> {
+        Vector3::from(self.file.gravity_mm_s2)
+    }
+
+    /// The external moment (flexing positive, negated: what muscles and joint must supply) of
+    /// a wrist load `load_n` in `group`'s direction plus the forearm's weight, at an aperture.
+    pub fn external_moment_nmm(&self, aperture_deg: f64, group: MuscleGroup, load_n: f64) -> f64 {
+        let theta = flexion_rad(aperture_deg);
+        let a = self.kin.axis.into_inner();
+        let c = self.kin.centre;
+        let wrist = self.kin.forearm_to_world(p3(self.file.wrist_f), theta);
+        let com = self
+            .kin
+            .forearm_to_world(self.forearm.centre_of_mass, theta);
+        let weight = self.gravity() * (self.forearm.mass_kg * 1e-3);
+        let load = load_direction(group) * load_n;
+        let moment = a.dot(&((wrist - c).cross(&load))) + a.dot(&((com - c).cross(&weight)));
+        -moment
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn pose_solution(
+        &self,
+        aperture_deg: f64,
+        group: MuscleGroup,
+        load_n: f64,
+        muscles: Vec<MuscleForce>,
+        joint: fem::recover::Wrench,
+        wrist_displacement_mm: [f64; 3],
+        relative_residual: f64,
+    ) -> PoseSolution {
+        let a = self.kin.axis.into_inner();
+        let balance = Balance {
+            external_moment_nmm: self.external_moment_nmm(aperture_deg, group, load_n),
+            muscle_moment_nmm: muscles.iter().map(|m| m.force_n * m.moment_arm_mm).sum(),
+            joint_moment_nmm: a.dot(&Vector3::from(joint.moment)),
+        };
+        PoseSolution {
+            aperture_deg,
+            load_case: group,
+            load_n,
+            muscles,
+            balance,
+            joint_reaction_n: joint.force,
+            wrist_displacement_mm,
+            relative_residual,
+        }
+    }
+}

@@ -1,0 +1,49 @@
+//! The elbow as a finite-element model: both segments' tet10 meshes with Table 1 materials,
+//! RBE2 spiders at the insertions, the wrist and the joint, the muscles as RODs, the fixed
+//! proximal humerus, gravity and the wrist load — posed at any aperture, in either of the
+//! paper's two load cases (flexors with the load down, extensors with the load up).
+//!
+//! Two ways to solve one pose, one answer:
+//!
+//! - [`ElbowFe::solve_full`] assembles everything into one sparse model and solves it with
+//!   [`fem::System`] — the reference, and the only way for the paper's cartilage-tie joint,
+//!   whose tie pairs change with the pose.
+//! - [`CondensedElbow`] (hinge joint) condenses each segment once, in its own frame, onto its
+//!   interface nodes (hinge points, insertion spiders, wrist) — exact for linear statics (Guyan)
+//!   — so that every pose is a rotation of the forearm's condensed matrix plus a dense solve of a
+//!   few dozen unknowns. Full fields come back by [`CondensedElbow::recover_stresses`].
+//!   A test holds the two to the same rod forces.
+//!
+//! Modelling choices (docs/MODEL.md says why): every bone spider is an RBE2 `123` (force
+//! through the independent node, no moment, as the paper's); the humerus end of each ROD (where
+//! the muscle leaves the humerus or its wrap cylinder) moves rigidly with a humerus frame node,
+//! a `123456` spider on a shaft cross-section — so muscle and joint forces load the humerus as
+//! a self-balanced pair instead of bending it as a cantilever; the ROD's stiffness uses the
+//! whole path length, EA/L_path.
+//!
+//! Map, from the bottom up (each file uses only those above it in this list):
+//! - [`solution`] — what a solved pose reports ([`PoseSolution`]), the reference load and the
+//!   load directions.
+//! - [`segment`] — one meshed segment as an `fem::Model`; [`spiders`] — the spiders built from
+//!   the segments' interfaces ([`crate::model::elbow::SegmentInterfaces`]); [`vtu`] — ParaView
+//!   bytes.
+//! - [`elbow_fe`] — [`ElbowFe`], the equipped elbow both strategies start from.
+//! - [`full`] — the full strategy; [`condensed`] — the condensed strategy (hinge joint).
+//!
+//! This folder's files depend on the rest of `model`, on `fem` and on `crate::muscles`; never
+//! on HTTP, jobs, datasets or the sweep.
+
+pub mod condensed;
+pub mod elbow_fe;
+pub mod full;
+pub mod segment;
+pub mod solution;
+pub mod spiders;
+pub mod vtu;
+
+pub use crate::model::elbow::HUMERUS_FRAME_BAND_MM;
+pub use condensed::{CondensedElbow, CondensedPose};
+pub use elbow_fe::ElbowFe;
+pub use full::{FullModel, FullPose};
+pub use segment::SegmentFe;
+pub use solution::{load_direction, Balance, MuscleForce, PoseSolution, REFERENCE_LOAD_N};
