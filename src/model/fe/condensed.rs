@@ -14,17 +14,13 @@ use nalgebra::{DMatrix, Rotation3, Vector3};
 use super::elbow_fe::{arr, ElbowFe};
 use super::segment::SegmentFe;
 use super::solution::{load_direction, muscle_forces, PoseSolution};
+use super::tension::{solve_tension_only, RodSolve, TensionOnly};
 use super::vtu::vtu_bytes;
 use crate::fem;
 use crate::model::error::ModelError;
 use crate::model::file::JointModel;
 use crate::model::muscle::MuscleGroup;
 use crate::model::pose::flexion_rad;
-
-/// A pivot L_ii² below this fraction of K_ii marks a mechanism (as in `fem::SolverOptions`).
-const PIVOT_TOLERANCE: f64 = 1e-10;
-/// A dense pose solve whose relative residual exceeds this is ill-posed (as in the fem solver).
-const RESIDUAL_LIMIT: f64 = 1e-6;
 
 impl ElbowFe {
     /// Spider nodes of the hinge (forearm model), insertions and wrist: the forearm's interface.
@@ -74,7 +70,83 @@ impl ElbowFe {
             upper,
             forearm,
             interface,
+            options: opts,
         })
+    }
+}
+
+/// A rod of the dense pose system: its coefficients over the unknowns (c, as (index, value))
+/// and its axial stiffness EA/L_path.
+type DenseRod = (Vec<(usize, f64)>, f64);
+
+/// The dense pose system as the tension-only loop solves it: the segments' condensed stiffness
+/// and loads without the rods, to which the active rods are added for each solve.
+struct DensePose<'a> {
+    k: &'a DMatrix<f64>,
+    f: &'a DMatrix<f64>,
+    rods: &'a [DenseRod],
+    options: &'a fem::SolverOptions,
+    aperture_deg: f64,
+    group: MuscleGroup,
+}
+
+/// One dense solve: both load cases' unknowns (columns) and the relative residual.
+struct DenseSolve {
+    u: DMatrix<f64>,
+    residual: f64,
+}
+
+impl RodSolve for DensePose<'_> {
+    type Solved = DenseSolve;
+
+    fn solve(&mut self, off: &[bool]) -> Result<DenseSolve, ModelError> {
+        let (k, f, n) = (self.k, self.f, self.k.nrows());
+        let mut kk = k.clone();
+        for ((c, s), off) in self.rods.iter().zip(off) {
+            if *off {
+                continue;
+            }
+            for &(a, ca) in c {
+                for &(b, cb) in c {
+                    kk[(a, b)] += s * ca * cb;
+                }
+            }
+        }
+        let (aperture_deg, group) = (self.aperture_deg, self.group);
+        let mechanism = || {
+            ModelError::from(fem::FemError::InvalidModel(format!(
+                "the elbow at {aperture_deg}° is a mechanism: nothing holds the forearm about the hinge (every muscle of the {group} slack?)"
+            )))
+        };
+        // The hinge leaves the rotation about its axis to the muscles alone.
+        if off.iter().all(|&off| off) {
+            return Err(mechanism());
+        }
+        let chol = kk.clone().cholesky().ok_or_else(mechanism)?;
+        // A pivot that lost all but `pivot_tolerance` of its diagonal is a zero-stiffness
+        // direction left positive only by round-off (the fem solver's criterion, and its value).
+        let l = chol.l_dirty();
+        let pivot_tolerance = self.options.pivot_tolerance;
+        if (0..n).any(|i| l[(i, i)] * l[(i, i)] < pivot_tolerance * kk[(i, i)].abs()) {
+            return Err(mechanism());
+        }
+        let u = chol.solve(f);
+        let residual = (&kk * &u - f).norm() / f.norm().max(1e-300);
+        if residual > self.options.residual_limit {
+            return Err(mechanism());
+        }
+        Ok(DenseSolve { u, residual })
+    }
+
+    fn rod_force(&self, solved: &DenseSolve, rod: usize) -> (f64, f64) {
+        let (c, s) = &self.rods[rod];
+        let force = |col: usize| {
+            s * c
+                .iter()
+                .map(|&(a, ca)| ca * solved.u[(a, col)])
+                .sum::<f64>()
+        };
+        (force(0), force(1))
     }
 }
 
@@ -85,6 +157,9 @@ pub struct CondensedElbow<'a> {
     forearm: fem::condense::Condensed,
     /// Forearm interface nodes (hinges first, in the order of `upper`'s retained hinges).
     interface: Vec<usize>,
+    /// The options the segments were condensed with; a pose's dense solve applies their
+    /// mechanism and residual criteria too.
+    options: fem::SolverOptions,
 }
 
 /// Displacements of a solved condensed pose, for recovering full fields.
@@ -129,7 +204,7 @@ impl CondensedElbow<'_> {
         // over the unknowns: e at B, −e at u_W, e × (A − x_W) at θ_W; stiffness k·c·cᵀ.
         let x_w = Vector3::from(elbow.upper.fem.nodes[elbow.spiders.humerus_frame]);
         let paths = elbow.paths(aperture_deg, group);
-        let rods: Vec<(Vec<(usize, f64)>, f64)> = paths
+        let rods: Vec<DenseRod> = paths
             .iter()
             .map(|p| {
                 let b = self.slot(elbow.spiders.insertion[&p.id]);
@@ -145,93 +220,53 @@ impl CondensedElbow<'_> {
                 (c, stiffness)
             })
             .collect();
-        let mut slack = vec![false; paths.len()];
-        loop {
-            let mut kk = k.clone();
-            for ((c, s), off) in rods.iter().zip(&slack) {
-                if *off {
-                    continue;
-                }
-                for &(a, ca) in c {
-                    for &(b, cb) in c {
-                        kk[(a, b)] += s * ca * cb;
-                    }
-                }
-            }
-            let mechanism = || {
-                ModelError::from(fem::FemError::InvalidModel(format!(
-                    "the elbow at {aperture_deg}° is a mechanism: nothing holds the forearm about the hinge (every muscle of the {group} slack?)"
-                )))
-            };
-            // The hinge leaves the rotation about its axis to the muscles alone.
-            if slack.iter().all(|&off| off) {
-                return Err(mechanism());
-            }
-            let chol = kk.clone().cholesky().ok_or_else(mechanism)?;
-            // A pivot that lost all but 1e-10 of its diagonal is a zero-stiffness direction
-            // left positive only by round-off (the fem solver's criterion too).
-            let l = chol.l_dirty();
-            if (0..n).any(|i| l[(i, i)] * l[(i, i)] < PIVOT_TOLERANCE * kk[(i, i)].abs()) {
-                return Err(mechanism());
-            }
-            let u = chol.solve(&f);
-            let residual = (&kk * &u - &f).norm() / f.norm().max(1e-300);
-            if residual > RESIDUAL_LIMIT {
-                return Err(mechanism());
-            }
-            let force = |i: usize, col: usize| -> f64 {
-                if slack[i] {
-                    return 0.0;
-                }
-                let (c, s) = &rods[i];
-                s * c.iter().map(|&(a, ca)| ca * u[(a, col)]).sum::<f64>()
-            };
-            let combined: Vec<f64> = (0..paths.len())
-                .map(|i| force(i, 0) + load_n * force(i, 1))
-                .collect();
-            // Tension only: switch the most compressed active muscle off and re-solve.
-            let worst = (0..paths.len())
-                .filter(|&i| !slack[i] && combined[i] < -1e-9)
-                .min_by(|&a, &b| combined[a].total_cmp(&combined[b]));
-            if let Some(i) = worst {
-                slack[i] = true;
-                continue;
-            }
-            let muscles = muscle_forces(&paths, &slack, |i| (force(i, 0), force(i, 1)), load_n);
-            let uc: Vec<f64> = (0..n).map(|i| u[(i, 0)] + load_n * u[(i, 1)]).collect();
-            let joint = self.hinge_reaction(&uc, &rotation);
-            let wrist_u = [
-                uc[3 * wrist_slot],
-                uc[3 * wrist_slot + 1],
-                uc[3 * wrist_slot + 2],
-            ];
-            let solution = elbow.pose_solution(
-                aperture_deg,
-                group,
-                load_n,
-                muscles,
-                joint,
-                wrist_u,
-                residual,
-            );
-            let forearm_retained: Vec<f64> = (0..n_f)
-                .flat_map(|a| {
-                    let local =
-                        rotation.inverse() * Vector3::new(uc[3 * a], uc[3 * a + 1], uc[3 * a + 2]);
-                    [local.x, local.y, local.z]
-                })
-                .collect();
-            let n_hinge = 3 * elbow.spiders.upper_hinges.len();
-            let upper_retained = uc[..n_hinge].iter().chain(&uc[frame..]).copied().collect();
-            let pose = CondensedPose {
-                aperture_deg,
-                load_case: group,
-                load_n,
-                upper_retained,
-                forearm_retained,
-            };
-            return Ok((solution, pose));
-        }
+        let mut dense = DensePose {
+            k: &k,
+            f: &f,
+            rods: &rods,
+            options: &self.options,
+            aperture_deg,
+            group,
+        };
+        let TensionOnly {
+            solved: DenseSolve { u, residual },
+            slack,
+            forces,
+        } = solve_tension_only(&mut dense, paths.len(), load_n)?;
+        let muscles = muscle_forces(&paths, &slack, |i| forces[i], load_n);
+        let uc: Vec<f64> = (0..n).map(|i| u[(i, 0)] + load_n * u[(i, 1)]).collect();
+        let joint = self.hinge_reaction(&uc, &rotation);
+        let wrist_u = [
+            uc[3 * wrist_slot],
+            uc[3 * wrist_slot + 1],
+            uc[3 * wrist_slot + 2],
+        ];
+        let solution = elbow.pose_solution(
+            aperture_deg,
+            group,
+            load_n,
+            muscles,
+            joint,
+            wrist_u,
+            residual,
+        );
+        let forearm_retained: Vec<f64> = (0..n_f)
+            .flat_map(|a| {
+                let local =
+                    rotation.inverse() * Vector3::new(uc[3 * a], uc[3 * a + 1], uc[3 * a + 2]);
+                [local.x, local.y, local.z]
+            })
+            .collect();
+        let n_hinge = 3 * elbow.spiders.upper_hinges.len();
+        let upper_retained = uc[..n_hinge].iter().chain(&uc[frame..]).copied().collect();
+        let pose = CondensedPose {
+            aperture_deg,
+            load_case: group,
+            load_n,
+            upper_retained,
+            forearm_retained,
+        };
+        Ok((solution, pose))
     }
 
     /// The upper arm's condensed stiffness and gravity (world frame): its hinge rows land on

@@ -7,6 +7,7 @@
 
 use super::elbow_fe::{arr, ElbowFe};
 use super::solution::{load_direction, muscle_forces, PoseSolution};
+use super::tension::{solve_tension_only, RodSolve, TensionOnly};
 use super::vtu::vtu_bytes;
 use crate::fem::{self, Rbe2Dofs};
 use crate::model::error::ModelError;
@@ -31,61 +32,52 @@ impl ElbowFe {
         ];
         let mut system = fem::System::new(&full.model, opts)?;
         let paths = self.paths(aperture_deg, group);
-        let mut slack = vec![false; paths.len()];
-        loop {
-            let sols = system.solve(&full.model, &cases)?;
-            let g = fem::recover::rod_forces(&full.model, &sols[0]);
-            let u = fem::recover::rod_forces(&full.model, &sols[1]);
-            let combined: Vec<f64> = (0..paths.len())
-                .map(|i| g[i].force + load_n * u[i].force)
-                .collect();
-            // Tension only: switch the most compressed active muscle off and re-solve.
-            let worst = (0..paths.len())
-                .filter(|&i| !slack[i] && combined[i] < -1e-9)
-                .min_by(|&a, &b| combined[a].total_cmp(&combined[b]));
-            if let Some(i) = worst {
-                slack[i] = true;
-                full.model.rods[i].enabled = false;
-                system.update(&full.model)?;
-                continue;
-            }
-            let residual = sols.iter().map(|s| s.relative_residual).fold(0.0, f64::max);
-            let combined_u: Vec<f64> = sols[0]
-                .u
-                .iter()
-                .zip(&sols[1].u)
-                .map(|(a, b)| a + load_n * b)
-                .collect();
-            let joint = self.full_joint_reaction(&full, &system, &cases, &sols, load_n)?;
-            let muscles = muscle_forces(&paths, &slack, |i| (g[i].force, u[i].force), load_n);
-            let wrist_u = [
-                combined_u[3 * full.wrist],
-                combined_u[3 * full.wrist + 1],
-                combined_u[3 * full.wrist + 2],
-            ];
-            let solution = self.pose_solution(
-                aperture_deg,
-                group,
-                load_n,
-                muscles,
-                joint,
-                wrist_u,
-                residual,
-            );
-            let combined_solution = fem::Solution {
-                load_case: format!("{group}_{load_n}N_and_gravity"),
-                u: combined_u,
-                relative_residual: residual,
-            };
-            return Ok((
-                solution,
-                FullPose {
-                    model: full.model,
-                    combined: combined_solution,
-                    forearm_offset: full.forearm_offset,
-                },
-            ));
-        }
+        let mut assembled = AssembledRods {
+            model: &mut full.model,
+            system: &mut system,
+            cases: &cases,
+        };
+        let TensionOnly {
+            solved: AssembledSolve { sols, .. },
+            slack,
+            forces,
+        } = solve_tension_only(&mut assembled, paths.len(), load_n)?;
+        let residual = sols.iter().map(|s| s.relative_residual).fold(0.0, f64::max);
+        let combined_u: Vec<f64> = sols[0]
+            .u
+            .iter()
+            .zip(&sols[1].u)
+            .map(|(a, b)| a + load_n * b)
+            .collect();
+        let joint = self.full_joint_reaction(&full, &system, &cases, &sols, load_n)?;
+        let muscles = muscle_forces(&paths, &slack, |i| forces[i], load_n);
+        let wrist_u = [
+            combined_u[3 * full.wrist],
+            combined_u[3 * full.wrist + 1],
+            combined_u[3 * full.wrist + 2],
+        ];
+        let solution = self.pose_solution(
+            aperture_deg,
+            group,
+            load_n,
+            muscles,
+            joint,
+            wrist_u,
+            residual,
+        );
+        let combined_solution = fem::Solution {
+            load_case: format!("{group}_{load_n}N_and_gravity"),
+            u: combined_u,
+            relative_residual: residual,
+        };
+        Ok((
+            solution,
+            FullPose {
+                model: full.model,
+                combined: combined_solution,
+                forearm_offset: full.forearm_offset,
+            },
+        ))
     }
 
     /// Force and moment (about the elbow centre) the humerus applies to the forearm through
@@ -222,6 +214,48 @@ impl ElbowFe {
         let von_mises = fem::recover::stresses(&pose.model, &pose.combined).nodal_von_mises;
         let rod_force: Vec<f64> = solution.muscles.iter().map(|m| m.force_n).collect();
         vtu_bytes(&pose.model, &displacement, &von_mises, &rod_force)
+    }
+}
+
+/// The assembled pose as the tension-only loop solves it: a rod switched off is disabled in the
+/// model and the system updated before the next solve.
+struct AssembledRods<'a> {
+    model: &'a mut fem::Model,
+    system: &'a mut fem::System,
+    cases: &'a [fem::LoadCase; 2],
+}
+
+/// One solve of the assembled pose: both load cases and their rod forces.
+struct AssembledSolve {
+    sols: Vec<fem::Solution>,
+    gravity: Vec<fem::recover::RodForce>,
+    unit: Vec<fem::recover::RodForce>,
+}
+
+impl RodSolve for AssembledRods<'_> {
+    type Solved = AssembledSolve;
+
+    fn solve(&mut self, off: &[bool]) -> Result<AssembledSolve, ModelError> {
+        let mut switched = false;
+        for (rod, _) in off.iter().enumerate().filter(|(_, &off)| off) {
+            if self.model.rods[rod].enabled {
+                self.model.rods[rod].enabled = false;
+                switched = true;
+            }
+        }
+        if switched {
+            self.system.update(self.model)?;
+        }
+        let sols = self.system.solve(self.model, self.cases)?;
+        Ok(AssembledSolve {
+            gravity: fem::recover::rod_forces(self.model, &sols[0]),
+            unit: fem::recover::rod_forces(self.model, &sols[1]),
+            sols,
+        })
+    }
+
+    fn rod_force(&self, solved: &AssembledSolve, rod: usize) -> (f64, f64) {
+        (solved.gravity[rod].force, solved.unit[rod].force)
     }
 }
 

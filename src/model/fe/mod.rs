@@ -39,6 +39,7 @@ pub mod full;
 pub mod segment;
 pub mod solution;
 pub mod spiders;
+pub mod tension;
 pub mod vtu;
 
 pub use crate::model::elbow::HUMERUS_FRAME_BAND_MM;
