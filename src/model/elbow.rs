@@ -6,7 +6,13 @@
 //! cartilage, and the ulna with the radius at the proximal and distal radio-ulnar joints. The
 //! two segments share nothing: the joint model (cartilage ties or hinge) connects them.
 //!
-//! Depends on the model file, shapes, mesher, node sets and masses.
+//! The node sets the FE model attaches to — support, humerus frame band, insertion and wrist
+//! areas, hinge points — are queried here, and [`ElbowMeshes::interfaces`] hands them over as
+//! one value ([`SegmentInterfaces`]); the cartilage tie pairs, which change with the pose, are
+//! asked for per pose ([`ElbowMeshes::contact_pairs`]).
+//!
+//! Depends on the model file and its shape specs, the bone shapes, the mesher, node sets,
+//! masses, posing and the crate's muscle ids; not on the FE model built from it.
 
 use std::time::Instant;
 

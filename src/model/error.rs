@@ -1,8 +1,10 @@
-//! Errors of the elbow model: parsing and validating a model file, and meshing it.
+//! Errors of the elbow model: reading and validating a model file, meshing it, and building and
+//! solving its FE model (spiders without nodes, a joint model a strategy cannot take, and the
+//! FE engine's own errors, wrapped with their source).
 //!
 //! Every variant names the field or the item at fault so that a person editing a model file can
 //! find it without reading code. Nothing here knows about HTTP status codes; the service maps
-//! these to problem+json itself.
+//! these to problem+json itself. Depends on serde_json's and `fem`'s error types only.
 
 use thiserror::Error;
 

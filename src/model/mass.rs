@@ -4,7 +4,9 @@
 //! upper arm 4.3 kg) include muscles and soft tissue. As the paper does, the whole segment mass
 //! is carried by the meshed bodies: each segment's tissue densities (Table 1) are multiplied by
 //! one factor so that Σ ρ·V over its parts equals the segment mass. Bone and cartilage keep
-//! their ratio, so the mass distribution follows the tissue. Depends on the mesher only.
+//! their ratio, so the mass distribution follows the tissue.
+//!
+//! Depends on the model file's materials and the mesher's plain data only.
 
 use super::file::Materials;
 use super::mesher::{part_volumes, Tet10Mesh, Tissue};

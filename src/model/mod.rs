@@ -1,18 +1,23 @@
-//! The elbow model's geometric half: model file, frames and posing, muscle paths with the wrap
-//! cylinder, procedural bones, the tet10 mesher, node sets and segment masses.
+//! The elbow model: the model file, frames and posing, muscle paths over the wrap cylinder,
+//! procedural bones, the tet10 mesher, node sets, segment masses — and, on the FE engine, the
+//! elbow as an FE model with its two ways of solving a pose ([`fe`]).
 //!
-//! What lives here: everything about the elbow that does not need the FE engine. The FE model
-//! (assembly of rods, RBE2s, joint, loads) will build on these pieces; until then `model`
-//! depends on nothing of the crate outside itself, and it must never depend on `http`, `jobs`
-//! or `dataset` (the crate map in `src/lib.rs`: `sweep → model → fem`).
+//! Outside itself `model` depends on `fem` (the mesher's element quality, the FE model, the FE
+//! errors it wraps) and on `crate::muscles` (the muscle ids); it must never depend on `sweep`,
+//! `http`, `jobs` or `dataset` (the crate map in `src/lib.rs`: `sweep → model → fem`).
 //!
-//! Map:
-//! - [`file`] — the model file (serde structs, validation, hash); [`error`] — its errors.
+//! Map, from the bottom up (no file uses one listed after it):
+//! - [`error`] — the model's errors; [`validate`] — the number checks of the file's fields.
+//! - [`shape_spec`] — primitives and shapes as the file writes them; [`bones`] — their implicit
+//!   functions and the compiled body shapes.
+//! - [`file`](mod@file) — the model file (serde structs, validation, hash).
 //! - [`pose`] — frames S/H/F, aperture ↔ flexion, posing of forearm points.
-//! - [`muscle`] and [`wrap`] — muscle paths, lengths, lines of action, moment arms.
-//! - [`bones`] — implicit primitives and body shapes; [`mesher`] — grid → Kuhn tet10 mesher.
-//! - [`nodesets`] — surface nodes, insertion areas, cartilage contact pairs, hinge points.
-//! - [`mass`] — density scaling to the segment masses; [`elbow`] — both segments meshed.
+//! - [`wrap`] and [`muscle`] — muscle paths, lengths, lines of action, moment arms.
+//! - [`mesher`] — grid → Kuhn tet10 mesher; [`nodesets`] — surface nodes, insertion areas,
+//!   cartilage contact pairs, hinge points; [`mass`] — density scaling to the segment masses.
+//! - [`elbow`] — both segments meshed, with the interfaces the FE model attaches to.
+//! - [`fe`] — the FE model of the elbow: spiders, rods, joint, loads, the full and the
+//!   condensed solve.
 
 pub mod bones;
 pub mod elbow;

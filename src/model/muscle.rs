@@ -16,9 +16,10 @@
 //!   wrapped path the envelope theorem, see [`super::wrap`]), and dS/dθ = a × (S − c), so
 //!   r = −û·(a × (S − c)) = a · ((S − c) × f̂) with f̂ = −û: the moment about the elbow axis
 //!   of a unit tensile force pulling the insertion along the line of action. A flexing moment
-//!   is positive. [`length_at`] lets tests check r against a central difference.
+//!   is positive. [`MuscleSet::length_at`] lets tests check r against a central difference.
 //!
-//! Depends on the model file, posing and wrapping only.
+//! [`Muscle`] and [`MuscleGroup`] are the crate's muscle ids (`crate::muscles`), re-exported here
+//! beside the paths. Depends on the model file, posing, wrapping and those ids only.
 
 use nalgebra::{Point3, Unit, Vector3};
 

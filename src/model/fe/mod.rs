@@ -6,7 +6,7 @@
 //! Two ways to solve one pose, one answer:
 //!
 //! - [`ElbowFe::solve_full`] assembles everything into one sparse model and solves it with
-//!   [`fem::System`] — the reference, and the only way for the paper's cartilage-tie joint,
+//!   [`fem::System`](crate::fem::System) — the reference, and the only way for the paper's cartilage-tie joint,
 //!   whose tie pairs change with the pose.
 //! - [`CondensedElbow`] (hinge joint) condenses each segment once, in its own frame, onto its
 //!   interface nodes (hinge points, insertion spiders, wrist) — exact for linear statics (Guyan)
@@ -23,12 +23,13 @@
 //!
 //! Map, from the bottom up (each file uses only those above it in this list):
 //! - [`solution`] — what a solved pose reports ([`PoseSolution`]), the reference load and the
-//!   load directions.
+//!   load directions; [`tension`] — the tension-only loop both strategies run.
 //! - [`segment`] — one meshed segment as an `fem::Model`; [`spiders`] — the spiders built from
 //!   the segments' interfaces ([`crate::model::elbow::SegmentInterfaces`]); [`vtu`] — ParaView
 //!   bytes.
 //! - [`elbow_fe`] — [`ElbowFe`], the equipped elbow both strategies start from.
-//! - [`full`] — the full strategy; [`condensed`] — the condensed strategy (hinge joint).
+//! - [`full`] — the full strategy; [`condensed`] — the condensed strategy (hinge joint), which
+//!   writes its ParaView file from the full strategy's assembled model.
 //!
 //! This folder's files depend on the rest of `model`, on `fem` and on `crate::muscles`; never
 //! on HTTP, jobs, datasets or the sweep.

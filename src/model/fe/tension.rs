@@ -1,7 +1,7 @@
 //! Tension only: a muscle pulls, it never pushes. A pose is solved with all rods on; while an
 //! active rod comes out in compression, the most compressed one is switched off (`slack`) and
 //! the pose re-solved. The one place of that rule for both solve strategies, which supply the
-//! solve itself through [`RodSolve`].
+//! solve itself through `RodSolve`.
 //!
 //! Depends on the model's errors only.
 
