@@ -1,7 +1,7 @@
 //! Command-line and environment configuration (clap). Every flag of `serve` is also an
 //! environment variable `ELBOW_EFFORT_*`; `--help` lists both. An edge beside `cli`: clap types
 //! only, turned into the service's settings (`http::serve::ServiceSettings`, `HttpPolicy`) here
-//! and into the application's inputs by `cli`. Depends on `http` for those two types.
+//! and into the application's inputs by `cli`. Depends on: `http` for those two types.
 
 use std::net::IpAddr;
 use std::path::PathBuf;

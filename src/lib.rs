@@ -1,20 +1,24 @@
 //! elbow-effort: how much force each elbow muscle must develop to hold a load at the wrist.
 //!
-//! Crate map, from the top down (each part uses only parts below it; nothing points back up, and
-//! no two files import each other, directly or through others — `tests/architecture.rs` checks
-//! the rule on the source):
+//! Crate map, one layer per bullet from the top down: the modules a bullet names before its
+//! dash. A module uses only modules of layers below its own — and of those only the ones its
+//! opening doc lists in its `Depends on:` sentence — and no two files import each other,
+//! directly or through others. `tests/architecture` reads this list and those sentences and
+//! holds the source to them.
 //!
 //! - `main` (the binary) — wiring: parses the command line, starts tracing, runs a command.
 //! - [`cli`] — the offline subcommands: flags to the application's inputs, answers to text.
-//!   Beside it [`config`], the clap types and the service's settings.
+//!   Never `http`.
+//! - [`config`] — the clap types and the service's settings: an edge beside `cli` (which reads
+//!   them), filling in the settings types of `http`.
 //! - [`http`] — the axum service: routes, problem+json errors, OpenAPI, middleware, metrics,
 //!   the serving loop; the only module that imports axum.
 //! - [`app`] — the application: every use case both edges offer (efforts, datasets, FE jobs,
 //!   start-up, the offline sweep, the comparison with the paper, verification), on typed inputs,
 //!   with one error type the edges render.
-//! - [`jobs`] — background jobs, generic: the persistent queue, its store, its workers; a kind is
-//!   a name and a request a payload it does not interpret.
-//! - [`dataset`] — the paper's and FE datasets, the load model, effort queries.
+//! - [`jobs`] and [`dataset`], side by side — background jobs, generic: the persistent queue,
+//!   its store, its workers, where a kind is a name and a request a payload it does not
+//!   interpret; and the paper's and FE datasets, the load model, effort queries.
 //! - [`sweep`] — angles × load cases → table of forces, lengths, moment arms.
 //! - [`model`] — the elbow: bones, muscles, posing, the two load cases, on the FE engine.
 //! - [`verification`] — the FE verification cases: the engine against closed forms, shared by

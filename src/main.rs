@@ -1,6 +1,8 @@
 //! The `elbow-effort` binary: wiring only — parse the command line, start tracing, run the
 //! service or a subcommand, print what it answers and exit with its code. The service is
 //! `elbow_effort::http::serve`; offline commands are `elbow_effort::cli`.
+//!
+//! Depends on: `cli`, `config` (the command line) and `http` (the service).
 
 use std::io::IsTerminal;
 use std::process::ExitCode;

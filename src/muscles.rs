@@ -1,7 +1,7 @@
 //! The seven elbow muscles: ids, aliases, groups and maximum isometric forces.
 //!
-//! The shared vocabulary of every layer (model files, datasets, the API); depends on nothing
-//! else in the crate. Ids, aliases and groups are those of docs/CONVENTIONS.md; Fmax is Holzbaur et al. 2005
+//! The shared vocabulary of every layer (model files, datasets, the API). Depends on: nothing
+//! in the crate. Ids, aliases and groups are those of docs/CONVENTIONS.md; Fmax is Holzbaur et al. 2005
 //! (the OpenSim arm26 model's `max_isometric_force`).
 
 use std::fmt;

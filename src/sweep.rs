@@ -8,8 +8,8 @@
 //! full sparse solve (the tie pairs change with the pose). Long work reports progress through
 //! [`Progress`], which may also stop it.
 //!
-//! Depends on `model` (its FE model and file), on `fem` directly (solver options, stress
-//! recovery, mesh quality) and on `crate::muscles`; never on HTTP, jobs or datasets.
+//! Depends on: `model` (its FE model and file), `fem` directly (solver options, stress
+//! recovery, mesh quality) and `crate::muscles`; never on HTTP, jobs or datasets.
 
 use std::collections::BTreeMap;
 use std::time::Instant;

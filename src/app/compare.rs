@@ -1,7 +1,8 @@
 //! The comparison with the paper — `elbow-effort compare`: a sweep's force and length of the
 //! five muscles the paper's Table 2 reports, at its 13 angles, beside the paper's.
 //!
-//! Depends on `dataset` (the paper's table, the fixture format), `muscles` and `sweep`.
+//! Depends on: `dataset` (the paper's table, the fixture format), `muscles`, `sweep` and
+//! `app::error`.
 
 use std::path::{Path, PathBuf};
 

@@ -1,7 +1,7 @@
 //! Finding a dataset, and its fits as data: the coefficients `GET /datasets/{id}/coefficients`
 //! and `fit --json` answer, and the curves `fit` lays out as the paper's Table 3.
 //!
-//! Depends on `dataset` and `muscles`.
+//! Depends on: `dataset`, `muscles` and `app::error`.
 
 use std::collections::BTreeMap;
 use std::sync::Arc;

@@ -3,7 +3,8 @@
 //! against the dataset registry into an [`EffortResponse`]. Every rule and every message lives
 //! here, so the two edges refuse the same inputs in the same words.
 //!
-//! Depends on `dataset` (queries, the load model's g, the registry) and `muscles`.
+//! Depends on: `dataset` (queries, the load model's g, the registry), `muscles`,
+//! `app::datasets` (finding the dataset) and `app::error`.
 
 use serde::Serialize;
 use utoipa::ToSchema;

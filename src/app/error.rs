@@ -5,8 +5,9 @@
 //! The domain errors convert with `From` (so `?` works in the use cases): a query that cannot be
 //! answered ([`QueryError`]), a job request that cannot run ([`RequestError`]), what the job
 //! store refuses ([`JobError`]), and the model, sweep and dataset errors of work that fails.
-//! Failures keep their error as the `source`. Depends on `dataset`, `jobs`, `model`, `sweep` and
-//! the request rules of `app::jobs`; knows nothing of HTTP status codes or exit codes.
+//! Failures keep their error as the `source`. Depends on: `dataset`, `jobs`, `model`, `sweep`
+//! and the request rules (`app::jobs::request`); knows nothing of HTTP status codes or exit
+//! codes.
 
 use crate::app::jobs::request::RequestError;
 use crate::dataset::fe::FeStartupError;

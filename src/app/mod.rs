@@ -11,8 +11,8 @@
 //!   Table 2, the FE verification manual.
 //! - [`error`] — [`AppError`], the kinds of refusal and failure the edges render.
 //!
-//! Depends on `jobs`, `dataset`, `sweep`, `model`, `muscles` and the verification cases
-//! of `fem`; never on `http`, `cli`, `config`, axum, tokio or clap.
+//! Depends on: `jobs`, `dataset`, `sweep`, `model`, `verification` and `muscles`. Never on the
+//! edges (`http`, `cli`, `config`), axum, tokio or clap.
 
 pub mod compare;
 pub mod datasets;

@@ -3,8 +3,8 @@
 //! the datasets of sweep jobs that finished before a restart, and the smaller set the offline
 //! commands use.
 //!
-//! Depends on `dataset`, `model` and `sweep` (the default model's sweep key), `jobs` (the
-//! queue's finished sweeps) and the job types of `app::jobs`.
+//! Depends on: `dataset`, `model` and `sweep` (the default model's sweep key), `jobs` (the
+//! queue's finished sweeps), the job types of `app::jobs` and `app::error`.
 
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};

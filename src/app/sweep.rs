@@ -1,8 +1,8 @@
 //! The offline sweep — `elbow-effort sweep`: a model file (or the default model) swept over
 //! its angles and both load cases, and saved in the fixture format the service loads.
 //!
-//! Depends on `model` (the model file, the mesh-size rule), `sweep` and `dataset` (the fixture
-//! format).
+//! Depends on: `model` (the model file, the mesh-size rule), `sweep`, `dataset` (the fixture
+//! format) and `app::error`.
 
 use std::path::{Path, PathBuf};
 

@@ -2,7 +2,7 @@
 //! answer, and the report as a table. The one place the application reaches the verification
 //! cases.
 //!
-//! Depends on `verification`.
+//! Depends on: `verification`.
 
 pub use crate::verification::VerificationReport;
 

@@ -2,7 +2,8 @@
 //! `error: ` and the exit code it ends with — 2 for a flag value the command cannot use (as
 //! clap's own usage errors), 1 for everything else.
 //!
-//! Depends on `app` (its errors, rendered with their valid values) and the probe beside it.
+//! Depends on: `app` (its errors, rendered with their valid values) and the probe beside it
+//! (`super::healthcheck`).
 
 use std::path::PathBuf;
 

@@ -2,7 +2,7 @@
 //! needs neither a shell nor curl. Ok when the status is 200; every failure exits 1 (Docker
 //! reserves exit code 2 of a health check).
 //!
-//! Depends on std only.
+//! Depends on: nothing in the crate (std only).
 
 use std::io::{Read, Write};
 use std::net::{TcpStream, ToSocketAddrs};

@@ -7,8 +7,8 @@
 //! - [`error`] — [`CliError`].
 //! - [`healthcheck`] — the shell-free probe of a running service.
 //!
-//! Depends on `config` (the clap types), `app` (every use case) and the answer types of
-//! `dataset`, `model`, `sweep` and `muscles`; never on `http`.
+//! Depends on: `config` (the clap types), `app` (every use case) and the answer types of
+//! `dataset`, `model`, `sweep` and `muscles`. Never on `http`.
 
 pub mod error;
 pub mod healthcheck;

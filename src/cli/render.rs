@@ -2,7 +2,7 @@
 //! the Markdown comparison with Table 2 and the solve table — rendering only, from what the
 //! application returns.
 //!
-//! Depends on the answer types of `app`, `dataset`, `sweep` and `muscles`.
+//! Depends on: the answer types of `app`, `dataset`, `sweep` and `muscles`.
 
 use std::fmt::Write as _;
 

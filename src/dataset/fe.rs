@@ -4,8 +4,8 @@
 //! The `fe` sweep is shipped in `fixtures/fe_sweep.json` (embedded in the binary) together with
 //! the cache key of the model and settings it came from. At start-up the service uses it when
 //! the key matches the current default model, engine and settings; otherwise it looks for a
-//! cached sweep under the data dir, and only then recomputes (and caches) it. Depends on
-//! `sweep`, `model` (for the default model file), `fit` and the rest of `dataset`.
+//! cached sweep under the data dir, and only then recomputes (and caches) it. Depends on:
+//! `sweep`, `model` (for the default model file), `muscles` and the rest of `dataset`.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

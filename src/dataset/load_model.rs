@@ -3,7 +3,7 @@
 //! wrist so that it has the same moment about the elbow (Eq. 6, 10).
 //!
 //! Flexors hold a downward load, which adds to the forearm's weight; extensors push against an
-//! upward load, which the forearm's weight partly balances. Depends on `muscles` only.
+//! upward load, which the forearm's weight partly balances. Depends on: `muscles` only.
 
 use serde::{Deserialize, Serialize};
 

@@ -9,8 +9,8 @@
 //! columns are fitted once ([`CurveFamily`]), which gives every load its exact fit and band.
 //!
 //! The paper's own Table 2 is one dataset (`paper`); FE sweeps and job-made sweeps are others.
-//! Depends on `fit` and `muscles`, and — for FE sweeps (`fe`) — on `sweep` and `model`; knows
-//! nothing of HTTP or async.
+//! Depends on: `fit`, `muscles`, and for the FE sweeps `sweep` and `model`; knows nothing of
+//! HTTP or async.
 
 pub mod fe;
 pub mod load_model;

@@ -1,7 +1,7 @@
 //! The paper's dataset: Table 2 transcribed in `fixtures/paper_table2.json` (embedded in the
 //! binary), fitted with the degrees of Table 3 (biceps 5, triceps 6).
 //!
-//! Depends on the rest of `dataset` and on `muscles`.
+//! Depends on: the rest of `dataset` and `muscles`.
 
 use std::collections::BTreeMap;
 

@@ -2,7 +2,7 @@
 //! through the load model, with a 95% band from the fit's covariance.
 //!
 //! The limits here are the API's limits: the OpenAPI document quotes these constants, so the
-//! spec and the validation cannot disagree. Depends on the rest of `dataset`, `fit`, `muscles`.
+//! spec and the validation cannot disagree. Depends on: the rest of `dataset` and `muscles`.
 
 use serde::{Deserialize, Serialize};
 

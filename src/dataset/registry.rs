@@ -1,7 +1,7 @@
 //! The set of datasets the service can answer from, and which one is the default.
 //!
 //! Shared between request handlers (many readers) and jobs that register new datasets (rare
-//! writers). Depends on the rest of `dataset`.
+//! writers). Depends on: the rest of `dataset`.
 
 use std::collections::BTreeMap;
 use std::sync::{Arc, RwLock};

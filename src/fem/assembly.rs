@@ -2,7 +2,7 @@
 //! upper-triangular CSC matrix whose sparsity pattern is built once and whose values are refilled
 //! whenever geometry or properties change (fenris' pattern-once, fill-many design).
 //!
-//! Depends on [`crate::fem::element`], [`crate::fem::dofs`], [`crate::fem::constraint`],
+//! Depends on: [`crate::fem::element`], [`crate::fem::dofs`], [`crate::fem::constraint`],
 //! [`crate::fem::mesh`]. Parallel fill: element matrices are computed in parallel batches (rayon)
 //! and scattered in element order, so the parallel result is bitwise the serial one.
 

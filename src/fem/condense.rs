@@ -4,7 +4,7 @@
 //! K* = K_RR − K_RC K_CC⁻¹ K_CR,    f* = f_R − K_RC K_CC⁻¹ f_C
 //! ```
 //!
-//! Depends on [`crate::fem::solve`], [`crate::fem::assembly`], [`crate::fem::constraint`],
+//! Depends on: [`crate::fem::solve`], [`crate::fem::assembly`], [`crate::fem::constraint`],
 //! [`crate::fem::dofs`], [`crate::fem::mesh`], [`crate::fem::error`]. The
 //! retained translations are made supports of a copy of the model, so the solver's reduced
 //! matrix is K_CC (factorized once); the couplings K_CR and K_RR come from one pass over the

@@ -1,6 +1,6 @@
 //! Node → DOF numbering of the full (unconstrained) system.
 //!
-//! Depends on [`crate::fem::mesh`] only. Layout of the full DOF vector:
+//! Depends on: [`crate::fem::mesh`] only. Layout of the full DOF vector:
 //!
 //! 1. three translations per node: node `n`, component `c` → `3n + c` (every node, used or not;
 //!    nodes nothing references are marked unused and get no equation);

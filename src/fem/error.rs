@@ -1,6 +1,6 @@
 //! Typed errors of the FE engine.
 //!
-//! Depends on nothing else in `fem`. A singular or unrestrained model is always one of these
+//! Depends on: nothing in the crate. A singular or unrestrained model is always one of these
 //! variants (never a NaN result): [`FemError::Unrestrained`] when a connected body has rigid-body
 //! modes no support removes, [`FemError::Singular`] when the factorization meets a (numerically)
 //! zero pivot — an internal mechanism — naming the DOFs and the blocks they belong to.

@@ -1,7 +1,7 @@
 //! Structured tetrahedral meshes of a box and of a circular cylinder, Tet4 or Tet10, for the
 //! verification cases, tests and benches (the elbow's bones are meshed elsewhere).
 //!
-//! Depends on [`crate::fem::reference`] (element kinds, Tet10 edges) and the point type of
+//! Depends on: [`crate::fem::reference`] (element kinds, Tet10 edges) and the point type of
 //! [`crate::fem::mesh`] only. A grid of hexahedral cells is cut into 6 tets each
 //! (Kuhn/Freudenthal: one tet per axis permutation along the cell's main diagonal). Cells are
 //! mirrored per quadrant about the grid's centre in x and y, which keeps faces conforming

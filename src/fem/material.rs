@@ -1,7 +1,7 @@
 //! Isotropic linear elasticity: Lamé constants, the constitutive law σ = D(E, ν) ε in Voigt
 //! notation, and the von Mises equivalent stress.
 //!
-//! Depends on nothing else in `fem`. Voigt order everywhere in `fem`:
+//! Depends on: nothing in the crate. Voigt order everywhere in `fem`:
 //! `[xx, yy, zz, xy, yz, zx]`, with engineering shear strains (γ = 2ε).
 
 use serde::{Deserialize, Serialize};

@@ -2,7 +2,7 @@
 //! supports and load cases, plus topology queries (boundary faces, surface nodes, nodes near a
 //! point) that a model builder needs to place insertions and ties.
 //!
-//! Depends on [`crate::fem::reference`] (element kinds, tet faces), [`crate::fem::material`] and
+//! Depends on: [`crate::fem::reference`] (element kinds, tet faces), [`crate::fem::material`] and
 //! [`crate::fem::error`]. It knows nothing of element matrices, DOF numbering, assembly or
 //! solving; it is plain data that the rest of `fem` reads. The Tet10 node ordering that
 //! connectivities follow is drawn in [`crate::fem::reference`].

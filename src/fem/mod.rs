@@ -3,9 +3,9 @@
 //! dissection), recovery of reactions, rod forces and stresses, mesh quality and VTK output.
 //!
 //! Plain numerics: this tree may use std, faer, nalgebra, rayon, serde derives, thiserror and
-//! metis-sys, and nothing else of the crate (no web service, no runtime, no I/O beyond what a
-//! caller hands it — `vtk` writes into any `std::io::Write`). The words of those layers do not
-//! appear here, so that an architecture test grepping for them stays meaningful.
+//! metis-sys (no web service, no runtime, no I/O beyond what a caller hands it — `vtk` writes
+//! into any `std::io::Write`). Depends on: nothing in the crate. The names of those layers'
+//! crates do not appear in its code (`tests/architecture` checks).
 //!
 //! Layering inside the module, each using only what is above it (the verification cases that
 //! exercise all of it live outside, in `crate::verification`):

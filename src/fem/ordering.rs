@@ -1,6 +1,6 @@
 //! Fill-reducing orderings for the sparse Cholesky factorization.
 //!
-//! Depends on [`crate::fem::assembly`] (the pattern), [`crate::fem::error`] and metis-sys (METIS 5,
+//! Depends on: [`crate::fem::assembly`] (the pattern), [`crate::fem::error`] and metis-sys (METIS 5,
 //! vendored C). faer offers AMD, identity or a custom permutation; on tet10 meshes METIS' nested
 //! dissection passed as the custom permutation cuts factor fill and time by about a third to a half
 //! (docs/DEPENDENCIES.md, our `benches/fem_cylinder.rs`). The graph METIS sees is the node graph

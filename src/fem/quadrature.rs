@@ -1,7 +1,7 @@
 //! Quadrature rules on the reference tetrahedron {ξ, η, ζ ≥ 0, ξ + η + ζ ≤ 1} (volume 1/6) and
 //! the reference triangle {s, t ≥ 0, s + t ≤ 1} (area 1/2). Weights include the reference measure.
 //!
-//! Depends on nothing. A rule of degree p integrates every polynomial of total degree ≤ p exactly.
+//! Depends on: nothing in the crate. A rule of degree p integrates every polynomial of total degree ≤ p exactly.
 
 /// A quadrature point: natural coordinates and weight.
 #[derive(Clone, Copy, Debug)]

@@ -3,7 +3,7 @@
 //! q ≤ 0.6, §2.1.4), per element and summarised per block. The sweep reports it, and the mesher
 //! keeps every element it snaps within the limit by it.
 //!
-//! Depends on [`crate::fem::element::solid`] (det J, element coordinates),
+//! Depends on: [`crate::fem::element::solid`] (det J, element coordinates),
 //! [`crate::fem::mesh`] and [`crate::fem::reference`].
 //!
 //! # Definition ([`scaled_jacobian_distortion`])

@@ -2,7 +2,7 @@
 //! strains and stresses at Gauss points and averaged to nodes, von Mises, per-block maxima, and
 //! resultants (force and moment about a point) for equilibrium checks.
 //!
-//! Depends on [`crate::fem::solve`], [`crate::fem::assembly`], [`crate::fem::constraint`],
+//! Depends on: [`crate::fem::solve`], [`crate::fem::assembly`], [`crate::fem::constraint`],
 //! [`crate::fem::element`], [`crate::fem::quadrature`], [`crate::fem::reference`],
 //! [`crate::fem::material`], [`crate::fem::mesh`], [`crate::fem::error`].
 //!

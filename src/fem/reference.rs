@@ -2,8 +2,8 @@
 //! faces, and the natural coordinates of its nodes — the facts about the reference element that
 //! the model description, the shape functions, the mesh generators and the mesher share.
 //!
-//! Depends on nothing in the crate (serde derives only); everything else in `fem` that speaks of
-//! element nodes stands on it.
+//! Depends on: nothing in the crate (serde derives only). Everything else in `fem` that speaks
+//! of element nodes stands on it.
 //!
 //! # Tet10 node ordering (VTK's quadratic tetra, cell type 24)
 //!

@@ -2,7 +2,7 @@
 //! the textbook (Zienkiewicz & Taylor vol. 1, §8.8, eqs. (8.38)–(8.40) for the quadratic
 //! tetrahedron). A shape function never sees a mesh.
 //!
-//! Depends on [`crate::fem::reference`] only (element kinds, the Tet10 edges). Reference
+//! Depends on: [`crate::fem::reference`] only (element kinds, the Tet10 edges). Reference
 //! tetrahedron: L0 = 1 − ξ − η − ζ, L1 = ξ, L2 = η, L3 = ζ. Tet10 node order: corners 0‥3, then
 //! midnodes of edges (0,1) (1,2) (2,0) (0,3) (1,3) (2,3) (VTK; drawn in
 //! [`crate::fem::reference`]). Tri6: corners 0‥2, then (0,1) (1,2) (2,0).

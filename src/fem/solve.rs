@@ -4,9 +4,10 @@
 //! properties change but connectivity does not). [`System::solve`] takes any number of load
 //! cases as one multi-column right-hand side and reports ‖K_r u_r − f_r‖/‖f_r‖ for each.
 //!
-//! Depends on [`crate::fem::assembly`], [`crate::fem::constraint`], [`crate::fem::ordering`],
-//! [`crate::fem::dofs`], [`crate::fem::mesh`], [`crate::fem::error`] and faer 0.24's supernodal sparse Cholesky
-//! (`factorize_symbolic_cholesky`, then `factorize_numeric_llt` into a reused buffer).
+//! Depends on: [`crate::fem::assembly`], [`crate::fem::constraint`], [`crate::fem::ordering`],
+//! [`crate::fem::dofs`], [`crate::fem::mesh`], [`crate::fem::error`] and faer 0.24's supernodal
+//! sparse Cholesky. It calls `factorize_symbolic_cholesky`, then `factorize_numeric_llt` into a
+//! reused buffer.
 //!
 //! Singularity: before factorizing, every body must be held ([`crate::fem::constraint::restraint`])
 //! and every unknown must have stiffness (a zero diagonal is reported at once); after, every

@@ -3,7 +3,8 @@
 //! rods), point data (displacement, von Mises) and cell data (block id, body id, rod id, rod
 //! force).
 //!
-//! Depends on [`crate::fem::mesh`] and [`crate::fem::reference`] (element kinds); writes into any `std::io::Write` the caller hands it.
+//! Depends on: [`crate::fem::mesh`] and [`crate::fem::reference`] (element kinds). It writes
+//! into any `std::io::Write` the caller hands it.
 
 use crate::fem::mesh::{Model, Point};
 use crate::fem::reference::SolidKind;

@@ -1,7 +1,7 @@
 //! The centred, scaled abscissa used for every fit, and the map from scaled-basis polynomial
 //! coefficients back to monomials of the raw variable.
 //!
-//! Depends on std and serde only.
+//! Depends on: nothing in the crate (std and serde only).
 
 use serde::{Deserialize, Serialize};
 

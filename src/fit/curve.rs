@@ -2,7 +2,7 @@
 //! F(α) = Σ a_i α^i, with MATLAB-style statistics and 95% coefficient bounds.
 //!
 //! Fitted and evaluated in the scaled basis x = (α − c)/s; the monomial coefficients in α
-//! (degrees) are derived, at full f64 precision, for publication and for clients. Depends on
+//! (degrees) are derived, at full f64 precision, for publication and for clients. Depends on:
 //! the rest of `fit` only.
 
 use serde::{Deserialize, Serialize};

@@ -5,7 +5,7 @@
 //! and a per-newton column. Fitting both once (one QR) gives, for any load w, the coefficients
 //! β_g + w·β_u and the residual variance (r_g + w·r_u)²/(n − p) of the fit that direct fitting of
 //! F(α, w) would have produced — so every load gets an exact band without refitting.
-//! Depends on the rest of `fit` only.
+//! Depends on: the rest of `fit` only.
 
 use serde::{Deserialize, Serialize};
 

@@ -5,8 +5,8 @@
 //! coefficients of α in degrees, with their covariance carried through the same linear map.
 //! Degree-6 monomials in α ≈ 160 are too ill-conditioned to fit directly (docs/CONVENTIONS.md, Fitting).
 //!
-//! Plain numerics: depends on std, faer, statrs and serde only; no HTTP, no async, no I/O, and
-//! nothing of `fem`, `model` or `dataset`.
+//! Plain numerics: std, faer, statrs and serde only; no HTTP, no async, no I/O. Depends on:
+//! nothing in the crate.
 
 pub mod basis;
 pub mod curve;

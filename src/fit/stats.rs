@@ -1,7 +1,7 @@
 //! Goodness-of-fit statistics as MATLAB's curve-fitting tool reports them, and the Student-t
 //! quantile behind every 95% bound.
 //!
-//! Depends on std, statrs and serde only.
+//! Depends on: nothing in the crate (std, statrs and serde only).
 
 use serde::{Deserialize, Serialize};
 use statrs::distribution::{ContinuousCDF, StudentsT};

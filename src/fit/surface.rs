@@ -4,7 +4,7 @@
 //! Like the curves, fitted in scaled variables (x = (α − c)/s, v = (w − d)/t) by QR and converted
 //! to monomial coefficients of α (degrees) and w (N). The conversion maps every term x^i v^j onto
 //! terms α^i' w^j' with i' ≤ i, j' ≤ j, so the term set must be closed under lowering exponents
-//! (Eq. 12's is). Depends on the rest of `fit` only.
+//! (Eq. 12's is). Depends on: the rest of `fit` only.
 
 use serde::{Deserialize, Serialize};
 

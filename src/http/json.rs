@@ -5,8 +5,9 @@
 //! doubling — five reallocations and copies for a muscle group's ≈ 2.5 kB. [`effort_response`]
 //! writes the same bytes directly: keys and enum names are fixed literals, while numbers and
 //! strings still go through serde_json, so they are formatted exactly as before. Tests hold it
-//! byte for byte to serde_json's rendering of `EffortResponse`. Depends on the answer types of
-//! `app::effort` and `dataset::query`.
+//! byte for byte to serde_json's rendering of `EffortResponse`. Depends on: the answer types of
+//! `app::effort` and `dataset::query`, the errors beside it (`super::error`), and in its tests
+//! `app::startup` (real answers) and `muscles`.
 
 use std::sync::LazyLock;
 

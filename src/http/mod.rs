@@ -4,8 +4,8 @@
 //! [`serve::serve`] runs it with its job workers for `main`. Routes and the OpenAPI document come
 //! from one table ([`api_router`]), so the spec cannot drift from what is served. Handlers read
 //! HTTP into the application's inputs and render its answers and errors: the use cases are
-//! `app`'s. Depends on `app`, `jobs` (the queue it serves), `dataset`, `model` and `muscles` (the
-//! types it shows and documents); never runs FE work on the async runtime.
+//! `app`'s. Depends on: `app`, `jobs` (the queue it serves), `dataset`, `model` and `muscles`
+//! (the types it shows and documents); never runs FE work on the async runtime.
 
 pub mod error;
 pub mod json;

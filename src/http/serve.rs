@@ -2,8 +2,8 @@
 //! async runtime while `/healthz` already answers, start the job workers, serve until SIGTERM or
 //! Ctrl-C, then drain — in-flight requests within a grace period, running jobs back to the queue.
 //!
-//! Depends on `app` (start-up datasets, the FE runner and hooks), `jobs` (queue, workers) and
-//! the rest of `http`.
+//! Depends on: `app` (start-up datasets, the FE runner and hooks), `jobs` (queue, workers),
+//! `dataset` (the registry) and the rest of `http`.
 
 use std::future::IntoFuture;
 use std::net::IpAddr;

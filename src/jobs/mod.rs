@@ -19,7 +19,7 @@
 //! running, and the next start's [`JobQueue::open`] queues them again.
 //!
 //! The dependency rule: std, rusqlite, serde, serde_json, sha2, humantime, uuid, thiserror and
-//! tracing, and no other module of the crate. Never axum or tokio (workers are plain threads, so
+//! tracing. Depends on: nothing in the crate. Never axum or tokio (workers are plain threads, so
 //! long work never lands on the async runtime), never `fem`, `model`, `sweep` or `dataset`:
 //! what a job computes is plugged in from above as a [`JobRunner`].
 

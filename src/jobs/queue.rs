@@ -5,7 +5,7 @@
 //! capacity and its Retry-After estimate, start-up recovery, and the wake-ups that let idle
 //! workers start a submitted job at once and let a waiting request see a job finish at once
 //! (condition variables, with a slow poll as a safety net for changes made by another process).
-//! Every method blocks on the store: from async code, call it on a blocking thread. Depends on
+//! Every method blocks on the store: from async code, call it on a blocking thread. Depends on:
 //! std, tracing and the rest of `jobs`.
 
 use std::collections::HashMap;

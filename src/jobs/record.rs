@@ -2,8 +2,9 @@
 //! hands back, and the query and statistics types the HTTP layer and the metrics read.
 //! A kind is a name the application chooses; nothing here knows which kinds exist.
 //!
-//! Plain data with serde derives; depends on std, serde, serde_json, thiserror and humantime
-//! only, so any store (SQLite today, PostgreSQL later) and any front end can share it.
+//! Plain data with serde derives. Depends on: nothing in the crate (std, serde, serde_json,
+//! thiserror and humantime only), so any store (SQLite today, PostgreSQL later) and any front
+//! end can share it.
 
 use std::borrow::Cow;
 use std::fmt;

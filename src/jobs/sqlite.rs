@@ -6,7 +6,7 @@
 //! negligible and the single writer SQLite allows anyway is explicit. The connection runs in
 //! exclusive locking mode, which makes the file one process's: a second service started on the
 //! same data dir fails with [`JobError::StoreInUse`] instead of "recovering" the first one's
-//! running jobs. Depends on rusqlite, serde_json, sha2 and the rest of `jobs`.
+//! running jobs. Depends on: rusqlite, serde_json, sha2 and the rest of `jobs`.
 
 use std::path::{Path, PathBuf};
 use std::sync::{Mutex, MutexGuard, PoisonError};

@@ -5,7 +5,8 @@
 //! locks of their own to stay correct, and a shared store (PostgreSQL, `docs/SCALING.md`) can
 //! replace [`SqliteJobStore`](super::SqliteJobStore) for several replicas. Policy — Retry-After
 //! estimates, waking workers, time limits — lives in [`JobQueue`](super::JobQueue) and the
-//! [`WorkerPool`](super::WorkerPool), not here. Depends on `record` and `error` only.
+//! [`WorkerPool`](super::WorkerPool), not here. Depends on: `super::record` and `super::error`
+//! only.
 
 use super::error::JobError;
 use super::record::{

@@ -6,7 +6,7 @@
 //! the life around it: claim, run on a blocking thread, catch a panic, record the outcome,
 //! announce a success, wake whoever waits. Interruption is cooperative — a runner stops only at
 //! a [`JobContext::checkpoint`] — because an FE factorisation cannot be torn down safely from
-//! outside. Never async, never axum: depends on std, tracing and the rest of `jobs`.
+//! outside. Never async, never axum. Depends on: std, tracing and the rest of `jobs`.
 
 use std::any::Any;
 use std::collections::HashMap;

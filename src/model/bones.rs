@@ -11,7 +11,8 @@
 //! compiled shape. [`Primitive`] is re-exported so that its type and its geometry are found in
 //! one place.
 //!
-//! Only geometry lives here: no mesh, no muscles. Depends on nalgebra and the shape specs only.
+//! Only geometry lives here: no mesh, no muscles. Depends on: nalgebra and the shape specs
+//! (`super::shape_spec`) only.
 
 use nalgebra::{Point3, Vector3};
 

@@ -11,8 +11,10 @@
 //! one value ([`SegmentInterfaces`]); the cartilage tie pairs, which change with the pose, are
 //! asked for per pose ([`ElbowMeshes::contact_pairs`]).
 //!
-//! Depends on the model file and its shape specs, the bone shapes, the mesher, node sets,
-//! masses, posing and the crate's muscle ids; not on the FE model built from it.
+//! Depends on: the model file and its shape specs, the bone shapes, the mesher, node sets,
+//! masses and posing (`super::file`, `super::shape_spec`, `super::bones`, `super::mesher`,
+//! `super::nodesets`, `super::mass`, `super::pose`), the model's errors (`super::error`) and
+//! the crate's muscle ids (`muscles`); not on the FE model built from it.
 
 use std::time::Instant;
 

@@ -4,7 +4,7 @@
 //!
 //! Every variant names the field or the item at fault so that a person editing a model file can
 //! find it without reading code. Nothing here knows about HTTP status codes; the service maps
-//! these to problem+json itself. Depends on serde_json's and `fem`'s error types only.
+//! these to problem+json itself. Depends on: serde_json's and `fem`'s error types only.
 
 use thiserror::Error;
 

@@ -14,9 +14,10 @@
 //! [`ModelFile::parse`] = parse + [`ModelFile::validate`]; a [`ModelFile`] obtained that way is
 //! known to be usable by the rest of `model`.
 //!
-//! Depends on the shape specs it is made of ([`super::shape_spec`]), the number checks
+//! Depends on: the shape specs it is made of ([`super::shape_spec`]), the number checks
 //! ([`super::validate`]), the compiled bone shapes ([`super::bones`], to check that attachments
-//! lie on their bodies), the model's errors, and the crate's muscle ids (`crate::muscles`).
+//! lie on their bodies), the model's errors (`super::error`), and the crate's muscle ids
+//! (`crate::muscles`).
 //! Everything that interprets the file (posing, muscle paths, meshing, the FE) sits above it.
 
 use std::collections::BTreeSet;

@@ -6,7 +6,8 @@
 //! one factor so that Σ ρ·V over its parts equals the segment mass. Bone and cartilage keep
 //! their ratio, so the mass distribution follows the tissue.
 //!
-//! Depends on the model file's materials and the mesher's plain data only.
+//! Depends on: the model file's materials (`super::file`) and the mesher's plain data
+//! (`super::mesher`) only.
 
 use super::file::Materials;
 use super::mesher::{part_volumes, Tet10Mesh, Tissue};

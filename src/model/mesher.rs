@@ -24,9 +24,10 @@
 //! Tet10 node order: VTK's quadratic tetra ([`crate::fem::reference`] draws it), positive
 //! orientation det[p1−p0, p2−p0, p3−p0] > 0.
 //!
-//! Depends on `crate::fem` for the reference element (the Tet10 edges), the corner-tet volume
-//! and the quality criterion, and on [`super::bones`] for its [`Implicit`] impls; otherwise
-//! plain numerics (std, nalgebra and rayon); knows nothing of muscles or files.
+//! Depends on: `crate::fem` for the reference element (the Tet10 edges), the corner-tet volume
+//! and the quality criterion, and the bone shapes and primitives ([`super::bones`],
+//! [`super::shape_spec`]). It implements [`Implicit`] for them; otherwise it is plain numerics
+//! (std, nalgebra and rayon) and knows nothing of muscles or files.
 
 use crate::fem::element::solid::{corner_det, corner_volume};
 use crate::fem::quality::{scaled_jacobian_distortion, ACCEPTED_DISTORTION};

@@ -2,9 +2,9 @@
 //! procedural bones, the tet10 mesher, node sets, segment masses — and, on the FE engine, the
 //! elbow as an FE model with its two ways of solving a pose ([`fe`]).
 //!
-//! Outside itself `model` depends on `fem` (the mesher's element quality, the FE model, the FE
-//! errors it wraps) and on `crate::muscles` (the muscle ids); it must never depend on `sweep`,
-//! `http`, `jobs` or `dataset` (the crate map in `src/lib.rs`: `sweep → model → fem`).
+//! Depends on: `fem` (the mesher's element quality, the FE model, the FE errors it wraps) and
+//! `crate::muscles` (the muscle ids). It must never reach `sweep`, `http`, `jobs` or `dataset`
+//! (the crate map in `src/lib.rs`: `sweep → model → fem`).
 //!
 //! Map, from the bottom up (no file uses one listed after it):
 //! - [`error`] — the model's errors; [`validate`] — the number checks of the file's fields.

@@ -19,7 +19,8 @@
 //!   is positive. [`MuscleSet::length_at`] lets tests check r against a central difference.
 //!
 //! [`Muscle`] and [`MuscleGroup`] are the crate's muscle ids (`crate::muscles`), re-exported here
-//! beside the paths. Depends on the model file, posing, wrapping and those ids only.
+//! beside the paths. Depends on: the model file, posing, wrapping (`super::file`,
+//! `super::pose`, `super::wrap`) and those ids (`muscles`) only.
 
 use nalgebra::{Point3, Unit, Vector3};
 

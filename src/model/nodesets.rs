@@ -3,7 +3,7 @@
 //!
 //! All queries are pure functions of node coordinates, so they work in any frame as long as
 //! the points asked about are in the same frame (use posed forearm nodes, or map the point to
-//! the forearm frame). Depends on the mesher's plain data only.
+//! the forearm frame). Depends on: the mesher's plain data (`super::mesher`) only.
 
 use std::collections::HashMap;
 

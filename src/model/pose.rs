@@ -11,7 +11,7 @@
 //! laterally): x_world = c + R(a, θ)·x_F. With the default geometry this brings the wrist
 //! forward: at α = 90° the radial styloid is 243 mm anterior of the elbow and 2.6 mm below it.
 //!
-//! Depends on nalgebra and the model file only.
+//! Depends on: nalgebra and the model file (`super::file`) only.
 
 use nalgebra::{Point3, Rotation3, Unit, Vector3};
 

@@ -2,7 +2,8 @@
 //! a body's shape made of them, with their validation and their scaling by geometric
 //! similarity. Plain data: what a primitive's implicit function is lives in [`super::bones`].
 //!
-//! Depends on serde and the model's number checks ([`super::validate`]) only.
+//! Depends on: serde, the model's number checks ([`super::validate`]) and its errors
+//! (`super::error`) only.
 
 use serde::{Deserialize, Serialize};
 

@@ -2,7 +2,7 @@
 //! ratios. Each names the field at fault in its [`ModelError`].
 //!
 //! Shared by the model file ([`super::file`]) and the shape primitives it is made of
-//! ([`super::shape_spec`]). Depends on the model's errors only.
+//! ([`super::shape_spec`]). Depends on: the model's errors (`super::error`) only.
 
 use super::error::ModelError;
 

@@ -16,7 +16,7 @@
 //! motion of the tangent points contributes nothing (envelope theorem). The moment arm is
 //! therefore that of the segment T2 → S, which is also the rod's line of action.
 //!
-//! Depends on nalgebra only.
+//! Depends on: nothing in the crate (nalgebra only).
 
 use nalgebra::{Point3, Unit, Vector3};
 

@@ -1,7 +1,7 @@
 //! Closed-form answers the verification cases compare against, each derived independently of
 //! the FE code (textbook formulas, with the derivation or reference beside it).
 //!
-//! Depends on nothing (std only).
+//! Depends on: nothing in the crate (std only).
 
 use std::f64::consts::PI;
 

@@ -1,8 +1,8 @@
 //! Bars and trusses: a solid Tet10 bar in uniaxial tension against PL/(EA), and the statically
 //! indeterminate 3-bar ROD truss (deflection and bar forces) against its closed form.
 //!
-//! Depends on [`crate::fem`], [`crate::verification::analytical`] and the report and support
-//! files of this module.
+//! Depends on: [`crate::fem`], [`crate::verification::analytical`] and the report and support
+//! files of this module (`super::report`, `super::support`).
 
 use crate::fem::element::face;
 use crate::fem::error::FemError;

@@ -1,8 +1,8 @@
 //! The slender Tet10 cylinder cantilever against the Saint-Venant flexure solution: the tip
 //! deflection on one mesh, and its convergence rate over a mesh study.
 //!
-//! Depends on [`crate::fem`], [`crate::verification::analytical`] and the report and support
-//! files of this module.
+//! Depends on: [`crate::fem`], [`crate::verification::analytical`] and the report and support
+//! files of this module (`super::report`, `super::support`).
 
 use crate::fem::element::face;
 use crate::fem::error::FemError;

@@ -1,6 +1,7 @@
 //! Static (Guyan) condensation against the full solve.
 //!
-//! Depends on [`crate::fem`] and the report and support files of this module.
+//! Depends on: [`crate::fem`] and the report and support files of this module
+//! (`super::report`, `super::support`).
 
 use crate::fem::condense;
 use crate::fem::error::FemError;

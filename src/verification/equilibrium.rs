@@ -1,7 +1,8 @@
 //! Global equilibrium of a two-body model (solids, rods, an RBE2, springs, gravity and a nodal
 //! load), and the consistent gravity load against Σ ρ g V.
 //!
-//! Depends on [`crate::fem`] and the report and support files of this module.
+//! Depends on: [`crate::fem`] and the report and support files of this module
+//! (`super::report`, `super::support`).
 
 use crate::fem::error::FemError;
 use crate::fem::generate;

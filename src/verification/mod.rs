@@ -2,11 +2,11 @@
 //! independently derived answer ([`analytical`]) under a stated tolerance. The CLI's `verify`
 //! and the integration tests (`tests/fem_*.rs`) call the same functions, so they cannot drift.
 //!
-//! Depends on [`crate::fem`] only (plus nalgebra for two small dense checks and serde for the
+//! Depends on: [`crate::fem`] only (plus nalgebra for two small dense checks and serde for the
 //! report); it sits above the FE engine, which knows nothing of it. Inside, each file uses only
 //! those before it in this list:
 //!
-//! - [`analytical`] — the closed forms (depends on nothing).
+//! - [`analytical`] — the closed forms (on nothing else).
 //! - `report` — [`Case`], [`VerificationReport`], [`render_table`].
 //! - `support` — the steel, the one-block models and the solver settings the cases share.
 //! - the cases by topic: `patch` (patch tests, rigid modes), `bars` (bar, 3-bar truss),

@@ -1,7 +1,8 @@
 //! Element-level cases: patch tests (a linear field reproduced exactly on an irregular mesh) and
 //! the rigid-body null space of one distorted element's stiffness, for Tet4 and Tet10.
 //!
-//! Depends on [`crate::fem`] and the report and support files of this module.
+//! Depends on: [`crate::fem`] and the report and support files of this module
+//! (`super::report`, `super::support`).
 
 use crate::fem::element::solid;
 use crate::fem::generate;

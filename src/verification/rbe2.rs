@@ -1,7 +1,8 @@
 //! RBE2 spiders on a clamped block: a `123` spider transmits an offset force (and its moment
 //! about the clamp) but no moment of its own; a `123456` spider transmits a pure moment.
 //!
-//! Depends on [`crate::fem`] and the report and support files of this module.
+//! Depends on: [`crate::fem`] and the report and support files of this module
+//! (`super::report`, `super::support`).
 
 use crate::fem::error::FemError;
 use crate::fem::generate;

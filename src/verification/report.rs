@@ -1,7 +1,7 @@
 //! The report of the verification cases: one [`Case`] per check, the whole
 //! [`VerificationReport`] (what `verify --json` prints) and its human-readable table.
 //!
-//! Depends on [`crate::fem::error`] (a case that could not run carries the engine's error).
+//! Depends on: [`crate::fem::error`] (a case that could not run carries the engine's error).
 //! `rel_error` is |computed − expected| / |expected|, or the absolute difference when the expected
 //! value is 0 (cases that measure an error directly report it as `computed` with `expected` = 0).
 

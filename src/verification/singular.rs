@@ -1,7 +1,8 @@
 //! Singular models: an unsupported body and an internal mechanism must each come back as the
 //! engine's typed error, naming what is loose.
 //!
-//! Depends on [`crate::fem`] and the report and support files of this module.
+//! Depends on: [`crate::fem`] and the report and support files of this module
+//! (`super::report`, `super::support`).
 
 use crate::fem::error::FemError;
 use crate::fem::generate;

@@ -1,7 +1,7 @@
 //! The small pieces the verification cases share: a steel, a one-block model of a generated
 //! mesh, node selection by position and the solver settings every case uses.
 //!
-//! Depends on [`crate::fem`] only.
+//! Depends on: [`crate::fem`] only.
 
 use crate::fem::generate::GridMesh;
 use crate::fem::mesh::{Model, Point, SolidBlock};

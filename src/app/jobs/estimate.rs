@@ -1,6 +1,6 @@
 //! The memory estimate that refuses, before it is queued, a job that would not fit in memory.
 //!
-//! Depends on `model` (segment lengths, the joint model) only.
+//! Depends on: `model` (segment lengths, the joint model) only.
 
 use crate::model::file::JointModel;
 use crate::model::ModelFile;

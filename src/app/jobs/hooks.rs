@@ -1,8 +1,8 @@
 //! [`FeHooks`]: what the application does when its jobs end — a finished sweep becomes a
 //! dataset in the registry, and every run's duration and FE stage timings become metrics.
 //!
-//! Depends on `jobs` (the hook trait), `dataset` (the registry, a dataset from a sweep) and the
-//! job kinds and outputs beside it.
+//! Depends on: `jobs` (the hook trait), `dataset` (the registry, a dataset from a sweep), the
+//! job kinds and outputs beside it (`super::runner`, `super::output`) and `app::error`.
 
 use std::sync::Arc;
 

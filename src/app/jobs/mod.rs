@@ -10,8 +10,8 @@
 //!   [`solve_now`] for the foreground.
 //! - [`hooks`] — [`FeHooks`]: sweep datasets and job metrics.
 //!
-//! Depends on `jobs`, `sweep`, `model`, `dataset`, `muscles` and
-//! [`AppError`](crate::app::AppError); never on axum or tokio.
+//! Depends on: `jobs`, `sweep`, `model`, `dataset`, `muscles` and
+//! [`app::error`](crate::app::error); never on axum or tokio.
 
 pub mod estimate;
 pub mod hooks;

@@ -2,7 +2,7 @@
 //! dataset id and its sweep (to rebuild the dataset after a restart), under the artifact names
 //! the API serves.
 //!
-//! Depends on `sweep` (its result types), `dataset` (a sweep's fits are checked before it is
+//! Depends on: `sweep` (its result types), `dataset` (a sweep's fits are checked before it is
 //! stored), `jobs` (the output a runner hands back) and `muscles`.
 
 use serde::{Deserialize, Serialize};

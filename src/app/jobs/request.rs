@@ -3,8 +3,9 @@
 //! request runs — the one place these rules live, so both edges refuse the same requests with
 //! the same messages.
 //!
-//! Depends on `model` (the default model, its mesh-size rule), `sweep` (the settings a plan
-//! runs), `muscles` and the memory estimate beside it; never on `jobs`, `http` or async.
+//! Depends on: `model` (the default model, its mesh-size rule), `sweep` (the settings a plan
+//! runs), `muscles` and the memory estimate beside it (`super::estimate`). Never on the job
+//! queue, HTTP or async.
 
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;

@@ -4,9 +4,9 @@
 //!
 //! One engine: a solve is a sweep over the requested angles and load cases at the requested
 //! load ([`sweep::run_with_field`]), so a `/solve` of the default model at a paper angle gives
-//! the `fe` dataset's forces exactly. Depends on `jobs`, `sweep`, the request rules and outputs
-//! beside it, and [`AppError`]; never on axum or tokio (runners run on the worker pool's
-//! threads).
+//! the `fe` dataset's forces exactly. Depends on: `jobs`, `sweep`, the request rules and outputs
+//! beside it (`super::request`, `super::output`) and [`app::error`](crate::app::error); never
+//! on axum or tokio (runners run on the worker pool's threads).
 
 use std::sync::Mutex;
 

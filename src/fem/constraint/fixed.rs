@@ -1,6 +1,6 @@
 //! Fixed DOFs: which full DOFs the supports remove (their values come from the load case).
 //!
-//! Depends on [`crate::fem::mesh`], [`crate::fem::dofs`] and [`crate::fem::error`]. Elimination,
+//! Depends on: [`crate::fem::mesh`], [`crate::fem::dofs`] and [`crate::fem::error`]. Elimination,
 //! not penalty: a fixed DOF leaves the unknowns; its prescribed value moves to the right-hand side
 //! (lifting).
 

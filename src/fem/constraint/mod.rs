@@ -9,8 +9,8 @@
 //! dependent ones (the shape of scikit-fem's `condense` + `mpc`). The reduced system is
 //! `T_fᵀ K T_f u_r = T_fᵀ (f − K T_p u_p)`.
 //!
-//! Depends on [`crate::fem::mesh`], [`crate::fem::dofs`], [`crate::fem::error`]; submodules
-//! [`fixed`], [`rbe2`] build the pieces, [`restraint`] checks that every body is held.
+//! Depends on: [`crate::fem::mesh`], [`crate::fem::dofs`], [`crate::fem::error`]. The
+//! submodules [`fixed`], [`rbe2`] build the pieces, [`restraint`] checks that every body is held.
 
 pub mod fixed;
 pub mod rbe2;

@@ -1,6 +1,6 @@
 //! RBE2 constraint equations, imposed exactly by master–slave elimination.
 //!
-//! Depends on [`crate::fem::mesh`], [`crate::fem::dofs`] and [`crate::fem::error`]. For a dependent
+//! Depends on: [`crate::fem::mesh`], [`crate::fem::dofs`] and [`crate::fem::error`]. For a dependent
 //! node j of an RBE2 with independent node i and offset r = x_j − x_i (small rotations):
 //!
 //! ```text

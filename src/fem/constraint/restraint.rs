@@ -2,7 +2,7 @@
 //! supports (and grounded springs). Runs before any factorization so that an unsupported body is
 //! reported by name ([`FemError::Unrestrained`]) instead of as an anonymous zero pivot.
 //!
-//! Depends on [`crate::fem::mesh`], [`crate::fem::dofs`] and [`crate::fem::error`]. Method: bodies
+//! Depends on: [`crate::fem::mesh`], [`crate::fem::dofs`] and [`crate::fem::error`]. Method: bodies
 //! are the connected components of the node graph (solid elements, enabled rods, springs, RBE2s).
 //! For a body with centroid c and size ℓ, rigid motions are u(x) = a + (ψ/ℓ) × (x − c). Each fixed
 //! translation (node p, axis k) imposes e_kᵀ[I | −[(x_p − c)/ℓ]×]·(a, ψ) = 0, a fixed rotation

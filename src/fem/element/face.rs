@@ -2,8 +2,8 @@
 //! f_a = ∫_face N_a t(x) dA (Zienkiewicz & Taylor vol. 1, eq. (6.10), surface term), with the
 //! 7-point degree-5 triangle rule (exact for a quadratic traction on a straight Tri6 face).
 //!
-//! Depends on [`crate::fem::shape`], [`crate::fem::quadrature`] and [`crate::fem::mesh`] (its
-//! types; [`traction_loads`] reads the faces' node coordinates from a model).
+//! Depends on: [`crate::fem::shape`], [`crate::fem::quadrature`] and [`crate::fem::mesh`] (its
+//! types). [`traction_loads`] reads the faces' node coordinates from a model.
 
 use crate::fem::mesh::{Face, Model, NodalLoad, Point};
 use crate::fem::quadrature::tri_7;

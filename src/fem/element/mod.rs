@@ -4,7 +4,7 @@
 //! element's coordinates from a model for their callers ([`solid::element_coords`],
 //! [`solid::block_volume`], [`face::traction_loads`]).
 //!
-//! Depends on [`crate::fem::reference`], [`crate::fem::shape`], [`crate::fem::quadrature`],
+//! Depends on: [`crate::fem::reference`], [`crate::fem::shape`], [`crate::fem::quadrature`],
 //! [`crate::fem::material`] and [`crate::fem::mesh`] (its plain types, and node coordinates for
 //! those helpers); nothing here knows DOF numbers or constraints.
 

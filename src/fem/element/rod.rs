@@ -1,6 +1,7 @@
 //! ROD: 2-node axial bar in 3D, axial force only, no torsion (the paper's eq. (2) with K_T = 0).
 //!
-//! Depends on [`crate::fem::mesh`] for the point type and [`RodSection`] only. Stiffness of the space truss element (Przemieniecki,
+//! Depends on: [`crate::fem::mesh`] only, for the point type and the [rod section](RodSection).
+//! Stiffness of the space truss element (Przemieniecki,
 //! *Theory of Matrix Structural Analysis*, 1968, §5.4; Bhatti, *Fundamental Finite Element
 //! Analysis*, 2005, eq. (1.22)): with unit axis n = (x₂ − x₁)/|x₂ − x₁| and k = EA/L,
 //!

@@ -1,7 +1,7 @@
 //! Isoparametric Tet4 and Tet10 solids, isotropic linear elastic: stiffness, consistent body
 //! force, strains at points, volume, Jacobians.
 //!
-//! Depends on [`crate::fem::reference`], [`crate::fem::shape`], [`crate::fem::quadrature`],
+//! Depends on: [`crate::fem::reference`], [`crate::fem::shape`], [`crate::fem::quadrature`],
 //! [`crate::fem::material`], and on [`crate::fem::mesh`] for the point type and for the two
 //! helpers at the end that gather an element's coordinates from a model.
 //!

@@ -1,7 +1,7 @@
 //! Linear spring with a stiffness per global axis (a CELAS/CBUSH-like element), between two
 //! nodes or from a node to ground: per axis i, `K_i = k_i [1 −1; −1 1]` (or `[k_i]` grounded).
 //!
-//! Depends on nothing. Used in tests (a known flexibility in series) and as a soft support.
+//! Depends on: nothing in the crate. Used in tests (a known flexibility in series) and as a soft support.
 
 /// Element stiffness, row-major (6×6 between two nodes, 3×3 to ground) into `k`.
 pub fn stiffness(kxyz: [f64; 3], grounded: bool, k: &mut [f64]) {

@@ -2,8 +2,8 @@
 //! [`SolveRequest`] plus the angle and model rules that no per-field schema can state, so the document
 //! calls valid exactly the bodies the service accepts. Documentation only — parsing and
 //! validation stay in `app::jobs` (`SolveRequest::plan`), which a test holds to the same rules.
-//! Depends on `app::jobs` for the limits and `model` for the default model's lengths; nothing
-//! depends on this but the routes.
+//! Depends on: `app::jobs` for the limits and `model` for the default model's lengths. Only the
+//! routes use this file.
 
 use std::borrow::Cow;
 

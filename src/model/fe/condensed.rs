@@ -4,8 +4,11 @@
 //! matrix plus a dense solve of a few dozen unknowns; full fields, stresses and the ParaView
 //! file come back from the retained displacements.
 //!
-//! Depends on the equipped elbow, the full strategy (its assembled model for the ParaView
-//! file), the result types, the `.vtu` writer and `fem`.
+//! Depends on: the equipped elbow (`super::elbow_fe`), the segment FE models
+//! (`super::segment`), the result types (`super::solution`), the tension-only loop
+//! (`super::tension`), the ParaView writer (`super::vtu`), the rest of `model` (file, errors,
+//! posing), the muscle ids (`muscles`) and `fem`. The ParaView file is drawn on the full
+//! strategy's assembled model ([`ElbowFe::full_model`]).
 
 use std::collections::BTreeMap;
 

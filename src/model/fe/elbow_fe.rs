@@ -3,8 +3,10 @@
 //! is solved: the muscles and paths of a load case, the rod sections, gravity, the external
 //! moment, and the pose's result.
 //!
-//! Depends on the rest of `model` (file, meshes, muscles, posing) and on the segment FE models,
-//! spiders and result types of this folder; the solve strategies build on it.
+//! Depends on: the rest of `model` (file, meshes, muscles, posing), the muscle ids
+//! (`muscles`), the segment FE models, spiders and result types of this folder
+//! (`super::segment`, `super::spiders`, `super::solution`) and `fem`; the solve strategies
+//! build on it.
 
 use nalgebra::{Point3, Vector3};
 

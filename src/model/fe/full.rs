@@ -3,7 +3,9 @@
 //! [`fem::System`]. The reference, and the only way for the cartilage-tie joint, whose tie
 //! pairs change with the pose. Also the pose's joint reaction and its ParaView file.
 //!
-//! Depends on the equipped elbow, the result types, the `.vtu` writer and `fem`.
+//! Depends on: the equipped elbow (`super::elbow_fe`), the result types (`super::solution`),
+//! the tension-only loop (`super::tension`), the ParaView writer (`super::vtu`), the rest of
+//! `model` (file, errors, posing), the muscle ids (`muscles`) and `fem`.
 
 use super::elbow_fe::{arr, ElbowFe};
 use super::solution::{load_direction, muscle_forces, PoseSolution};

@@ -31,8 +31,8 @@
 //! - [`full`] — the full strategy; [`condensed`] — the condensed strategy (hinge joint), which
 //!   writes its ParaView file from the full strategy's assembled model.
 //!
-//! This folder's files depend on the rest of `model`, on `fem` and on `crate::muscles`; never
-//! on HTTP, jobs, datasets or the sweep.
+//! Depends on: the rest of `model`, `fem` and `crate::muscles` (the files of this folder
+//! together); never on HTTP, jobs, datasets or the sweep.
 
 pub mod condensed;
 pub mod elbow_fe;

@@ -1,7 +1,8 @@
 //! One meshed segment as an FE model in its own frame: one solid block per body and tissue,
 //! Table 1 materials with the densities scaled to the segment mass, its mass and centre of mass.
 //!
-//! Depends on the meshed segments, the model file's materials and `fem`.
+//! Depends on: the meshed segments (`model::elbow`, `model::mesher`), the model file's
+//! materials (`model::file`) and `fem`.
 
 use nalgebra::{Point3, Vector3};
 

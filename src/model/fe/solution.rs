@@ -2,7 +2,8 @@
 //! about the elbow axis, the joint reaction and the wrist displacement; the reference load and
 //! the load direction of the paper's two load cases.
 //!
-//! Plain results shared by both solve strategies. Depends on the muscle ids and paths only.
+//! Plain results shared by both solve strategies. Depends on: the muscle ids and paths
+//! (`muscles`, `model::muscle`) only.
 
 use nalgebra::Vector3;
 use serde::Serialize;

@@ -2,7 +2,9 @@
 //! from the segments' interfaces ([`SegmentInterfaces`]) in the order they list, so that the
 //! spider nodes always get the same numbers. Also fixes the support.
 //!
-//! Depends on the meshed segments' interfaces, the joint model, the kinematics and `fem`.
+//! Depends on: the meshed segments' interfaces (`model::elbow`), the joint model
+//! (`model::file`), the kinematics (`model::pose`), the model's errors (`model::error`), the
+//! muscle ids (`muscles`) and `fem`.
 
 use std::collections::BTreeMap;
 

@@ -3,7 +3,7 @@
 //! the pose re-solved. The one place of that rule for both solve strategies, which supply the
 //! solve itself through `RodSolve`.
 //!
-//! Depends on the model's errors only.
+//! Depends on: the model's errors (`model::error`) only.
 
 use crate::model::error::ModelError;
 

@@ -1,7 +1,7 @@
 //! ParaView output of a solved pose: an assembled model with its displacement, nodal von Mises
 //! and rod force fields as `.vtu` bytes.
 //!
-//! Depends on `fem` only.
+//! Depends on: `fem` only.
 
 use crate::fem;
 
