@@ -1,6 +1,6 @@
 //! The verification manual: named cases, each comparing one computed number with an
 //! independently derived answer ([`analytical`]) under a stated tolerance. The CLI's `verify`
-//! and the integration tests (`tests/fem_*.rs`) call the same functions, so they cannot drift.
+//! and the integration tests (`tests/fem/`) call the same functions, so they cannot drift.
 //!
 //! Depends on: [`crate::fem`] only (plus nalgebra for two small dense checks and serde for the
 //! report); it sits above the FE engine, which knows nothing of it. Inside, each file uses only

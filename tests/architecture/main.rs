@@ -1,4 +1,6 @@
-//! The crate map of `src/lib.rs`, held true on the source.
+//! What the repository's files promise, checked without running anything: the crate map of
+//! `src/lib.rs` held true on the source (here), and the Dockerfile's build context
+//! ([`dockerfile`]).
 //!
 //! - The map's bullets are the layers, top down; a module may reach only modules of lower
 //!   layers, and no file of `cli` reaches `http`.
@@ -14,6 +16,7 @@
 //! (grouped, multi-line, `pub use`) and every path in code, resolved to the file that defines
 //! what it names.
 
+mod dockerfile;
 mod source;
 mod tree;
 

@@ -1,4 +1,6 @@
-//! Shared helpers for the HTTP tests: a router over the built-in datasets, and one-shot requests.
+//! Shared helpers for the HTTP tests: a router over the built-in datasets, and one-shot requests;
+//! [`server`] starts the real binary. Included by the `http` and `end_to_end` binaries (by
+//! path, from their folders) and by `metrics_jobs.rs`.
 #![allow(dead_code)]
 
 pub mod server;

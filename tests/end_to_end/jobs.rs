@@ -2,12 +2,11 @@
 //! cancellation, back-pressure, bad bodies, idempotency, and what survives a crash or SIGTERM.
 //! Each test has its own data dir and server.
 
-mod common;
-
 use std::time::Duration;
 
-use common::server::Server;
 use serde_json::{json, Value};
+
+use crate::common::{self, server::Server};
 
 /// Coarse meshes keep these runs short; the physics is checked elsewhere.
 const QUICK_H: f64 = 8.0;

@@ -12,10 +12,9 @@
 //!   r = 10 mm, L = 200 mm, E = 17200 MPa, ν = 0.3, P = 100 N
 //! ```
 
-mod fem_support;
-
 use elbow_effort::verification;
-use fem_support::check;
+
+use crate::support::check;
 
 #[test]
 fn tip_deflection_matches_euler_bernoulli_within_two_percent() {

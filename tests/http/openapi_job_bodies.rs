@@ -4,14 +4,14 @@
 //! (schemathesis checks the same agreement by random generation in `.ci/run`; this table pins
 //! the edges — both angle forms, nulls, repeats, list lengths, ranges.)
 
-mod common;
-
 use axum::body::Body;
 use axum::http::{Request, StatusCode};
 use serde_json::{json, Value};
 
 use elbow_effort::app::jobs::{length_range_mm, MAX_ANGLES, MIN_SWEEP_ANGLES};
 use elbow_effort::model::ModelFile;
+
+use crate::common;
 
 /// A JSON Schema (2020-12) evaluator for the keywords the job bodies use. Numbers compare as
 /// f64, as JSON Schema's equality does (94 and 94.0 are the same number).

@@ -1,11 +1,9 @@
 //! End to end over real sockets: the `elbow-effort` binary as a user starts it, and the router
 //! served in-process on 127.0.0.1:0, both queried with an HTTP client.
 
-mod common;
-
 use std::process::Command;
 
-use common::server::Server;
+use crate::common::server::Server;
 
 #[tokio::test]
 async fn the_binary_answers_the_papers_worked_example_over_a_socket() {

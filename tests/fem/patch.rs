@@ -10,13 +10,12 @@
 //!   u = a + B·x prescribed on every boundary node; interior nodes free
 //! ```
 
-mod fem_support;
-
 use elbow_effort::fem::quadrature::{tet_1, tet_4, tet_conical, tri_7};
 use elbow_effort::fem::reference::{self, SolidKind};
 use elbow_effort::fem::shape;
 use elbow_effort::verification;
-use fem_support::check;
+
+use crate::support::check;
 
 #[test]
 fn tet4_reproduces_a_uniform_strain_on_an_irregular_mesh() {

@@ -1,10 +1,9 @@
 //! Every bad input of the effort API gets its status and an RFC 9457 problem+json body naming the
 //! offending parameter; nothing panics or answers 500.
 
-mod common;
-
 use axum::http::StatusCode;
-use common::{app, get};
+
+use crate::common::{self, app, get};
 
 /// (query, expected status, parameter the problem must name).
 const BAD_EFFORT_QUERIES: &[(&str, u16, &str)] = &[

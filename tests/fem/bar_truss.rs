@@ -14,13 +14,12 @@
 //!                    o (0, 0)   ↓ P = 150 N     free node (uz held: planar)
 //! ```
 
-mod fem_support;
-
 use elbow_effort::fem::mesh::{DofSet, LoadCase, Model, RodSection};
 use elbow_effort::fem::recover;
 use elbow_effort::fem::{SolverOptions, System};
 use elbow_effort::verification;
-use fem_support::check;
+
+use crate::support::check;
 
 #[test]
 fn solid_bar_stretches_by_pl_over_ea() {

@@ -1,8 +1,6 @@
 //! The job store and the queue without workers: ordering, atomic claims, idempotency,
 //! back-pressure, listing, the file's ownership and schema version.
 
-mod jobs_support;
-
 use std::collections::HashSet;
 use std::sync::{Arc, Barrier};
 use std::time::Duration;
@@ -13,7 +11,8 @@ use elbow_effort::jobs::{
     JobError, JobKind, JobOutput, JobState, JobStore, ListQuery, NewJob, NoHooks, Outcome,
     QueueConfig, QueueStats, SqliteJobStore, SqliteOptions, WorkerPool, DB_FILE, SCHEMA_VERSION,
 };
-use jobs_support::{open_queue, open_store, pool_config, runner, solve, temp_dir};
+
+use crate::support::{open_queue, open_store, pool_config, runner, solve, temp_dir};
 
 #[test]
 fn jobs_are_claimed_oldest_first() {

@@ -1,11 +1,10 @@
 //! Every route driven in-process with `tower::ServiceExt::oneshot`, checked against values derived
 //! independently: the paper's Table 2, the load model's closed form, the shapes of docs/CONVENTIONS.md.
 
-mod common;
-
 use axum::body::Body;
 use axum::http::{Request, StatusCode};
-use common::{app, app_not_ready, get, send};
+
+use crate::common::{app, app_not_ready, get, send};
 
 /// W_s' = 2.5 kg · 9.81 m/s² · 0.43 (Eq. 10).
 const FOREARM_AT_WRIST_N: f64 = 2.5 * 9.81 * 0.43;

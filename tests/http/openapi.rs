@@ -1,8 +1,6 @@
 //! The committed `openapi.yaml` is exactly what the handlers generate, and its ranges and enums
 //! are the code's validation constants — so the contract cannot drift from the service.
 
-mod common;
-
 use std::collections::BTreeSet;
 
 use serde_json::Value;
@@ -13,6 +11,8 @@ use elbow_effort::dataset::query::{
 use elbow_effort::dataset::Method;
 use elbow_effort::http::routes::effort::EFFORT_PARAMETERS;
 use elbow_effort::muscles::MuscleSelection;
+
+use crate::common;
 
 fn spec() -> Value {
     serde_json::to_value(elbow_effort::http::openapi()).unwrap()

@@ -2,8 +2,6 @@
 //! wake-ups, hooks and progress throttling. Runners and tests take turns through a [`Gate`], so
 //! every assertion sees a known state.
 
-mod jobs_support;
-
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
@@ -15,7 +13,8 @@ use elbow_effort::jobs::{
     JobStore, ListQuery, NewJob, NoHooks, Outcome, PoolConfig, QueueConfig, QueueStats, Recovery,
     RunSummary, SqliteJobStore, Submission, WorkerPool,
 };
-use jobs_support::{open_queue, pool_config, runner, solve, temp_dir, Gate, PATIENCE};
+
+use crate::support::{open_queue, pool_config, runner, solve, temp_dir, Gate, PATIENCE};
 
 fn start(
     queue: &JobQueue,

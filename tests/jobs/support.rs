@@ -1,4 +1,4 @@
-//! Shared helpers for the `jobs_*` tests: a store in a fresh temporary directory, quick pool
+//! Shared by the job tests of this binary: a store in a fresh temporary directory, quick pool
 //! settings, and a [`Gate`] that lets a test runner and the test take turns deterministically
 //! (channels, no sleeps).
 #![allow(dead_code)]

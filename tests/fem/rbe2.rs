@@ -9,12 +9,11 @@
 //!   x = 0  60×10×10    end face = dependents
 //! ```
 
-mod fem_support;
-
 use elbow_effort::fem::mesh::{DofSet, LoadCase, Model, Rbe2Dofs};
 use elbow_effort::fem::{FemError, SolverOptions, System};
 use elbow_effort::verification;
-use fem_support::check;
+
+use crate::support::check;
 
 #[test]
 fn an_offset_force_reaches_the_clamp_as_force_and_moment() {

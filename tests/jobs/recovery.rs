@@ -1,8 +1,6 @@
 //! Nothing submitted is lost: jobs survive a crash (in-process and a real aborted process), a
 //! graceful shutdown puts running jobs back in the queue, and results outlive the process.
 
-mod jobs_support;
-
 use std::process::Command;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -13,7 +11,10 @@ use elbow_effort::jobs::{
     ArtifactInfo, JobError, JobOutput, JobQueue, JobState, NoHooks, PoolConfig, QueueConfig,
     WorkerPool,
 };
-use jobs_support::{open_queue, open_store, pool_config, runner, solve, temp_dir, Gate, PATIENCE};
+
+use crate::support::{
+    open_queue, open_store, pool_config, runner, solve, temp_dir, Gate, PATIENCE,
+};
 
 fn quick_pool(queue: &JobQueue) -> WorkerPool {
     WorkerPool::start(
@@ -83,12 +84,14 @@ fn a_job_running_when_its_process_aborts_is_run_again() {
         unreachable!("the runner aborts the process");
     }
     let dir = temp_dir();
+    // This test's name as the harness lists it: the module path below the crate, then the name.
+    let this_test = "a_job_running_when_its_process_aborts_is_run_again";
+    let this_test = match module_path!().split_once("::") {
+        Some((_, module)) => format!("{module}::{this_test}"),
+        None => this_test.to_string(),
+    };
     let child = Command::new(std::env::current_exe().unwrap())
-        .args([
-            "--exact",
-            "a_job_running_when_its_process_aborts_is_run_again",
-            "--test-threads=1",
-        ])
+        .args(["--exact", &this_test, "--test-threads=1"])
         .env(CRASH_DIR, dir.path())
         .output()
         .expect("the child test process runs");

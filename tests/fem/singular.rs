@@ -1,12 +1,11 @@
 //! Singular models give typed errors that name the free body or DOFs — never NaN.
 
-mod fem_support;
-
 use elbow_effort::fem::mesh::{DofSet, LoadCase};
 use elbow_effort::fem::{generate, FemError, Material, Model, SolidBlock, SolidKind};
 use elbow_effort::fem::{SolverOptions, System};
 use elbow_effort::verification;
-use fem_support::check;
+
+use crate::support::check;
 
 #[test]
 fn an_unsupported_body_is_reported_by_name() {

@@ -39,7 +39,7 @@ fn every_case_name_matches_its_function() {
     // names are the contract of `verify`: the registry and the case agree (cheap cases only)
     for (name, f) in verification::CASES {
         if name.starts_with("cantilever") {
-            continue; // run in tests/fem_cantilever.rs
+            continue; // run in the `cantilever` module
         }
         assert_eq!(f().name, *name);
     }

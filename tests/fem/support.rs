@@ -1,5 +1,5 @@
-//! Shared by the `fem_*` tests: the assertion on one verification case, which states the
-//! computed and independent values when it fails.
+//! Shared by the verification-case tests of this binary: the assertion on one verification
+//! case, which states the computed and independent values when it fails.
 
 use elbow_effort::verification;
 

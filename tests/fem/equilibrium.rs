@@ -5,12 +5,11 @@
 //! up to ρ g V; a straight Tet10's body-force vector has the textbook split (corners −1/20 of the
 //! weight, midnodes 1/5: Zienkiewicz & Taylor vol. 1, §8.8).
 
-mod fem_support;
-
 use elbow_effort::fem::element::solid;
 use elbow_effort::fem::reference::{SolidKind, TET10_EDGES};
 use elbow_effort::verification;
-use fem_support::check;
+
+use crate::support::check;
 
 #[test]
 fn reactions_balance_loads_and_gravity() {

@@ -1,16 +1,15 @@
 //! The edge stack: request ids, panics, body limits, overload, compression, CORS and metrics.
 
-mod common;
-
 use std::time::Duration;
 
 use axum::body::Body;
 use axum::http::{Request, StatusCode};
 use axum::routing::{get, post};
 use axum::Router;
-use common::{app, send};
 
 use elbow_effort::http::middleware::{wrap, HttpPolicy};
+
+use crate::common::{self, app, send};
 
 #[tokio::test]
 async fn every_response_carries_a_request_id_and_a_given_one_is_propagated() {

@@ -2,12 +2,11 @@
 //! OpenAPI document calls valid must be answered, and requests it calls invalid refused with a
 //! 4xx problem. Each test names the finding it pins.
 
-mod common;
-
 use axum::http::StatusCode;
-use common::{app, get};
 
 use elbow_effort::dataset::query::BUILT_IN_ANGLE_RANGE_DEG;
+
+use crate::common::{app, get};
 
 /// Found: `method=surface` refused loads whose equivalent wrist load W left the surface's fitted
 /// 0–1000 N (422), though the spec allows loads up to 10 000 N and the curve method answers them.

@@ -1,0 +1,17 @@
+//! The FE engine (`src/fem`) and its verification cases (`src/verification`): closed forms,
+//! patch tests, equilibrium, singular models, and the engine's plumbing against itself. One
+//! test binary; a module per topic.
+
+mod assembly;
+mod bar_truss;
+mod cantilever;
+mod condense;
+mod equilibrium;
+mod mesh;
+mod patch;
+mod quality;
+mod rbe2;
+mod singular;
+mod support;
+mod verification_report;
+mod vtk;
