@@ -568,24 +568,3 @@ fn the_service_path_does_not_print() {
         found.join("\n")
     );
 }
-
-/// Not a check: `cargo test --test architecture -- --ignored --nocapture dependencies` lists
-/// what each module's files use outside it, for writing its `Depends on:` sentence.
-#[test]
-#[ignore]
-fn print_the_dependencies_of_every_module() {
-    let c = &*CRATE;
-    for m in 0..c.modules.len() {
-        if c.files[c.file_of(m)].module != m {
-            continue;
-        }
-        let targets: BTreeSet<String> = outgoing(c, m).map(|r| c.module_name(r.target)).collect();
-        let targets: Vec<String> = targets.into_iter().collect();
-        println!(
-            "{} ({}): {}",
-            c.module_name(m),
-            c.files[c.file_of(m)].path.display(),
-            targets.join(", ")
-        );
-    }
-}
