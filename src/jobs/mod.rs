@@ -13,7 +13,7 @@
 //! - [`error`] — [`JobError`].
 //!
 //! Life of a job: `submit` → queued → a worker claims it (oldest first) → running, reporting
-//! progress → succeeded (result and artifacts stored, [`JobHooks::on_success`] called) | failed
+//! progress → succeeded ([`JobHooks::on_success`] called, then result and artifacts stored) | failed
 //! (runner error, panic, time limit) | cancelled (before it ran, or at a checkpoint after a
 //! cancel). A graceful shutdown puts running jobs back in the queue; a crash leaves them
 //! running, and the next start's [`JobQueue::open`] queues them again.

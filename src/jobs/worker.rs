@@ -89,8 +89,11 @@ pub enum Interrupted {
 /// What the owner of the pool learns about runs. Every method has an empty default; hooks run
 /// on the worker thread, and a panic in one is logged and swallowed.
 pub trait JobHooks: Send + Sync {
-    /// A job succeeded and its result is stored; called before [`JobQueue::wait`]ers wake, so
-    /// a sweep's dataset can be registered before its client sees the job done.
+    /// A job's run succeeded with `output`; called just before the success is stored (`job` is
+    /// the running record), so a sweep's dataset is registered before any client — a
+    /// [`JobQueue::wait`]er or a poller reading the store — can see the job done. If the store
+    /// then refuses (the lease was lost), the job runs again and this is called again with an
+    /// output of the same job, so the hook must be idempotent.
     fn on_success(&self, job: &JobRecord, output: &JobOutput) {
         let _ = (job, output);
     }
@@ -412,7 +415,12 @@ impl Worker {
         let store = self.queue.store();
         let (id, worker) = (job.id.as_str(), self.name.as_str());
         let stored = match &decision {
-            Decision::Succeed(output) => store.finish(id, worker, Outcome::Succeeded(output)),
+            Decision::Succeed(output) => {
+                // Before the store says "succeeded": a client polling the store must never see
+                // a job done whose side effects (a sweep's dataset) are not in place yet.
+                self.guarded("on_success", || self.hooks.on_success(job, output));
+                store.finish(id, worker, Outcome::Succeeded(output))
+            }
             Decision::Fail(message) => store.finish(id, worker, Outcome::Failed(message)),
             Decision::Stop(Interrupted::Cancelled) => store.finish(id, worker, Outcome::Cancelled),
             Decision::Stop(Interrupted::TimedOut { limit }) => {
@@ -432,9 +440,6 @@ impl Worker {
         match stored {
             Ok(after) => {
                 tracing::info!(state = %after.state, "job run ended");
-                if let Decision::Succeed(output) = &decision {
-                    self.guarded("on_success", || self.hooks.on_success(&after, output));
-                }
                 if matches!(decision, Decision::Stop(Interrupted::ShuttingDown))
                     && after.state == JobState::Queued
                 {

@@ -2,7 +2,7 @@
 //! wake-ups, hooks and progress throttling. Runners and tests take turns through a [`Gate`], so
 //! every assertion sees a known state.
 
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
@@ -308,7 +308,11 @@ struct Recorder {
 
 impl JobHooks for Recorder {
     fn on_success(&self, job: &JobRecord, output: &JobOutput) {
-        assert_eq!(job.state, JobState::Succeeded, "told after it is stored");
+        assert_eq!(
+            job.state,
+            JobState::Running,
+            "told before the success is stored"
+        );
         self.successes
             .lock()
             .unwrap()
@@ -361,6 +365,55 @@ fn a_success_is_announced_to_the_hook_before_waiters_wake() {
             vec!["solving".to_string(), "fitting".to_string()]
         )]
     );
+}
+
+/// A hook that takes its time, as registering a sweep's dataset (parse, fit) does.
+struct SlowHook {
+    done: AtomicBool,
+}
+
+impl JobHooks for SlowHook {
+    fn on_success(&self, _: &JobRecord, _: &JobOutput) {
+        std::thread::sleep(Duration::from_millis(300));
+        self.done.store(true, Ordering::SeqCst);
+    }
+}
+
+/// The regression behind a flaky end-to-end test: a client polling `GET /jobs/{id}` saw
+/// "succeeded" while the hook was still registering the sweep's dataset, and its next
+/// `/effort?dataset=…` answered 404. Whoever reads the store must see the hook's work done.
+/// Fails if the hook is called after the store records the success (the poll then sees
+/// "succeeded" during the 300 ms sleep).
+#[test]
+fn a_job_is_seen_succeeded_in_the_store_only_after_its_success_hook_ran() {
+    let dir = temp_dir();
+    let queue = open_queue(dir.path(), QueueConfig::default());
+    let hooks = Arc::new(SlowHook {
+        done: AtomicBool::new(false),
+    });
+    let pool = WorkerPool::start(
+        &queue,
+        runner(|_, _| Ok(JobOutput::default())),
+        hooks.clone(),
+        pool_config(1),
+    )
+    .unwrap();
+    let id = queue.submit(solve(1)).unwrap().job.id;
+    let store = queue.store();
+    let began = Instant::now();
+    loop {
+        let seen = store.get(&id).unwrap();
+        if seen.state == JobState::Succeeded {
+            assert!(
+                hooks.done.load(Ordering::SeqCst),
+                "the store said succeeded before the hook finished"
+            );
+            break;
+        }
+        assert!(began.elapsed() < PATIENCE, "never finished: {seen:?}");
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    pool.shutdown(PATIENCE);
 }
 
 /// A store that counts progress writes and passes everything on to SQLite.
