@@ -1,7 +1,8 @@
 //! Command-line and environment configuration (clap). Every flag of `serve` is also an
 //! environment variable `ELBOW_EFFORT_*`; `--help` lists both. An edge beside `cli`: clap types
 //! only, turned into the service's settings (`http::serve::ServiceSettings`, `HttpPolicy`) here
-//! and into the application's inputs by `cli`. Depends on: `http` for those two types.
+//! and into the application's inputs by `cli`. Depends on: `http` for those two types, and
+//! `app::batch` for the default body limit of the batch route.
 
 use std::net::IpAddr;
 use std::path::PathBuf;
@@ -25,6 +26,10 @@ pub enum Command {
     Serve(ServeConfig),
     /// Answer one effort query offline (the same answer as GET /effort).
     Effort(EffortArgs),
+    /// Answer many effort questions offline (the same answers as POST /effort/batch): points as
+    /// CSV (header muscle,angle,load; optional id, flexion_deg, mass_kg) or as the route's JSON
+    /// body on stdin, one CSV row per point × muscle on stdout.
+    Batch(BatchArgs),
     /// Print a dataset's fitted curves the way the paper's Table 3 lays them out.
     Fit(FitArgs),
     /// Run the FE sweep (angles × both load cases) offline, with a progress bar, and write it
@@ -71,6 +76,10 @@ pub struct ServeConfig {
     /// Largest request body accepted, in bytes (413 beyond).
     #[arg(long, env = "ELBOW_EFFORT_BODY_LIMIT_BYTES", default_value_t = 1 << 20)]
     pub body_limit_bytes: usize,
+    /// Largest body of POST /effort/batch, in bytes (413 beyond); the default, 32 000 000, is
+    /// 100 000 points × 320 bytes (the route's point limit × a generous point).
+    #[arg(long, env = "ELBOW_EFFORT_BATCH_BODY_LIMIT_BYTES", default_value_t = crate::app::batch::BATCH_BODY_LIMIT_BYTES)]
+    pub batch_body_limit_bytes: usize,
     /// Requests served at once; beyond it new requests are shed with 503 and Retry-After.
     #[arg(long, env = "ELBOW_EFFORT_CONCURRENCY_LIMIT", default_value_t = 1024)]
     pub concurrency_limit: usize,
@@ -114,6 +123,7 @@ impl ServeConfig {
         crate::http::HttpPolicy {
             request_timeout: std::time::Duration::from_secs(self.request_timeout_secs),
             body_limit_bytes: self.body_limit_bytes,
+            batch_body_limit_bytes: self.batch_body_limit_bytes,
             concurrency_limit: self.concurrency_limit.max(1),
             cors_origins: self
                 .cors_origins
@@ -165,6 +175,29 @@ pub struct EffortArgs {
     #[arg(long)]
     pub extrapolate: bool,
     /// Print the JSON the API returns instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct BatchArgs {
+    /// Dataset id (default: the best one available).
+    #[arg(long)]
+    pub dataset: Option<String>,
+    /// curve (Eq. 4 × W/150) or surface (Eq. 12); default curve.
+    #[arg(long)]
+    pub method: Option<String>,
+    /// Do not add the forearm's weight: every load already is the equivalent wrist load.
+    #[arg(long)]
+    pub no_forearm: bool,
+    /// Evaluate outside the dataset's angle range.
+    #[arg(long)]
+    pub extrapolate: bool,
+    /// Read the points from this file instead of stdin.
+    #[arg(long)]
+    pub input: Option<PathBuf>,
+    /// Print JSON, {"results": [...]} as the API answers it (a point's error as
+    /// {"error": {"parameter", "detail"}}), instead of CSV.
     #[arg(long)]
     pub json: bool,
 }

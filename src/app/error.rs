@@ -43,6 +43,10 @@ pub enum AppError {
     /// The state of something does not allow it yet (the result of an unfinished job).
     #[error("{0}")]
     Conflict(String),
+    /// More work in one request than it may hold (a batch of more points than its limit); the
+    /// message states the limit.
+    #[error("{0}")]
+    TooLarge(String),
     /// Starting up: nothing to answer from yet.
     #[error("{0}")]
     NotReady(String),
@@ -89,6 +93,16 @@ impl AppError {
     pub fn internal(source: impl Into<BoxError>) -> Self {
         Self::Internal {
             source: source.into(),
+        }
+    }
+
+    /// The parameter (or field) the error is about, when it is about one.
+    pub fn parameter(&self) -> Option<&str> {
+        match self {
+            Self::NotFound { parameter, .. }
+            | Self::Malformed { parameter, .. }
+            | Self::OutOfRange { parameter, .. } => Some(parameter),
+            _ => None,
         }
     }
 

@@ -4,6 +4,8 @@
 //! what comes back (problem+json and a status, or a message and an exit code).
 //!
 //! - [`effort`] — an effort question: [`effort::EffortInput`] → validated request → answer.
+//! - [`batch`] — many effort questions in one call (`POST /effort/batch`, `batch`), each
+//!   answered by [`effort`]'s rules; JSON and CSV in, CSV out.
 //! - [`datasets`] — finding a dataset; its fitted coefficients.
 //! - [`jobs`] — the FE jobs: requests and their rules, one type per kind, the runner and hooks.
 //! - [`startup`] — the datasets a process starts with; finished sweeps after a restart.
@@ -14,6 +16,7 @@
 //! Depends on: `jobs`, `dataset`, `sweep`, `model`, `verification` and `muscles`. Never on the
 //! edges (`http`, `cli`, `config`), axum, tokio or clap.
 
+pub mod batch;
 pub mod compare;
 pub mod datasets;
 pub mod effort;

@@ -18,6 +18,13 @@ pub enum CliError {
     /// The application refused the input or failed.
     #[error("{}", describe(.0))]
     App(#[from] AppError),
+    /// An input could not be read.
+    #[error("cannot read {path}: {source}")]
+    Read {
+        path: String,
+        #[source]
+        source: std::io::Error,
+    },
     /// An output file could not be written.
     #[error("cannot write {}: {source}", path.display())]
     Write {

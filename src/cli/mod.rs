@@ -1,4 +1,4 @@
-//! The offline subcommands: `effort`, `fit`, `sweep`, `compare`, `solve`, `verify` and
+//! The offline subcommands: `effort`, `batch`, `fit`, `sweep`, `compare`, `solve`, `verify` and
 //! `healthcheck`. Each maps its flags to the application's input, calls the same use case the
 //! HTTP handlers call — so an offline answer and an API answer cannot differ — and renders what
 //! comes back as text or JSON for stdout; a refusal is a [`CliError`] with its exit code.
@@ -16,6 +16,8 @@ pub mod render;
 
 use std::time::Duration;
 
+use crate::app::batch::write::{write_csv_header, write_csv_rows, CSV_ROW_BYTES};
+use crate::app::batch::{read_csv, read_json, Batch, SettingsGiven};
 use crate::app::compare::{compare_with_paper, load_sweep};
 use crate::app::datasets::{coefficients_of, dataset};
 use crate::app::effort::{evaluate, parse_method, EffortInput};
@@ -24,7 +26,8 @@ use crate::app::startup::offline_registry;
 use crate::app::sweep::{plan_sweep, save_fixture, SweepCommand};
 use crate::app::verify::{render_report, run_verification};
 use crate::config::{
-    CompareArgs, EffortArgs, FitArgs, HealthcheckArgs, JointArg, SolveArgs, SweepArgs, VerifyArgs,
+    BatchArgs, CompareArgs, EffortArgs, FitArgs, HealthcheckArgs, JointArg, SolveArgs, SweepArgs,
+    VerifyArgs,
 };
 use crate::model::file::JointModel;
 
@@ -48,6 +51,47 @@ pub fn effort(args: &EffortArgs) -> Result<String, CliError> {
         return Ok(serde_json::to_string_pretty(&answer)?);
     }
     Ok(render::effort_table(answer))
+}
+
+/// `elbow-effort batch …`: the answers `POST /effort/batch` would give for the points on stdin
+/// (or `--input`), as CSV (one row per point × muscle) or as the route's JSON. A body starting
+/// with `{` is the route's JSON body, anything else CSV with a header row.
+pub fn batch(args: &BatchArgs) -> Result<String, CliError> {
+    let text = match &args.input {
+        Some(path) => std::fs::read_to_string(path).map_err(|source| CliError::Read {
+            path: path.display().to_string(),
+            source,
+        })?,
+        None => std::io::read_to_string(std::io::stdin()).map_err(|source| CliError::Read {
+            path: "stdin".into(),
+            source,
+        })?,
+    };
+    let flags = SettingsGiven {
+        dataset: args.dataset.clone(),
+        method: args.method.as_deref().map(parse_method).transpose()?,
+        include_forearm: args.no_forearm.then_some(false),
+        extrapolate: args.extrapolate.then_some(true),
+    };
+    let (given, points) = if text.trim_start().starts_with('{') {
+        let body = read_json(text.as_bytes())?;
+        (body.settings, body.points)
+    } else {
+        (SettingsGiven::default(), read_csv(&text)?)
+    };
+    let registry = offline_registry()?;
+    let batch = Batch::new(&registry, flags.merge(given)?, points)?;
+    if args.json {
+        return Ok(render::batch_json(batch.answers())?);
+    }
+    let mut out = String::with_capacity(64 + batch.len() * CSV_ROW_BYTES);
+    write_csv_header(&mut out);
+    for (index, (point, outcome)) in batch.answers().enumerate() {
+        write_csv_rows(&mut out, index, &point, &outcome);
+    }
+    // `main` ends what it prints with a line end of its own.
+    out.pop();
+    Ok(out)
 }
 
 /// `elbow-effort fit …`: Table 3's layout — coefficients, their 95% bounds beneath, SSE, R², RMSE.

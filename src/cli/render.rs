@@ -6,6 +6,9 @@
 
 use std::fmt::Write as _;
 
+use serde::Serialize;
+
+use crate::app::batch::{BatchPoint, PointOutcome};
 use crate::app::compare::Comparison;
 use crate::app::effort::EffortResponse;
 use crate::app::jobs::SolveResult;
@@ -53,6 +56,58 @@ pub fn effort_table(answer: EffortResponse) -> String {
         );
     }
     out
+}
+
+/// A batch's answers as JSON, `{"results": [...]}`: each point's `/effort` answer, or
+/// `{"error": {"parameter", "detail", "valid"}}` (the problem's fields that are not HTTP's),
+/// led by the point's `id` when it had one.
+pub fn batch_json<'a>(
+    answers: impl Iterator<Item = (BatchPoint<'a>, PointOutcome)>,
+) -> serde_json::Result<String> {
+    #[derive(Serialize)]
+    struct Entry<'e> {
+        #[serde(skip_serializing_if = "Option::is_none")]
+        id: Option<&'e str>,
+        #[serde(flatten)]
+        answer: Answer<'e>,
+    }
+    #[derive(Serialize)]
+    #[serde(untagged)]
+    enum Answer<'e> {
+        Effort(&'e EffortResponse),
+        Error { error: PointError<'e> },
+    }
+    #[derive(Serialize)]
+    struct PointError<'e> {
+        #[serde(skip_serializing_if = "Option::is_none")]
+        parameter: Option<&'e str>,
+        detail: String,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        valid: Option<&'e [String]>,
+    }
+    let mut out = b"{\"results\":[".to_vec();
+    for (i, (point, outcome)) in answers.enumerate() {
+        if i > 0 {
+            out.push(b',');
+        }
+        let answer = match &outcome {
+            Ok(effort) => Answer::Effort(effort),
+            Err(err) => Answer::Error {
+                error: PointError {
+                    parameter: err.parameter(),
+                    detail: err.to_string(),
+                    valid: err.valid(),
+                },
+            },
+        };
+        let entry = Entry {
+            id: point.id.as_deref(),
+            answer,
+        };
+        serde_json::to_writer(&mut out, &entry)?;
+    }
+    out.extend_from_slice(b"]}");
+    Ok(String::from_utf8(out).unwrap_or_default())
 }
 
 /// Renders every muscle's curve as the paper's Table 3 does.

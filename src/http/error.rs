@@ -68,6 +68,9 @@ pub enum ApiError {
     /// 409: the resource is not in a state that allows this (a result of an unfinished job).
     #[error("{0}")]
     Conflict(String),
+    /// 413: a request body, or a batch, larger than its limit; the detail states the limit.
+    #[error("{0}")]
+    PayloadTooLarge(String),
     /// 415: a request body that is not JSON.
     #[error("{0}")]
     UnsupportedMediaType(String),
@@ -125,6 +128,7 @@ impl ApiError {
             Self::NotAcceptable(_) => StatusCode::NOT_ACCEPTABLE,
             Self::Unprocessable { .. } => StatusCode::UNPROCESSABLE_ENTITY,
             Self::Conflict(_) => StatusCode::CONFLICT,
+            Self::PayloadTooLarge(_) => StatusCode::PAYLOAD_TOO_LARGE,
             Self::UnsupportedMediaType(_) => StatusCode::UNSUPPORTED_MEDIA_TYPE,
             Self::NotReady(_) | Self::Overloaded(_) | Self::QueueFull { .. } => {
                 StatusCode::SERVICE_UNAVAILABLE
@@ -143,6 +147,7 @@ impl ApiError {
             Self::NotReady(_) => "urn:elbow-effort:problem:not-ready",
             Self::Overloaded(_) => "urn:elbow-effort:problem:overloaded",
             Self::Conflict(_) => "urn:elbow-effort:problem:conflict",
+            Self::PayloadTooLarge(_) => "urn:elbow-effort:problem:too-large",
             Self::UnsupportedMediaType(_) => "urn:elbow-effort:problem:unsupported-media-type",
             Self::QueueFull { .. } => "urn:elbow-effort:problem:queue-full",
             Self::Internal(_) => "urn:elbow-effort:problem:internal",
@@ -232,6 +237,7 @@ impl From<AppError> for ApiError {
                 ApiError::Unprocessable { parameter, detail }
             }
             AppError::Conflict(detail) => ApiError::Conflict(detail),
+            AppError::TooLarge(detail) => ApiError::PayloadTooLarge(detail),
             AppError::NotReady(detail) => ApiError::NotReady(detail),
             AppError::QueueFull {
                 detail,

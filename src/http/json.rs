@@ -5,16 +5,17 @@
 //! doubling — five reallocations and copies for a muscle group's ≈ 2.5 kB. [`effort_response`]
 //! writes the same bytes directly: keys and enum names are fixed literals, while numbers and
 //! strings still go through serde_json, so they are formatted exactly as before. Tests hold it
-//! byte for byte to serde_json's rendering of `EffortResponse`. Depends on: the answer types of
-//! `app::effort` and `dataset::query`, the errors beside it (`super::error`), and in its tests
-//! `app::startup` (real answers) and `muscles`.
+//! byte for byte to serde_json's rendering of `EffortResponse`. `POST /effort/batch`'s answer
+//! ([`BatchJson`]) is written the same way, each point's answer with these bytes. Depends on:
+//! the answer types of `app::effort` and `dataset::query`, the errors beside it
+//! (`super::error`), and in its tests `app::startup` (real answers) and `muscles`.
 
 use std::sync::LazyLock;
 
 use axum::http::{header, HeaderValue};
 use axum::response::{IntoResponse, Response};
 
-use super::error::ApiError;
+use super::error::{ApiError, Problem};
 use crate::app::effort::EffortResponse;
 use crate::dataset::query::{Effort, UNITS};
 
@@ -25,6 +26,14 @@ const EFFORT_JSON_BYTES: usize = 640;
 /// `answer`, written without serde's per-token overhead.
 pub fn effort_response(answer: &EffortResponse) -> Response {
     match effort_json(answer) {
+        Ok(body) => json_body(body),
+        Err(err) => serialization_failed(err),
+    }
+}
+
+/// A JSON body as an `application/json` response.
+pub fn json_response(body: serde_json::Result<Vec<u8>>) -> Response {
+    match body {
         Ok(body) => json_body(body),
         Err(err) => serialization_failed(err),
     }
@@ -56,7 +65,16 @@ pub fn effort_json(answer: &EffortResponse) -> serde_json::Result<Vec<u8>> {
 /// The field order and names are `Effort`'s (its derived `Serialize`); muscle, group and method
 /// names are their snake_case ids, which need no escaping.
 fn write_effort(out: &mut Vec<u8>, e: &Effort) -> serde_json::Result<()> {
-    out.extend_from_slice(br#"{"dataset":"#);
+    out.push(b'{');
+    write_effort_fields(out, e)?;
+    out.push(b'}');
+    Ok(())
+}
+
+/// The members of an effort's object, without its braces (a batch answer puts its point's id
+/// before them).
+fn write_effort_fields(out: &mut Vec<u8>, e: &Effort) -> serde_json::Result<()> {
+    out.extend_from_slice(br#""dataset":"#);
     serde_json::to_writer(&mut *out, &e.dataset)?;
     out.extend_from_slice(br#","muscle":""#);
     out.extend_from_slice(e.muscle.id().as_bytes());
@@ -96,8 +114,70 @@ fn write_effort(out: &mut Vec<u8>, e: &Effort) -> serde_json::Result<()> {
     } else {
         serde_json::to_writer(&mut *out, &e.units)?;
     }
-    out.push(b'}');
     Ok(())
+}
+
+/// About the size of one point's answer in a batch (one muscle, with an id).
+const BATCH_POINT_JSON_BYTES: usize = 560;
+
+/// `POST /effort/batch`'s JSON answer, `{"results": [...]}`, written one point at a time: for
+/// each point in order, `/effort`'s answer for it (one muscle's object, or `{"results": [...]}`
+/// for a group) or `{"error": <problem>}`, each led by `"id"` when the point had one.
+pub struct BatchJson {
+    out: Vec<u8>,
+    first: bool,
+}
+
+impl BatchJson {
+    /// A buffer sized once for `points` answers.
+    pub fn with_points(points: usize) -> Self {
+        let mut out = Vec::with_capacity(16 + points * BATCH_POINT_JSON_BYTES);
+        out.extend_from_slice(br#"{"results":["#);
+        Self { out, first: true }
+    }
+
+    /// The next point's answer.
+    pub fn push(
+        &mut self,
+        id: Option<&str>,
+        answer: Result<&EffortResponse, &Problem>,
+    ) -> serde_json::Result<()> {
+        let out = &mut self.out;
+        if !std::mem::take(&mut self.first) {
+            out.push(b',');
+        }
+        out.push(b'{');
+        if let Some(id) = id {
+            out.extend_from_slice(br#""id":"#);
+            serde_json::to_writer(&mut *out, id)?;
+            out.push(b',');
+        }
+        match answer {
+            Ok(EffortResponse::One(effort)) => write_effort_fields(out, effort)?,
+            Ok(EffortResponse::Group(group)) => {
+                out.extend_from_slice(br#""results":["#);
+                for (i, effort) in group.results.iter().enumerate() {
+                    if i > 0 {
+                        out.push(b',');
+                    }
+                    write_effort(out, effort)?;
+                }
+                out.push(b']');
+            }
+            Err(problem) => {
+                out.extend_from_slice(br#""error":"#);
+                serde_json::to_writer(&mut *out, problem)?;
+            }
+        }
+        out.push(b'}');
+        Ok(())
+    }
+
+    /// The whole body.
+    pub fn finish(mut self) -> Vec<u8> {
+        self.out.extend_from_slice(b"]}");
+        self.out
+    }
 }
 
 /// serde_json's own number rendering (shortest round-trip; `null` for NaN and infinities).

@@ -1,7 +1,8 @@
 //! The tower stack around the router: panic catching, request ids, tracing spans, load shedding
-//! with a concurrency limit, a request timeout, a body size limit, compression and CORS — and a
-//! last step that turns any bare error status (a timeout, an oversized body, an overload) into an
-//! RFC 9457 problem, so every error a client sees has a body.
+//! with a concurrency limit, a request timeout, a body size limit (one for every route, and a
+//! larger one for `POST /effort/batch` alone), compression and CORS — and a last step that turns
+//! any bare error status (a timeout, an oversized body, an overload) into an RFC 9457 problem,
+//! so every error a client sees has a body.
 
 use std::any::Any;
 use std::time::{Duration, Instant};
@@ -12,25 +13,29 @@ use axum::http::{header, HeaderName, HeaderValue, StatusCode};
 use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 use axum::{BoxError, Router};
+use http_body_util::Limited;
 use tower::ServiceBuilder;
 use tower_http::catch_panic::CatchPanicLayer;
 use tower_http::compression::CompressionLayer;
 use tower_http::cors::{AllowOrigin, CorsLayer};
-use tower_http::limit::RequestBodyLimitLayer;
 use tower_http::request_id::{MakeRequestUuid, PropagateRequestIdLayer, SetRequestIdLayer};
 use tower_http::trace::TraceLayer;
 
 use super::error::{problem_response, ApiError, Problem, PROBLEM_JSON};
+use super::routes::batch::BATCH_PATH;
 use super::telemetry::method_label;
 use super::timeout::RequestTimeoutLayer;
+use crate::app::batch::BATCH_BODY_LIMIT_BYTES;
 
 /// Limits and policies of the HTTP edge.
 #[derive(Debug, Clone)]
 pub struct HttpPolicy {
     /// Longest a request may take before it is answered 503.
     pub request_timeout: Duration,
-    /// Largest request body accepted (413 beyond).
+    /// Largest request body accepted (413 beyond), on every route but the batch route.
     pub body_limit_bytes: usize,
+    /// Largest body of `POST /effort/batch` (413 beyond): sized for its 100 000 points.
+    pub batch_body_limit_bytes: usize,
     /// Requests served at once; beyond it, new ones are shed with 503 at once.
     pub concurrency_limit: usize,
     /// Origins allowed by CORS; empty = no CORS headers; "*" = any origin.
@@ -42,6 +47,7 @@ impl Default for HttpPolicy {
         Self {
             request_timeout: Duration::from_secs(90),
             body_limit_bytes: 1 << 20,
+            batch_body_limit_bytes: BATCH_BODY_LIMIT_BYTES,
             concurrency_limit: 1024,
             cors_origins: Vec::new(),
         }
@@ -83,9 +89,73 @@ pub fn wrap(inner: Router, policy: &HttpPolicy) -> Router {
             StatusCode::SERVICE_UNAVAILABLE,
             policy.request_timeout,
         ))
-        .layer(RequestBodyLimitLayer::new(policy.body_limit_bytes))
+        .layer(axum::middleware::from_fn_with_state(
+            BodyLimits::from(policy),
+            limit_body,
+        ))
         .service(inner);
     Router::new().fallback_service(stack)
+}
+
+/// The body limits of [`HttpPolicy`], for the middleware that applies them.
+#[derive(Debug, Clone, Copy)]
+struct BodyLimits {
+    default: usize,
+    batch: usize,
+}
+
+impl From<&HttpPolicy> for BodyLimits {
+    fn from(policy: &HttpPolicy) -> Self {
+        Self {
+            default: policy.body_limit_bytes,
+            batch: policy.batch_body_limit_bytes,
+        }
+    }
+}
+
+/// tower-http's body limit, with the limit chosen by route: a `Content-Length` above it is
+/// refused at once, a body that grows past it while read fails (the handler answers 413). Either
+/// way the 413 becomes a problem that states the limit.
+async fn limit_body(
+    axum::extract::State(limits): axum::extract::State<BodyLimits>,
+    request: Request,
+    next: Next,
+) -> Response {
+    let path_is_batch = request.uri().path() == BATCH_PATH;
+    let limit = if path_is_batch {
+        limits.batch
+    } else {
+        limits.default
+    };
+    let too_large = || {
+        let route = if path_is_batch {
+            " on POST /effort/batch"
+        } else {
+            ""
+        };
+        ApiError::PayloadTooLarge(format!(
+            "the request body exceeds the size limit of {limit} bytes{route}"
+        ))
+        .into_response()
+    };
+    let declared = request
+        .headers()
+        .get(header::CONTENT_LENGTH)
+        .and_then(|v| v.to_str().ok())
+        .and_then(|v| v.parse::<u64>().ok());
+    if declared.is_some_and(|n| n > limit as u64) {
+        return too_large();
+    }
+    let request = request.map(|body| axum::body::Body::new(Limited::new(body, limit)));
+    let response = next.run(request).await;
+    let is_problem = response
+        .headers()
+        .get(header::CONTENT_TYPE)
+        .is_some_and(|v| v.as_bytes().starts_with(PROBLEM_JSON.as_bytes()));
+    if response.status() == StatusCode::PAYLOAD_TOO_LARGE && !is_problem {
+        return too_large();
+    }
+    response
 }
 
 fn cors(origins: &[String]) -> Option<CorsLayer> {

@@ -6,6 +6,7 @@
 //! lower bounds; the exact job gauges are checked in `tests/metrics_jobs.rs`, a binary of its
 //! own.
 
+mod batch;
 #[path = "../common/mod.rs"]
 mod common;
 mod contract;

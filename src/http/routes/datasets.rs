@@ -146,7 +146,7 @@ pub async fn get_sweep(
 
 /// CSV when the client lists text/csv and does not rank JSON above it (no q-value parsing: a
 /// client that wants CSV says so plainly).
-fn accepts_csv(headers: &HeaderMap) -> bool {
+pub(crate) fn accepts_csv(headers: &HeaderMap) -> bool {
     let accept = headers
         .get(header::ACCEPT)
         .and_then(|v| v.to_str().ok())

@@ -2,6 +2,7 @@
 //! the command line shares (the effort answer, a dataset's coefficients, the job request), which
 //! are the application's (`app`).
 
+pub mod batch;
 pub mod datasets;
 pub mod effort;
 pub mod health;
