@@ -1,0 +1,205 @@
+//! `POST /effort/batch` at its limit: 100 000 points in one request. Prints the server-side
+//! time of each stage — reading the JSON body, answering every point, writing the JSON answer —
+//! and of the whole request through the router (middleware, body, blocking pool, response),
+//! as medians over several runs, with the CPU time the process spent on the whole request and
+//! the peak memory (VmHWM from `/proc/self/status`).
+//!
+//! ```text
+//! cargo bench --bench effort_batch              # 100 000 points, 9 runs
+//! cargo bench --bench effort_batch -- 5 20000   # runs, points
+//! ```
+//!
+//! The points are one muscle each (the seven muscles and their aliases in turn), apertures over
+//! the built-in range 44–164°, loads 0–300 N or masses 0–30 kg, every third by flexion: what a
+//! motion-capture export asks per frame and muscle. The aim (issue 10): the whole batch in
+//! under 100 ms of server CPU.
+
+use std::hint::black_box;
+use std::time::Instant;
+
+use axum::body::Body;
+use axum::http::{Request, StatusCode};
+use http_body_util::BodyExt;
+use tower::ServiceExt;
+
+use elbow_effort::app::batch::{read_json, Batch, SettingsGiven};
+use elbow_effort::app::startup::offline_registry;
+use elbow_effort::http::json::BatchJson;
+use elbow_effort::http::{router, ApiError, AppState};
+
+const MUSCLES: [&str; 10] = [
+    "long_biceps",
+    "short_biceps",
+    "brachialis",
+    "brachioradialis",
+    "long_triceps",
+    "lateral_triceps",
+    "medial_triceps",
+    "BIClong",
+    "TRIlat",
+    "BRA",
+];
+
+/// The request body: `points` points, deterministic (a 64-bit LCG).
+fn body(points: usize) -> Vec<u8> {
+    let mut state = 20261220u64;
+    let mut next = || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut out = String::from(r#"{"dataset":"fe","points":["#);
+    for i in 0..points {
+        if i > 0 {
+            out.push(',');
+        }
+        let muscle = MUSCLES[i % MUSCLES.len()];
+        let aperture = 44.0 + 120.0 * next();
+        let angle = if i % 3 == 0 {
+            format!(r#""flexion_deg":{}"#, 180.0 - aperture)
+        } else {
+            format!(r#""angle":{aperture}"#)
+        };
+        let load = if i % 4 == 0 {
+            format!(r#""mass_kg":{}"#, 30.0 * next())
+        } else {
+            format!(r#""load":{}"#, 300.0 * next())
+        };
+        out.push_str(&format!(
+            r#"{{"muscle":"{muscle}",{angle},{load},"id":"frame-{i}"}}"#
+        ));
+    }
+    out.push_str("]}");
+    out.into_bytes()
+}
+
+/// CPU time of every thread of the process so far, ns (`/proc/self/task/*/schedstat`): the
+/// request's own CPU time, wherever tokio ran it, without a libc dependency.
+fn process_cpu_ns() -> u64 {
+    let Ok(tasks) = std::fs::read_dir("/proc/self/task") else {
+        return 0;
+    };
+    tasks
+        .filter_map(|t| std::fs::read_to_string(t.ok()?.path().join("schedstat")).ok())
+        .filter_map(|s| s.split_whitespace().next()?.parse::<u64>().ok())
+        .sum()
+}
+
+fn vm_hwm_mib() -> f64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
+            line.split_whitespace().nth(1)?.parse::<f64>().ok()
+        })
+        .map_or(f64::NAN, |kib| kib / 1024.0)
+}
+
+fn median(mut samples: Vec<f64>) -> f64 {
+    samples.sort_by(f64::total_cmp);
+    samples[samples.len() / 2]
+}
+
+/// Median milliseconds of `runs` calls of `f`.
+fn time_ms(runs: usize, mut f: impl FnMut()) -> f64 {
+    median(
+        (0..runs)
+            .map(|_| {
+                let start = Instant::now();
+                f();
+                start.elapsed().as_secs_f64() * 1e3
+            })
+            .collect(),
+    )
+}
+
+fn main() {
+    let numbers: Vec<usize> = std::env::args()
+        .skip(1)
+        .filter_map(|a| a.parse().ok())
+        .collect();
+    let runs = numbers.first().copied().unwrap_or(9).max(1);
+    let points = numbers.get(1).copied().unwrap_or(100_000);
+    tracing_subscriber::fmt()
+        .with_env_filter(tracing_subscriber::EnvFilter::new("info,tower_http=info"))
+        .with_writer(std::io::sink)
+        .with_ansi(false)
+        .init();
+    let registry = offline_registry().expect("datasets build");
+    let body = body(points);
+    let hwm_before = vm_hwm_mib();
+
+    let read = time_ms(runs, || {
+        black_box(read_json(&body).expect("the body reads"));
+    });
+    let answer_all = |write: bool| {
+        let batch = read_json(&body).expect("the body reads");
+        let settings = SettingsGiven::default().merge(batch.settings).unwrap();
+        let batch = Batch::new(&registry, settings, batch.points).expect("the dataset exists");
+        if write {
+            let mut out = BatchJson::with_points(batch.len());
+            for (point, outcome) in batch.answers() {
+                let answer = outcome.map_err(|e| ApiError::from(e).to_problem());
+                out.push(point.id.as_deref(), answer.as_ref()).unwrap();
+            }
+            black_box(out.finish());
+        } else {
+            for (point, outcome) in batch.answers() {
+                black_box((point, outcome.is_ok()));
+            }
+        }
+    };
+    let read_answer = time_ms(runs, || answer_all(false));
+    let read_answer_write = time_ms(runs, || answer_all(true));
+
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(1)
+        .enable_all()
+        .build()
+        .expect("a runtime");
+    let state = AppState::new(registry.clone());
+    state.mark_ready();
+    let app = router(state);
+    let mut walls = Vec::new();
+    let mut cpus = Vec::new();
+    let mut answer_bytes = 0;
+    for _ in 0..runs {
+        let request = Request::post("/effort/batch")
+            .header("content-type", "application/json")
+            .body(Body::from(body.clone()))
+            .unwrap();
+        let (cpu, start) = (process_cpu_ns(), Instant::now());
+        let response = runtime.block_on(async {
+            let response = app.clone().oneshot(request).await.unwrap();
+            assert_eq!(response.status(), StatusCode::OK);
+            response.into_body().collect().await.unwrap().to_bytes()
+        });
+        walls.push(start.elapsed().as_secs_f64() * 1e3);
+        cpus.push((process_cpu_ns() - cpu) as f64 / 1e6);
+        answer_bytes = response.len();
+    }
+    let (wall, cpu) = (median(walls), median(cpus));
+    let per_point = |ms: f64| ms * 1e3 / points as f64;
+    println!(
+        "{points} points, {} MB in, {} MB out; medians of {runs} runs",
+        body.len() as f64 / 1e6,
+        answer_bytes as f64 / 1e6
+    );
+    println!("| stage | ms | µs/point |");
+    println!("|---|---|---|");
+    for (stage, ms) in [
+        ("read the JSON body", read),
+        ("read + answer every point", read_answer),
+        ("read + answer + write the JSON answer", read_answer_write),
+        ("whole request through the router, wall", wall),
+        ("whole request through the router, process CPU", cpu),
+    ] {
+        println!("| {stage} | {ms:.1} | {:.3} |", per_point(ms));
+    }
+    println!(
+        "peak memory (VmHWM): {:.0} MiB before the batches (datasets, request body), {:.0} MiB after",
+        hwm_before,
+        vm_hwm_mib()
+    );
+}
