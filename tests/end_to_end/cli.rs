@@ -86,3 +86,63 @@ fn healthcheck_fails_when_nothing_listens() {
     ]);
     assert!(!out.status.success());
 }
+
+/// Runs the binary with `stdin` as its standard input.
+fn elbow_effort_with_input(args: &[&str], stdin: &str) -> std::process::Output {
+    use std::io::Write;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_elbow-effort"))
+        .args(args)
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("the binary runs");
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(stdin.as_bytes())
+        .unwrap();
+    child.wait_with_output().unwrap()
+}
+
+#[tokio::test]
+async fn batch_cli_writes_the_csv_the_batch_route_answers() {
+    let frames = "id,muscle,flexion_deg,mass_kg\n\
+                  0.00,all,20,0\n\
+                  0.50,flexors,75,5\n\
+                  1.00,long_biceps,130,5\n\
+                  1.50,biceps,75,5\n";
+    let out = elbow_effort_with_input(&["batch", "--dataset", "paper"], frames);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let request = axum::http::Request::post("/effort/batch?dataset=paper")
+        .header("content-type", "text/csv")
+        .header("accept", "text/csv")
+        .body(axum::body::Body::from(frames))
+        .unwrap();
+    let api = crate::common::send(&crate::common::app(), request).await;
+    assert_eq!(api.status, axum::http::StatusCode::OK);
+    // `main` ends its output with one line end, as the route's CSV does.
+    assert_eq!(String::from_utf8_lossy(&out.stdout), api.text());
+    // The paper's dataset has five muscles: `all` is 5 rows, `flexors` 2, then 1 and the error.
+    assert_eq!(api.text().lines().count(), 1 + 5 + 2 + 1 + 1);
+    assert!(api.text().contains("unknown muscle 'biceps'"));
+
+    let json = elbow_effort_with_input(&["batch", "--dataset", "paper", "--json"], frames);
+    assert!(json.status.success());
+    let body: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
+    let results = body["results"].as_array().unwrap();
+    assert_eq!(results.len(), 4);
+    assert_eq!(results[2]["id"], "1.00");
+    assert_eq!(results[2]["angle_deg"], 50.0);
+    assert_eq!(results[3]["error"]["parameter"], "muscle");
+
+    // A header without the columns it needs refuses the whole batch: exit 1.
+    let bad = elbow_effort_with_input(&["batch"], "muscle,load\nBRA,5\n");
+    assert_eq!(bad.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("header"));
+}
