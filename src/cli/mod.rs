@@ -14,10 +14,10 @@ pub mod error;
 pub mod healthcheck;
 pub mod render;
 
+use std::io::Read as _;
 use std::time::Duration;
 
-use crate::app::batch::write::{write_csv_header, write_csv_rows, CSV_ROW_BYTES};
-use crate::app::batch::{read_csv, read_json, Batch, SettingsGiven};
+use crate::app::batch::{csv_answer, read_batch, BatchBody, SettingsGiven};
 use crate::app::compare::{compare_with_paper, load_sweep};
 use crate::app::datasets::{coefficients_of, dataset};
 use crate::app::effort::{evaluate, parse_method, EffortInput};
@@ -53,19 +53,26 @@ pub fn effort(args: &EffortArgs) -> Result<String, CliError> {
     Ok(render::effort_table(answer))
 }
 
-/// `elbow-effort batch …`: the answers `POST /effort/batch` would give for the points on stdin
-/// (or `--input`), as CSV (one row per point × muscle) or as the route's JSON. A body starting
-/// with `{` is the route's JSON body, anything else CSV with a header row.
+/// `elbow-effort batch …`: the answers `POST /effort/batch` gives for the points on stdin (or
+/// `--input`), through the same use case (`app::batch::read_batch`): CSV (one row per point ×
+/// muscle, the route's `text/csv` answer byte for byte) or the route's JSON. A body starting with
+/// `{` is the route's JSON body, anything else CSV with a header row.
 pub fn batch(args: &BatchArgs) -> Result<String, CliError> {
     let text = match &args.input {
-        Some(path) => std::fs::read_to_string(path).map_err(|source| CliError::Read {
+        Some(path) => std::fs::read(path).map_err(|source| CliError::Read {
             path: path.display().to_string(),
             source,
         })?,
-        None => std::io::read_to_string(std::io::stdin()).map_err(|source| CliError::Read {
-            path: "stdin".into(),
-            source,
-        })?,
+        None => {
+            let mut bytes = Vec::new();
+            std::io::stdin()
+                .read_to_end(&mut bytes)
+                .map_err(|source| CliError::Read {
+                    path: "stdin".into(),
+                    source,
+                })?;
+            bytes
+        }
     };
     let flags = SettingsGiven {
         dataset: args.dataset.clone(),
@@ -73,22 +80,17 @@ pub fn batch(args: &BatchArgs) -> Result<String, CliError> {
         include_forearm: args.no_forearm.then_some(false),
         extrapolate: args.extrapolate.then_some(true),
     };
-    let (given, points) = if text.trim_start().starts_with('{') {
-        let body = read_json(text.as_bytes())?;
-        (body.settings, body.points)
+    let body = if text.trim_ascii_start().starts_with(b"{") {
+        BatchBody::Json(&text)
     } else {
-        (SettingsGiven::default(), read_csv(&text)?)
+        BatchBody::Csv(&text)
     };
     let registry = offline_registry()?;
-    let batch = Batch::new(&registry, flags.merge(given)?, points)?;
+    let batch = read_batch(&registry, flags, body)?;
     if args.json {
         return Ok(render::batch_json(batch.answers())?);
     }
-    let mut out = String::with_capacity(64 + batch.len() * CSV_ROW_BYTES);
-    write_csv_header(&mut out);
-    for (index, (point, outcome)) in batch.answers().enumerate() {
-        write_csv_rows(&mut out, index, &point, &outcome);
-    }
+    let mut out = csv_answer(batch).text;
     // `main` ends what it prints with a line end of its own.
     out.pop();
     Ok(out)

@@ -132,12 +132,31 @@ async fn batch_cli_writes_the_csv_the_batch_route_answers() {
     assert_eq!(api.text().lines().count(), 1 + 5 + 2 + 1 + 1);
     assert!(api.text().contains("unknown muscle 'biceps'"));
 
+    // JSON: the route's answer, a point's problem reduced to the fields that are not HTTP's.
     let json = elbow_effort_with_input(&["batch", "--dataset", "paper", "--json"], frames);
-    assert!(json.status.success());
-    let body: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
-    let results = body["results"].as_array().unwrap();
+    assert!(
+        json.status.success(),
+        "{}",
+        String::from_utf8_lossy(&json.stderr)
+    );
+    let cli: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
+    let request = axum::http::Request::post("/effort/batch?dataset=paper")
+        .header("content-type", "text/csv")
+        .body(axum::body::Body::from(frames))
+        .unwrap();
+    let mut route = crate::common::send(&crate::common::app(), request)
+        .await
+        .json();
+    for entry in route["results"].as_array_mut().unwrap() {
+        if let Some(problem) = entry.get_mut("error").and_then(|e| e.as_object_mut()) {
+            problem.retain(|key, _| ["parameter", "detail", "valid"].contains(&key.as_str()));
+        }
+    }
+    assert_eq!(cli, route);
+    let results = cli["results"].as_array().unwrap();
     assert_eq!(results.len(), 4);
     assert_eq!(results[2]["id"], "1.00");
+    // flexion 130° is the aperture 180° − 130°.
     assert_eq!(results[2]["angle_deg"], 50.0);
     assert_eq!(results[3]["error"]["parameter"], "muscle");
 

@@ -9,6 +9,10 @@
 //! - [`read`] — JSON and CSV bodies into points.
 //! - [`write`] — answers as CSV, one row per point × muscle.
 //!
+//! [`read_batch`] is the use case both edges call (body and settings in, a [`Batch`] out, its
+//! points answered as [`Batch::answers`] is drained); [`csv_answer`] is its CSV answer, the
+//! same bytes from the route and from the command line.
+//!
 //! The dataset is found once for the batch, not once per point, and a point's text borrows
 //! from the body: 100 000 points are read, answered and written in tens of milliseconds
 //! (docs/PERFORMANCE.md).
@@ -22,6 +26,8 @@ pub mod write;
 
 use std::sync::Arc;
 
+use write::{write_csv_header, write_csv_rows, CSV_ROW_BYTES};
+
 use crate::app::datasets::dataset;
 use crate::app::effort::{EffortGroup, EffortRequest, EffortResponse};
 use crate::app::error::AppError;
@@ -33,6 +39,69 @@ pub use point::{
     MAX_POINTS,
 };
 pub use read::{read_csv, read_json, JsonBatch};
+
+/// A batch's body as an edge received it: the route's `Content-Type`, or what the command line
+/// finds on its input.
+#[derive(Debug, Clone, Copy)]
+pub enum BatchBody<'a> {
+    /// `{"dataset"?, "method"?, "include_forearm"?, "extrapolate"?, "points": [...]}`.
+    Json(&'a [u8]),
+    /// A header row naming the columns, then one point a row.
+    Csv(&'a [u8]),
+}
+
+/// The batch use case, as both edges call it: reads the body's points, merges the settings the
+/// edge gives (query string or flags) with the body's own, and finds the dataset once. What the
+/// whole batch shares is checked here; each point is answered as [`Batch::answers`] is drained.
+pub fn read_batch<'a>(
+    registry: &DatasetRegistry,
+    given: SettingsGiven,
+    body: BatchBody<'a>,
+) -> Result<Batch<'a>, AppError> {
+    let (in_body, points) = match body {
+        BatchBody::Json(bytes) => {
+            let batch = read_json(bytes)?;
+            (batch.settings, batch.points)
+        }
+        BatchBody::Csv(bytes) => {
+            let text = std::str::from_utf8(bytes).map_err(|e| {
+                AppError::malformed("body", format!("the CSV body is not UTF-8: {e}"))
+            })?;
+            (SettingsGiven::default(), read_csv(text)?)
+        }
+    };
+    Batch::new(registry, given.merge(in_body)?, points)
+}
+
+/// A batch's whole CSV answer, and how many efforts it holds.
+#[derive(Debug)]
+pub struct CsvAnswer {
+    pub text: String,
+    pub efforts: usize,
+}
+
+/// Answers every point of `batch` and writes the CSV answer (the header, then each point's rows
+/// in order): the one both edges give.
+pub fn csv_answer(batch: Batch<'_>) -> CsvAnswer {
+    let mut text = String::with_capacity(64 + batch.len() * CSV_ROW_BYTES);
+    write_csv_header(&mut text);
+    let mut efforts = 0;
+    for (index, (point, outcome)) in batch.answers().enumerate() {
+        efforts += efforts_in(&outcome);
+        write_csv_rows(&mut text, index, &point, &outcome);
+    }
+    CsvAnswer { text, efforts }
+}
+
+/// How many efforts an answer holds: 1 for a muscle, one per member for a group, 0 for a point
+/// without an answer (what the service's effort counter counts).
+pub fn efforts_in(outcome: &PointOutcome) -> usize {
+    match outcome {
+        Ok(EffortResponse::One(_)) => 1,
+        Ok(EffortResponse::Group(group)) => group.results.len(),
+        Err(_) => 0,
+    }
+}
 
 /// A batch ready to answer: its dataset (found once), its settings and its points.
 pub struct Batch<'a> {

@@ -115,6 +115,7 @@ impl BatchPoint<'_> {
             .ok_or_else(|| AppError::malformed("muscle", "'muscle' is required in every point"))?;
         Ok(EffortInput {
             muscle,
+            // Flexion becomes aperture here and nowhere else (see `aperture_deg`).
             angle_deg: aperture_deg(self.angle_deg, self.flexion_deg)?,
             load_n: self.load_n,
             mass_kg: self.mass_kg,
@@ -130,8 +131,11 @@ impl BatchPoint<'_> {
 /// aperture = 180° − flexion (flexion 0 = extended, as OpenSim's `r_elbow_flex`), flexion itself
 /// within 0–180°; the aperture's own checks are `/effort`'s.
 //
-// The one place the batch converts flexion; when `EffortInput` takes `flexion_deg` itself, this
-// becomes a call to that shared rule.
+// The one place the batch converts flexion (the readers keep both fields as given; only
+// `effort_input` calls this). When `EffortInput` takes `angle_deg: Option<f64>` and
+// `flexion_deg: Option<f64>` itself (the /limits branch; its `app::effort::aperture_of` is this
+// rule with the same messages), `effort_input`'s `angle_deg:` line becomes
+// `angle_deg: self.angle_deg, flexion_deg: self.flexion_deg,` and this function goes.
 pub fn aperture_deg(angle_deg: Option<f64>, flexion_deg: Option<f64>) -> Result<f64, AppError> {
     match (angle_deg, flexion_deg) {
         (Some(_), Some(_)) => Err(AppError::malformed(

@@ -17,9 +17,8 @@ use utoipa::openapi::schema::{ObjectBuilder, OneOfBuilder, Schema, Type};
 use utoipa::openapi::{Ref, RefOr};
 use utoipa::{IntoParams, PartialSchema, ToSchema};
 
-use crate::app::batch::write::{write_csv_header, write_csv_rows, CSV_ROW_BYTES};
-use crate::app::batch::{read_csv, read_json, Batch, PointOutcome, SettingsGiven};
-use crate::app::effort::{parse_method, EffortResponse};
+use crate::app::batch::{csv_answer, efforts_in, read_batch, BatchBody, SettingsGiven};
+use crate::app::effort::parse_method;
 use crate::dataset::query::Effort;
 use crate::dataset::{DatasetRegistry, Method};
 use crate::http::error::{ApiError, Problem};
@@ -348,52 +347,36 @@ fn is_length_limit(err: &axum::Error) -> bool {
     false
 }
 
-/// Reads, answers and writes the batch (on the blocking pool).
+/// Reads, answers and writes the batch (on the blocking pool): `app::batch`'s use case, the
+/// one `elbow-effort batch` calls, rendered as CSV or as JSON with each point's problem.
 fn answer(
     registry: &DatasetRegistry,
     format: BodyFormat,
     query: SettingsGiven,
     body: &[u8],
-    csv_answer: bool,
+    csv: bool,
 ) -> Result<Response, ApiError> {
-    let (given, points) = match format {
-        BodyFormat::Json => {
-            let batch = read_json(body)?;
-            (batch.settings, batch.points)
-        }
-        BodyFormat::Csv => {
-            let text = std::str::from_utf8(body).map_err(|e| {
-                ApiError::bad_request("body", format!("the CSV body is not UTF-8: {e}"))
-            })?;
-            (SettingsGiven::default(), read_csv(text)?)
-        }
+    let body = match format {
+        BodyFormat::Json => BatchBody::Json(body),
+        BodyFormat::Csv => BatchBody::Csv(body),
     };
-    let batch = Batch::new(registry, query.merge(given)?, points)?;
+    let batch = read_batch(registry, query, body)?;
     let (dataset, method) = (batch.dataset_id().to_string(), batch.method());
-    let mut efforts = 0;
-    let count = |outcome: &PointOutcome| match outcome {
-        Ok(EffortResponse::One(_)) => 1,
-        Ok(EffortResponse::Group(group)) => group.results.len(),
-        Err(_) => 0,
-    };
-    let response = if csv_answer {
-        let mut out = String::with_capacity(64 + batch.len() * CSV_ROW_BYTES);
-        write_csv_header(&mut out);
-        for (index, (point, outcome)) in batch.answers().enumerate() {
-            efforts += count(&outcome);
-            write_csv_rows(&mut out, index, &point, &outcome);
-        }
+    let (response, efforts) = if csv {
+        let answer = csv_answer(batch);
         let content_type = HeaderValue::from_static("text/csv; charset=utf-8");
-        ([(header::CONTENT_TYPE, content_type)], out).into_response()
+        let response = ([(header::CONTENT_TYPE, content_type)], answer.text).into_response();
+        (response, answer.efforts)
     } else {
+        let mut efforts = 0;
         let mut out = BatchJson::with_points(batch.len());
         for (point, outcome) in batch.answers() {
-            efforts += count(&outcome);
+            efforts += efforts_in(&outcome);
             let answer = outcome.map_err(|err| ApiError::from(err).to_problem());
             out.push(point.id.as_deref(), answer.as_ref())
                 .map_err(ApiError::internal)?;
         }
-        crate::http::json::json_response(Ok(out.finish()))
+        (crate::http::json::json_response(Ok(out.finish())), efforts)
     };
     crate::http::telemetry::count_efforts(&dataset, method.name(), efforts);
     Ok(response)
