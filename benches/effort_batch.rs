@@ -2,7 +2,9 @@
 //! time of each stage — reading the JSON body, answering every point, writing the JSON answer —
 //! and of the whole request through the router (middleware, body, blocking pool, response),
 //! as medians over several runs, with the CPU time the process spent on the whole request and
-//! the peak memory (VmHWM from `/proc/self/status`).
+//! the peak memory of one request: the process's resident peak (VmHWM in `/proc/self/status`,
+//! reset through `/proc/self/clear_refs` just before the request) above its resident size
+//! before it (VmRSS).
 //!
 //! ```text
 //! cargo bench --bench effort_batch              # 100 000 points, 9 runs
@@ -22,7 +24,7 @@ use axum::http::{Request, StatusCode};
 use http_body_util::BodyExt;
 use tower::ServiceExt;
 
-use elbow_effort::app::batch::{read_json, Batch, SettingsGiven};
+use elbow_effort::app::batch::{csv_answer, read_batch, read_json, BatchBody, SettingsGiven};
 use elbow_effort::app::startup::offline_registry;
 use elbow_effort::http::json::BatchJson;
 use elbow_effort::http::{router, ApiError, AppState};
@@ -86,14 +88,21 @@ fn process_cpu_ns() -> u64 {
         .sum()
 }
 
-fn vm_hwm_mib() -> f64 {
+/// A `/proc/self/status` figure in MiB (`VmRSS`, `VmHWM`), NaN where there is none.
+fn status_mib(key: &str) -> f64 {
     std::fs::read_to_string("/proc/self/status")
         .ok()
         .and_then(|s| {
-            let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
+            let line = s.lines().find(|l| l.starts_with(key))?;
             line.split_whitespace().nth(1)?.parse::<f64>().ok()
         })
         .map_or(f64::NAN, |kib| kib / 1024.0)
+}
+
+/// Resets the process's resident peak (VmHWM) to its current size (Linux ≥ 4.0); false where
+/// that is refused, and the peak then covers the whole run.
+fn reset_peak() -> bool {
+    std::fs::write("/proc/self/clear_refs", "5").is_ok()
 }
 
 fn median(mut samples: Vec<f64>) -> f64 {
@@ -128,30 +137,35 @@ fn main() {
         .init();
     let registry = offline_registry().expect("datasets build");
     let body = body(points);
-    let hwm_before = vm_hwm_mib();
 
     let read = time_ms(runs, || {
         black_box(read_json(&body).expect("the body reads"));
     });
-    let answer_all = |write: bool| {
-        let batch = read_json(&body).expect("the body reads");
-        let settings = SettingsGiven::default().merge(batch.settings).unwrap();
-        let batch = Batch::new(&registry, settings, batch.points).expect("the dataset exists");
-        if write {
-            let mut out = BatchJson::with_points(batch.len());
-            for (point, outcome) in batch.answers() {
-                let answer = outcome.map_err(|e| ApiError::from(e).to_problem());
-                out.push(point.id.as_deref(), answer.as_ref()).unwrap();
+    let answer_all = |write: Option<&str>| {
+        let batch = read_batch(&registry, SettingsGiven::default(), BatchBody::Json(&body))
+            .expect("the batch reads");
+        match write {
+            Some("json") => {
+                let mut out = BatchJson::with_points(batch.len());
+                for (point, outcome) in batch.answers() {
+                    let answer = outcome.map_err(|e| ApiError::from(e).to_problem());
+                    out.push(point.id.as_deref(), answer.as_ref()).unwrap();
+                }
+                black_box(out.finish());
             }
-            black_box(out.finish());
-        } else {
-            for (point, outcome) in batch.answers() {
-                black_box((point, outcome.is_ok()));
+            Some(_) => {
+                black_box(csv_answer(batch));
+            }
+            None => {
+                for (point, outcome) in batch.answers() {
+                    black_box((point, outcome.is_ok()));
+                }
             }
         }
     };
-    let read_answer = time_ms(runs, || answer_all(false));
-    let read_answer_write = time_ms(runs, || answer_all(true));
+    let read_answer = time_ms(runs, || answer_all(None));
+    let read_answer_write = time_ms(runs, || answer_all(Some("json")));
+    let read_answer_csv = time_ms(runs, || answer_all(Some("csv")));
 
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(1)
@@ -164,11 +178,16 @@ fn main() {
     let mut walls = Vec::new();
     let mut cpus = Vec::new();
     let mut answer_bytes = 0;
-    for _ in 0..runs {
+    let (mut rss_before, mut peak, mut peak_is_one_request) = (f64::NAN, f64::NAN, false);
+    for run in 0..runs {
         let request = Request::post("/effort/batch")
             .header("content-type", "application/json")
             .body(Body::from(body.clone()))
             .unwrap();
+        if run == 0 {
+            rss_before = status_mib("VmRSS:");
+            peak_is_one_request = reset_peak();
+        }
         let (cpu, start) = (process_cpu_ns(), Instant::now());
         let response = runtime.block_on(async {
             let response = app.clone().oneshot(request).await.unwrap();
@@ -178,6 +197,10 @@ fn main() {
         walls.push(start.elapsed().as_secs_f64() * 1e3);
         cpus.push((process_cpu_ns() - cpu) as f64 / 1e6);
         answer_bytes = response.len();
+        if run == 0 {
+            peak = status_mib("VmHWM:");
+        }
+        drop(response);
     }
     let (wall, cpu) = (median(walls), median(cpus));
     let per_point = |ms: f64| ms * 1e3 / points as f64;
@@ -192,14 +215,19 @@ fn main() {
         ("read the JSON body", read),
         ("read + answer every point", read_answer),
         ("read + answer + write the JSON answer", read_answer_write),
+        ("read + answer + write the CSV answer", read_answer_csv),
         ("whole request through the router, wall", wall),
         ("whole request through the router, process CPU", cpu),
     ] {
         println!("| {stage} | {ms:.1} | {:.3} |", per_point(ms));
     }
+    let scope = if peak_is_one_request {
+        "during one whole request"
+    } else {
+        "over the whole run (clear_refs refused)"
+    };
     println!(
-        "peak memory (VmHWM): {:.0} MiB before the batches (datasets, request body), {:.0} MiB after",
-        hwm_before,
-        vm_hwm_mib()
+        "peak memory {scope}: VmHWM {peak:.0} MiB, {:.0} MiB above VmRSS {rss_before:.0} MiB before it",
+        peak - rss_before
     );
 }
