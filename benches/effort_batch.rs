@@ -24,7 +24,7 @@ use axum::http::{Request, StatusCode};
 use http_body_util::BodyExt;
 use tower::ServiceExt;
 
-use elbow_effort::app::batch::{csv_answer, read_batch, read_json, BatchBody, SettingsGiven};
+use elbow_effort::app::batch::{csv_answer, read_batch, read_json, BatchInput, SettingsGiven};
 use elbow_effort::app::startup::offline_registry;
 use elbow_effort::http::json::BatchJson;
 use elbow_effort::http::{router, ApiError, AppState};
@@ -142,7 +142,7 @@ fn main() {
         black_box(read_json(&body).expect("the body reads"));
     });
     let answer_all = |write: Option<&str>| {
-        let batch = read_batch(&registry, SettingsGiven::default(), BatchBody::Json(&body))
+        let batch = read_batch(&registry, SettingsGiven::default(), BatchInput::Json(&body))
             .expect("the batch reads");
         match write {
             Some("json") => {

@@ -17,7 +17,7 @@ pub mod render;
 use std::io::Read as _;
 use std::time::Duration;
 
-use crate::app::batch::{csv_answer, read_batch, BatchBody, SettingsGiven};
+use crate::app::batch::{csv_answer, read_batch, BatchInput, SettingsGiven};
 use crate::app::compare::{compare_with_paper, load_sweep};
 use crate::app::datasets::{coefficients_of, dataset};
 use crate::app::effort::{evaluate, parse_method, EffortInput};
@@ -81,9 +81,9 @@ pub fn batch(args: &BatchArgs) -> Result<String, CliError> {
         extrapolate: args.extrapolate.then_some(true),
     };
     let body = if text.trim_ascii_start().starts_with(b"{") {
-        BatchBody::Json(&text)
+        BatchInput::Json(&text)
     } else {
-        BatchBody::Csv(&text)
+        BatchInput::Csv(&text)
     };
     let registry = offline_registry()?;
     let batch = read_batch(&registry, flags, body)?;

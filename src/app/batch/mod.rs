@@ -43,7 +43,7 @@ pub use read::{read_csv, read_json, JsonBatch};
 /// A batch's body as an edge received it: the route's `Content-Type`, or what the command line
 /// finds on its input.
 #[derive(Debug, Clone, Copy)]
-pub enum BatchBody<'a> {
+pub enum BatchInput<'a> {
     /// `{"dataset"?, "method"?, "include_forearm"?, "extrapolate"?, "points": [...]}`.
     Json(&'a [u8]),
     /// A header row naming the columns, then one point a row.
@@ -56,14 +56,14 @@ pub enum BatchBody<'a> {
 pub fn read_batch<'a>(
     registry: &DatasetRegistry,
     given: SettingsGiven,
-    body: BatchBody<'a>,
+    body: BatchInput<'a>,
 ) -> Result<Batch<'a>, AppError> {
     let (in_body, points) = match body {
-        BatchBody::Json(bytes) => {
+        BatchInput::Json(bytes) => {
             let batch = read_json(bytes)?;
             (batch.settings, batch.points)
         }
-        BatchBody::Csv(bytes) => {
+        BatchInput::Csv(bytes) => {
             let text = std::str::from_utf8(bytes).map_err(|e| {
                 AppError::malformed("body", format!("the CSV body is not UTF-8: {e}"))
             })?;

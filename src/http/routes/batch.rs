@@ -17,7 +17,7 @@ use utoipa::openapi::schema::{ObjectBuilder, OneOfBuilder, Schema, Type};
 use utoipa::openapi::{Ref, RefOr};
 use utoipa::{IntoParams, PartialSchema, ToSchema};
 
-use crate::app::batch::{csv_answer, efforts_in, read_batch, BatchBody, SettingsGiven};
+use crate::app::batch::{csv_answer, efforts_in, read_batch, BatchInput, SettingsGiven};
 use crate::app::effort::parse_method;
 use crate::dataset::query::Effort;
 use crate::dataset::{DatasetRegistry, Method};
@@ -357,8 +357,8 @@ fn answer(
     csv: bool,
 ) -> Result<Response, ApiError> {
     let body = match format {
-        BodyFormat::Json => BatchBody::Json(body),
-        BodyFormat::Csv => BatchBody::Csv(body),
+        BodyFormat::Json => BatchInput::Json(body),
+        BodyFormat::Csv => BatchInput::Csv(body),
     };
     let batch = read_batch(registry, query, body)?;
     let (dataset, method) = (batch.dataset_id().to_string(), batch.method());
