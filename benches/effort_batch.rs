@@ -110,17 +110,33 @@ fn median(mut samples: Vec<f64>) -> f64 {
     samples[samples.len() / 2]
 }
 
-/// Median milliseconds of `runs` calls of `f`.
-fn time_ms(runs: usize, mut f: impl FnMut()) -> f64 {
-    median(
-        (0..runs)
-            .map(|_| {
-                let start = Instant::now();
-                f();
-                start.elapsed().as_secs_f64() * 1e3
-            })
-            .collect(),
-    )
+/// The 1-, 5- and 15-minute load averages (`/proc/loadavg`), to say how busy the machine was.
+fn load_average() -> String {
+    std::fs::read_to_string("/proc/loadavg")
+        .map(|s| s.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
+        .unwrap_or_default()
+}
+
+/// This thread's CPU time so far, ns (`/proc/thread-self/schedstat`).
+fn thread_cpu_ns() -> u64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next()?.parse().ok())
+        .unwrap_or(0)
+}
+
+/// Median wall and CPU milliseconds of `runs` calls of `f` (on this thread: on a loaded
+/// machine the wall time includes waiting for a core, the CPU time does not).
+fn time_ms(runs: usize, mut f: impl FnMut()) -> (f64, f64) {
+    let (walls, cpus) = (0..runs)
+        .map(|_| {
+            let (start, cpu) = (Instant::now(), thread_cpu_ns());
+            f();
+            let cpu_ms = (thread_cpu_ns() - cpu) as f64 / 1e6;
+            (start.elapsed().as_secs_f64() * 1e3, cpu_ms)
+        })
+        .unzip();
+    (median(walls), median(cpus))
 }
 
 fn main() {
@@ -163,6 +179,23 @@ fn main() {
             }
         }
     };
+    // The writers alone, on answers computed once.
+    let answers: Vec<_> = read_batch(&registry, SettingsGiven::default(), BatchInput::Json(&body))
+        .expect("the batch reads")
+        .answers()
+        .map(|(point, outcome)| {
+            let answer = outcome.map_err(|e| ApiError::from(e).to_problem());
+            (point, answer)
+        })
+        .collect();
+    let write_only = time_ms(runs, || {
+        let mut out = BatchJson::with_points(answers.len());
+        for (point, answer) in &answers {
+            out.push(point.id.as_deref(), answer.as_ref()).unwrap();
+        }
+        black_box(out.finish());
+    });
+    drop(answers);
     let read_answer = time_ms(runs, || answer_all(None));
     let read_answer_write = time_ms(runs, || answer_all(Some("json")));
     let read_answer_csv = time_ms(runs, || answer_all(Some("csv")));
@@ -202,24 +235,28 @@ fn main() {
         }
         drop(response);
     }
-    let (wall, cpu) = (median(walls), median(cpus));
+    let whole = (median(walls), median(cpus));
     let per_point = |ms: f64| ms * 1e3 / points as f64;
     println!(
-        "{points} points, {} MB in, {} MB out; medians of {runs} runs",
+        "{points} points, {} MB in, {} MB out; medians of {runs} runs; load average {}",
         body.len() as f64 / 1e6,
-        answer_bytes as f64 / 1e6
+        answer_bytes as f64 / 1e6,
+        load_average()
     );
-    println!("| stage | ms | µs/point |");
-    println!("|---|---|---|");
-    for (stage, ms) in [
+    println!("| stage | wall ms | CPU ms | CPU µs/point |");
+    println!("|---|---|---|---|");
+    for (stage, (wall, cpu)) in [
         ("read the JSON body", read),
         ("read + answer every point", read_answer),
+        (
+            "write the JSON answer alone (answers computed before)",
+            write_only,
+        ),
         ("read + answer + write the JSON answer", read_answer_write),
         ("read + answer + write the CSV answer", read_answer_csv),
-        ("whole request through the router, wall", wall),
-        ("whole request through the router, process CPU", cpu),
+        ("whole JSON request through the router (process CPU)", whole),
     ] {
-        println!("| {stage} | {ms:.1} | {:.3} |", per_point(ms));
+        println!("| {stage} | {wall:.1} | {cpu:.1} | {:.3} |", per_point(cpu));
     }
     let scope = if peak_is_one_request {
         "during one whole request"
