@@ -131,7 +131,16 @@ pub struct BatchJson {
 impl BatchJson {
     /// A buffer sized once for `points` answers.
     pub fn with_points(points: usize) -> Self {
-        let mut out = Vec::with_capacity(16 + points * BATCH_POINT_JSON_BYTES);
+        Self::with_bytes(16 + points * BATCH_POINT_JSON_BYTES)
+    }
+
+    /// A buffer for an answer taken in chunks of `chunk_bytes` ([`Self::take_chunk`]).
+    pub fn for_chunks(chunk_bytes: usize) -> Self {
+        Self::with_bytes(chunk_bytes + 4 * BATCH_POINT_JSON_BYTES)
+    }
+
+    fn with_bytes(capacity: usize) -> Self {
+        let mut out = Vec::with_capacity(capacity);
         out.extend_from_slice(br#"{"results":["#);
         Self { out, first: true }
     }
@@ -173,7 +182,18 @@ impl BatchJson {
         Ok(())
     }
 
-    /// The whole body.
+    /// What is written so far once it reaches `chunk_bytes` (the route streams the answer in
+    /// such chunks), the buffer then starting again at that size; `None` before.
+    pub fn take_chunk(&mut self, chunk_bytes: usize) -> Option<Vec<u8>> {
+        if self.out.len() < chunk_bytes {
+            return None;
+        }
+        // Room for the point that passes `chunk_bytes` and the closing brackets.
+        let next = Vec::with_capacity(chunk_bytes + 4 * BATCH_POINT_JSON_BYTES);
+        Some(std::mem::replace(&mut self.out, next))
+    }
+
+    /// The whole body, or what is left of it after the last chunk taken.
     pub fn finish(mut self) -> Vec<u8> {
         self.out.extend_from_slice(b"]}");
         self.out

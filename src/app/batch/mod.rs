@@ -10,8 +10,9 @@
 //! - [`write`] — answers as CSV, one row per point × muscle.
 //!
 //! [`read_batch`] is the use case both edges call (body and settings in, a [`Batch`] out, its
-//! points answered as [`Batch::answers`] is drained); [`csv_answer`] is its CSV answer, the
-//! same bytes from the route and from the command line.
+//! points answered as [`Batch::answers`] is drained); [`csv_answer_in_chunks`] is its CSV
+//! answer, streamed by the route and taken whole by the command line ([`csv_answer`]): the same
+//! bytes either way.
 //!
 //! The dataset is found once for the batch, not once per point, and a point's text borrows
 //! from the body: 100 000 points are read, answered and written in tens of milliseconds
@@ -80,17 +81,48 @@ pub struct CsvAnswer {
     pub efforts: usize,
 }
 
-/// Answers every point of `batch` and writes the CSV answer (the header, then each point's rows
-/// in order): the one both edges give.
+/// The CSV answer in one piece (the command line's): [`csv_answer_in_chunks`] with a single
+/// chunk, so the same bytes as the route streams.
 pub fn csv_answer(batch: Batch<'_>) -> CsvAnswer {
-    let mut text = String::with_capacity(64 + batch.len() * CSV_ROW_BYTES);
+    let mut text = String::new();
+    let efforts = csv_answer_in_chunks(batch, usize::MAX, |chunk| {
+        text = chunk;
+        true
+    });
+    CsvAnswer { text, efforts }
+}
+
+/// Answers every point of `batch` and writes the CSV answer — the header, then each point's rows
+/// in order — handing it to `emit` in chunks of about `chunk_bytes` (whole rows; the last chunk
+/// may be shorter). `emit` answers false when nobody reads any more, and the rest is not
+/// evaluated. Returns how many efforts were written.
+pub fn csv_answer_in_chunks(
+    batch: Batch<'_>,
+    chunk_bytes: usize,
+    mut emit: impl FnMut(String) -> bool,
+) -> usize {
+    // A chunk is cut after the row that passes `chunk_bytes`, so it holds up to one row more.
+    let capacity = |rows_left: usize| {
+        (64 + rows_left.saturating_mul(CSV_ROW_BYTES)).min(chunk_bytes.saturating_add(1024))
+    };
+    let mut text = String::with_capacity(capacity(batch.len()));
     write_csv_header(&mut text);
     let mut efforts = 0;
+    let points = batch.len();
     for (index, (point, outcome)) in batch.answers().enumerate() {
         efforts += efforts_in(&outcome);
         write_csv_rows(&mut text, index, &point, &outcome);
+        if text.len() >= chunk_bytes {
+            let next = String::with_capacity(capacity(points - index - 1));
+            if !emit(std::mem::replace(&mut text, next)) {
+                return efforts;
+            }
+        }
     }
-    CsvAnswer { text, efforts }
+    if !text.is_empty() {
+        emit(text);
+    }
+    efforts
 }
 
 /// How many efforts an answer holds: 1 for a muscle, one per member for a group, 0 for a point

@@ -2,14 +2,15 @@
 //! media type and the wanted answer's (JSON or CSV either way), the shared settings from the
 //! query string, and leaves reading the points, every rule and every answer to `app::batch`
 //! (which asks `app::effort` each point's question); the work runs on tokio's blocking pool,
-//! since 100 000 points take tens of milliseconds. The rest of this file documents the route.
+//! since 100 000 points take tens of milliseconds, and the answer is streamed in chunks as it is
+//! written. The rest of this file documents the route.
 //!
 //! Its body limit is its own (`HttpPolicy::batch_body_limit_bytes`, sized for 100 000 points),
 //! applied by the middleware to [`BATCH_PATH`] alone.
 
 use std::borrow::Cow;
 
-use axum::body::Body;
+use axum::body::{Body, Bytes};
 use axum::extract::State;
 use axum::http::{header, HeaderMap, HeaderValue, StatusCode, Uri};
 use axum::response::{IntoResponse, Response};
@@ -17,7 +18,9 @@ use utoipa::openapi::schema::{ObjectBuilder, OneOfBuilder, Schema, Type};
 use utoipa::openapi::{Ref, RefOr};
 use utoipa::{IntoParams, PartialSchema, ToSchema};
 
-use crate::app::batch::{csv_answer, efforts_in, read_batch, BatchInput, SettingsGiven};
+use crate::app::batch::{
+    csv_answer_in_chunks, efforts_in, read_batch, Batch, BatchInput, SettingsGiven,
+};
 use crate::app::effort::parse_method;
 use crate::dataset::query::Effort;
 use crate::dataset::{DatasetRegistry, Method};
@@ -249,7 +252,7 @@ pub async fn post_effort_batch(
     body: Body,
 ) -> Result<Response, ApiError> {
     let format = BodyFormat::of(&headers)?;
-    let csv_answer = wants_csv(&headers)?;
+    let csv = wants_csv(&headers)?;
     let query = settings_in_query(uri.query())?;
     // The middleware's `Limited` body enforces the route's limit; a bare 413 here is turned
     // into the problem that states it.
@@ -266,9 +269,51 @@ pub async fn post_effort_batch(
         }
     };
     let registry = state.registry.clone();
-    tokio::task::spawn_blocking(move || answer(&registry, format, query, &bytes, csv_answer))
-        .await
-        .map_err(ApiError::internal)?
+    let (head_tx, head_rx) = tokio::sync::oneshot::channel();
+    let (chunk_tx, chunk_rx) = tokio::sync::mpsc::channel(CHUNKS_IN_FLIGHT);
+    tokio::task::spawn_blocking(move || {
+        answer(&registry, format, query, &bytes, csv, head_tx, chunk_tx)
+    });
+    // The status is known once the batch is read (what all its points share is checked); the
+    // answer follows as it is written.
+    match head_rx.await {
+        Ok(Ok(content_type)) => {
+            let body = Body::new(ChunkBody(chunk_rx));
+            Ok(([(header::CONTENT_TYPE, content_type)], body).into_response())
+        }
+        Ok(Err(err)) => Err(err),
+        Err(_) => Err(ApiError::internal(AnswerTaskEnded)),
+    }
+}
+
+/// Bytes of one chunk of the streamed answer: large enough that sending costs nothing beside
+/// writing, small enough that a batch's answer never sits whole in memory (54 MB for 100 000
+/// single-muscle points in JSON) and its pages are reused rather than faulted in afresh.
+const CHUNK_BYTES: usize = 256 * 1024;
+
+/// Chunks written ahead of the client (back-pressure beyond them).
+const CHUNKS_IN_FLIGHT: usize = 4;
+
+/// The blocking task ended without saying whether the batch reads (it panicked).
+#[derive(Debug, thiserror::Error)]
+#[error("the batch's task ended before answering")]
+struct AnswerTaskEnded;
+
+/// The answer's body: the chunks the blocking task sends, in order, until it drops its sender.
+struct ChunkBody(tokio::sync::mpsc::Receiver<Bytes>);
+
+impl http_body::Body for ChunkBody {
+    type Data = Bytes;
+    type Error = std::convert::Infallible;
+
+    fn poll_frame(
+        mut self: std::pin::Pin<&mut Self>,
+        cx: &mut std::task::Context<'_>,
+    ) -> std::task::Poll<Option<Result<http_body::Frame<Bytes>, Self::Error>>> {
+        self.0
+            .poll_recv(cx)
+            .map(|chunk| chunk.map(|bytes| Ok(http_body::Frame::data(bytes))))
+    }
 }
 
 /// The body's media type.
@@ -348,36 +393,66 @@ fn is_length_limit(err: &axum::Error) -> bool {
 }
 
 /// Reads, answers and writes the batch (on the blocking pool): `app::batch`'s use case, the
-/// one `elbow-effort batch` calls, rendered as CSV or as JSON with each point's problem.
+/// one `elbow-effort batch` calls. Whether the batch reads goes to `head` (with the answer's
+/// media type), then the answer to `chunks`, CSV or JSON with each point's problem; a client
+/// that hangs up stops the work.
 fn answer(
     registry: &DatasetRegistry,
     format: BodyFormat,
     query: SettingsGiven,
     body: &[u8],
     csv: bool,
-) -> Result<Response, ApiError> {
+    head: tokio::sync::oneshot::Sender<Result<HeaderValue, ApiError>>,
+    chunks: tokio::sync::mpsc::Sender<Bytes>,
+) {
     let body = match format {
         BodyFormat::Json => BatchInput::Json(body),
         BodyFormat::Csv => BatchInput::Csv(body),
     };
-    let batch = read_batch(registry, query, body)?;
-    let (dataset, method) = (batch.dataset_id().to_string(), batch.method());
-    let (response, efforts) = if csv {
-        let answer = csv_answer(batch);
-        let content_type = HeaderValue::from_static("text/csv; charset=utf-8");
-        let response = ([(header::CONTENT_TYPE, content_type)], answer.text).into_response();
-        (response, answer.efforts)
-    } else {
-        let mut efforts = 0;
-        let mut out = BatchJson::with_points(batch.len());
-        for (point, outcome) in batch.answers() {
-            efforts += efforts_in(&outcome);
-            let answer = outcome.map_err(|err| ApiError::from(err).to_problem());
-            out.push(point.id.as_deref(), answer.as_ref())
-                .map_err(ApiError::internal)?;
+    let batch = match read_batch(registry, query, body) {
+        Ok(batch) => batch,
+        Err(err) => {
+            let _ = head.send(Err(err.into()));
+            return;
         }
-        (crate::http::json::json_response(Ok(out.finish())), efforts)
+    };
+    let (dataset, method) = (batch.dataset_id().to_string(), batch.method());
+    let content_type = HeaderValue::from_static(if csv {
+        "text/csv; charset=utf-8"
+    } else {
+        "application/json"
+    });
+    if head.send(Ok(content_type)).is_err() {
+        return;
+    }
+    let send = |chunk: Vec<u8>| chunks.blocking_send(Bytes::from(chunk)).is_ok();
+    let efforts = if csv {
+        csv_answer_in_chunks(batch, CHUNK_BYTES, |text| send(text.into_bytes()))
+    } else {
+        json_answer_in_chunks(batch, send)
     };
     crate::http::telemetry::count_efforts(&dataset, method.name(), efforts);
-    Ok(response)
+}
+
+/// The JSON answer, `{"results": [...]}`, in chunks of about [`CHUNK_BYTES`]; returns the
+/// efforts written.
+fn json_answer_in_chunks(batch: Batch<'_>, mut send: impl FnMut(Vec<u8>) -> bool) -> usize {
+    let mut efforts = 0;
+    let mut out = BatchJson::for_chunks(CHUNK_BYTES);
+    for (point, outcome) in batch.answers() {
+        efforts += efforts_in(&outcome);
+        let answer = outcome.map_err(|err| ApiError::from(err).to_problem());
+        if let Err(err) = out.push(point.id.as_deref(), answer.as_ref()) {
+            // Every field serialises; should one not, the answer ends here, cut short.
+            tracing::error!(detail = %err, "cannot serialize a batch answer");
+            return efforts;
+        }
+        if let Some(chunk) = out.take_chunk(CHUNK_BYTES) {
+            if !send(chunk) {
+                return efforts;
+            }
+        }
+    }
+    send(out.finish());
+    efforts
 }
