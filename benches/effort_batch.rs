@@ -24,10 +24,16 @@ use axum::http::{Request, StatusCode};
 use http_body_util::BodyExt;
 use tower::ServiceExt;
 
-use elbow_effort::app::batch::{csv_answer, read_batch, read_json, BatchInput, SettingsGiven};
+use elbow_effort::app::batch::{
+    csv_answer_in_chunks, read_batch, read_json, BatchInput, SettingsGiven,
+};
+use elbow_effort::app::effort::EffortResponse;
 use elbow_effort::app::startup::offline_registry;
 use elbow_effort::http::json::BatchJson;
-use elbow_effort::http::{router, ApiError, AppState};
+use elbow_effort::http::{router, ApiError, AppState, Problem};
+
+/// The route's chunk of streamed answer (`CHUNK_BYTES` in src/http/routes/batch.rs).
+const CHUNK_BYTES: usize = 256 * 1024;
 
 const MUSCLES: [&str; 10] = [
     "long_biceps",
@@ -157,20 +163,32 @@ fn main() {
     let read = time_ms(runs, || {
         black_box(read_json(&body).expect("the body reads"));
     });
+    // The writers as the route runs them: the answer in chunks of 256 KiB, each handed on (here
+    // dropped) as it is full.
+    let push =
+        |out: &mut BatchJson, id: Option<&str>, answer: Result<&EffortResponse, &Problem>| {
+            out.push(id, answer).unwrap();
+            if let Some(chunk) = out.take_chunk(CHUNK_BYTES) {
+                black_box(chunk);
+            }
+        };
     let answer_all = |write: Option<&str>| {
         let batch = read_batch(&registry, SettingsGiven::default(), BatchInput::Json(&body))
             .expect("the batch reads");
         match write {
             Some("json") => {
-                let mut out = BatchJson::with_points(batch.len());
+                let mut out = BatchJson::for_chunks(CHUNK_BYTES);
                 for (point, outcome) in batch.answers() {
                     let answer = outcome.map_err(|e| ApiError::from(e).to_problem());
-                    out.push(point.id.as_deref(), answer.as_ref()).unwrap();
+                    push(&mut out, point.id.as_deref(), answer.as_ref());
                 }
                 black_box(out.finish());
             }
             Some(_) => {
-                black_box(csv_answer(batch));
+                csv_answer_in_chunks(batch, CHUNK_BYTES, |chunk| {
+                    black_box(chunk);
+                    true
+                });
             }
             None => {
                 for (point, outcome) in batch.answers() {
@@ -179,7 +197,7 @@ fn main() {
             }
         }
     };
-    // The writers alone, on answers computed once.
+    // The JSON writer alone, on answers computed once.
     let answers: Vec<_> = read_batch(&registry, SettingsGiven::default(), BatchInput::Json(&body))
         .expect("the batch reads")
         .answers()
@@ -189,9 +207,9 @@ fn main() {
         })
         .collect();
     let write_only = time_ms(runs, || {
-        let mut out = BatchJson::with_points(answers.len());
+        let mut out = BatchJson::for_chunks(CHUNK_BYTES);
         for (point, answer) in &answers {
-            out.push(point.id.as_deref(), answer.as_ref()).unwrap();
+            push(&mut out, point.id.as_deref(), answer.as_ref());
         }
         black_box(out.finish());
     });
@@ -225,15 +243,23 @@ fn main() {
         let response = runtime.block_on(async {
             let response = app.clone().oneshot(request).await.unwrap();
             assert_eq!(response.status(), StatusCode::OK);
-            response.into_body().collect().await.unwrap().to_bytes()
+            // Drained chunk by chunk, as a socket would send them: the client's copy of the
+            // whole answer is not the server's cost.
+            let mut body = response.into_body();
+            let mut bytes = 0;
+            while let Some(frame) = body.frame().await {
+                if let Ok(data) = frame.unwrap().into_data() {
+                    bytes += data.len();
+                }
+            }
+            bytes
         });
         walls.push(start.elapsed().as_secs_f64() * 1e3);
         cpus.push((process_cpu_ns() - cpu) as f64 / 1e6);
-        answer_bytes = response.len();
+        answer_bytes = response;
         if run == 0 {
             peak = status_mib("VmHWM:");
         }
-        drop(response);
     }
     let whole = (median(walls), median(cpus));
     let per_point = |ms: f64| ms * 1e3 / points as f64;
