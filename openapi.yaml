@@ -176,6 +176,115 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+  /effort/batch:
+    post:
+      tags:
+      - effort
+      summary: Efforts of many points in one request
+      description: |-
+        Motion-capture frames, a recorded task: every point is `/effort`'s question (muscle, angle or
+        flexion, load or mass), answered in order with exactly `/effort`'s answer, or with its own
+        problem — one bad point never fails the batch. The dataset, method, `include_forearm` and
+        `extrapolate` are shared by all points (query parameters, or fields of a JSON body). Up to
+        100 000 points per request (413 beyond, and for a body over the route's size limit, by
+        default 32 000 000 bytes).
+
+        Bodies: `application/json` (`BatchBody`) or `text/csv` with a header row naming the columns
+        — `muscle`, `angle` or `flexion_deg`, `load` or `mass_kg`, optionally `id` — and one point a
+        row (an empty cell is a value left out). Answers: `application/json` (`BatchResponse`), or
+        `text/csv` when the `Accept` header lists it before JSON.
+      operationId: post_effort_batch
+      parameters:
+      - name: dataset
+        in: query
+        description: 'Dataset id (see `/datasets`); default: the best one loaded (`fe`, else `paper`).'
+        required: false
+        schema:
+          type: string
+          minLength: 1
+        example: paper
+      - name: method
+        in: query
+        description: '`curve` (Eq. 4 scaled by W/150, Eq. 8) or `surface` (Eq. 12); default `curve`.'
+        required: false
+        schema:
+          type: string
+          description: How an effort is evaluated.
+          enum:
+          - curve
+          - surface
+      - name: include_forearm
+        in: query
+        description: Add the forearm's own weight at the wrist (Eq. 10–11); default true.
+        required: false
+        schema:
+          type: boolean
+      - name: extrapolate
+        in: query
+        description: Evaluate the fit outside the dataset's angle range; default false.
+        required: false
+        schema:
+          type: boolean
+      requestBody:
+        description: The points, as JSON or as CSV.
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/BatchBody'
+          text/csv:
+            schema:
+              type: string
+            example: |
+              muscle,angle,load,id
+              long_biceps,119,235,frame-1
+              flexors,94,150,frame-2
+        required: true
+      responses:
+        '200':
+          description: 'One answer per point, in order. As CSV: one row per point and muscle (a group''s point has a row per member), columns point (the point''s 0-based index), id, muscle, group, angle_deg, load_n, wrist_equivalent_load_n, effort_n, ci95_low_n, ci95_high_n, pi95_low_n, pi95_high_n, fmax_n, utilization, method, extrapolated, slack, dataset, error; a point without an answer has one row with its muscle as given and the problem''s detail in `error`. Forces in N, angles in degrees (aperture), numbers in shortest round-trip form.'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/BatchResponse'
+            text/csv:
+              schema:
+                type: string
+        '400':
+          description: The body cannot be read (not JSON, an unknown top-level field, a CSV header without the columns it needs), or a query parameter is malformed or given both in the query and in the body
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: Unknown dataset; `valid` lists the ids
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '406':
+          description: The `Accept` header allows neither JSON nor CSV
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '413':
+          description: More than 100 000 points, or a body over the route's size limit; the detail states the limit
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: The body is neither application/json nor text/csv
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: No dataset loaded yet
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /healthz:
     get:
       tags:
@@ -668,6 +777,208 @@ components:
             type: number
             format: double
           description: Displacement of the wrist point, mm (world frame).
+    BatchBody:
+      type: object
+      description: A batch as a JSON body.
+      required:
+      - points
+      properties:
+        dataset:
+          type: string
+          description: |-
+            Dataset id (see `/datasets`); default: the best one loaded. Not together with the
+            `dataset` query parameter.
+          example: paper
+          minLength: 1
+        extrapolate:
+          type: boolean
+          description: Evaluate the fit outside the dataset's angle range.
+          default: false
+        include_forearm:
+          type: boolean
+          description: Add the forearm's own weight as W_s' = m·g·a/b at the wrist (Eq. 10–11).
+          default: true
+        method:
+          $ref: '#/components/schemas/Method'
+          description: '`curve` (Eq. 4 scaled by W/150, Eq. 8) or `surface` (Eq. 12).'
+          default: curve
+        points:
+          type: array
+          items:
+            $ref: '#/components/schemas/BatchPoint'
+          description: The points, answered in this order; at most 100 000 (413 beyond).
+          maxItems: 100000
+      additionalProperties: false
+    BatchEffort:
+      type: object
+      description: One muscle's effort (as `/effort` answers it), with the point's id.
+      required:
+      - dataset
+      - muscle
+      - group
+      - angle_deg
+      - load_n
+      - wrist_equivalent_load_n
+      - effort_n
+      - ci95_n
+      - fmax_n
+      - utilization
+      - method
+      - extrapolated
+      - slack
+      - units
+      properties:
+        angle_deg:
+          type: number
+          format: double
+        ci95_n:
+          type: array
+          items:
+            type: number
+            format: double
+          description: 95% confidence band of the fitted effort (the fit's covariance), [lower, upper].
+          maxItems: 2
+          minItems: 2
+        dataset:
+          type: string
+        effort_n:
+          type: number
+          format: double
+        extrapolated:
+          type: boolean
+          description: |-
+            True when the answer lies outside the data the fit was made on: an angle outside the
+            dataset's range (`extrapolate=true`), or for a surface an equivalent load W outside its
+            fitted range.
+        fmax_n:
+          type: number
+          format: double
+        group:
+          $ref: '#/components/schemas/MuscleGroup'
+        id:
+          type: string
+          description: The point's `id`, when it had one (a number is echoed as text).
+        load_n:
+          type: number
+          format: double
+        method:
+          $ref: '#/components/schemas/Method'
+        muscle:
+          $ref: '#/components/schemas/Muscle'
+        pi95_n:
+          type:
+          - array
+          - 'null'
+          items:
+            type: number
+            format: double
+          description: '95% prediction band (curve method): where a new FE solve at this angle would fall.'
+          maxItems: 2
+          minItems: 2
+        slack:
+          type: boolean
+          description: |-
+            True when the muscle need not pull at all (e.g. an upward load smaller than the forearm's
+            weight leaves the extensors slack): effort is then 0.
+        units:
+          $ref: '#/components/schemas/Units'
+        utilization:
+          type: number
+          format: double
+        wrist_equivalent_load_n:
+          type: number
+          format: double
+    BatchGroupEfforts:
+      type: object
+      description: A group's answer in a batch.
+      required:
+      - results
+      properties:
+        id:
+          type: string
+          description: The point's `id`, when it had one (a number is echoed as text).
+        results:
+          type: array
+          items:
+            $ref: '#/components/schemas/Effort'
+          description: One effort per member of the group that the dataset has.
+    BatchPoint:
+      type: object
+      description: |-
+        One question of a batch: `/effort`'s muscle, angle and load. Exactly one of `angle` and
+        `flexion_deg`, exactly one of `load` and `mass_kg`, and without `extrapolate` an angle in the
+        dataset's range (44–164° for the built-in datasets): the server checks these per point, and
+        a point that breaks one gets `{"error": <problem>}` in its place while the others are
+        answered. So does a point with a field of the wrong type or an unknown field.
+      required:
+      - muscle
+      properties:
+        angle:
+          type: number
+          format: double
+          description: Aperture angle in degrees (180 = fully extended, 44 = strongly flexed).
+          example: 119.0
+          maximum: 180
+          minimum: 0
+        flexion_deg:
+          type: number
+          format: double
+          description: |-
+            Flexion in degrees (0 = fully extended; OpenSim's `r_elbow_flex`): aperture = 180 −
+            flexion_deg.
+          maximum: 180
+          minimum: 0
+        id:
+          type: string
+          description: |-
+            The client's name for the point (a frame number or a string), echoed as text in its
+            answer.
+          example: frame-0001
+        load:
+          type: number
+          format: double
+          description: External vertical load at the wrist in N (down for flexors, up for extensors).
+          example: 235.0
+          maximum: 10000
+          minimum: 0
+        mass_kg:
+          type: number
+          format: double
+          description: The load as a mass in kg held at the wrist (converted with g = 9.81 m/s²).
+          maximum: 1000
+          minimum: 0
+        muscle:
+          $ref: '#/components/schemas/MuscleName'
+    BatchPointError:
+      type: object
+      description: A point that could not be answered; the others were.
+      required:
+      - error
+      properties:
+        error:
+          $ref: '#/components/schemas/Problem'
+          description: |-
+            The problem `/effort` would answer for this point's question (its `status` is what
+            `/effort` would have answered; the batch itself is 200).
+        id:
+          type: string
+          description: The point's `id`, when it had one (a number is echoed as text).
+    BatchResponse:
+      type: object
+      description: 'A batch''s JSON answer: one entry per point, in the points'' order.'
+      required:
+      - results
+      properties:
+        results:
+          type: array
+          items:
+            $ref: '#/components/schemas/BatchResult'
+    BatchResult:
+      oneOf:
+      - $ref: '#/components/schemas/BatchEffort'
+      - $ref: '#/components/schemas/BatchGroupEfforts'
+      - $ref: '#/components/schemas/BatchPointError'
+      description: 'One point''s answer: one muscle''s effort, a group''s efforts, or the point''s problem.'
     Coefficients:
       type: object
       description: 'Every muscle''s fits: its Eq. 4 curve and Eq. 12 surface, coefficients of α in degrees.'
