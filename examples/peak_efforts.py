@@ -3,9 +3,13 @@
 
 Reads a CSV of recorded frames (columns ``time_s``, ``flexion_deg`` and ``mass_kg``: the elbow
 flexion in degrees, 0 = extended as OpenSim's ``r_elbow_flex``, and the mass held in the hand),
-sends every frame to ``POST /effort/batch`` as one CSV request (one point per frame and muscle
-group), and prints each muscle's peak effort and the frames where a muscle works above a share
-of its maximal isometric force. Standard library only.
+sends every frame to ``POST /effort/batch`` as one CSV request (one point per frame, for a
+muscle group), and prints each muscle's peak effort and the frames where a muscle works above a
+share of its maximal isometric force. Standard library only.
+
+A mass held in the hand pulls the wrist down, which the flexors hold (the service's loads are
+downward for flexors and upward for extensors), so the group is ``flexors`` unless ``--muscle``
+says otherwise.
 
     python3 examples/peak_efforts.py --url http://127.0.0.1:8080 examples/lifting_frames.csv
     python3 examples/peak_efforts.py --write-example examples/lifting_frames.csv
@@ -99,7 +103,7 @@ def main():
     parser.add_argument("frames", nargs="?", help="CSV with time_s, flexion_deg, mass_kg")
     parser.add_argument("--url", default="http://127.0.0.1:8080")
     parser.add_argument("--dataset", help="dataset id (default: the service's best)")
-    parser.add_argument("--muscle", default="all", help="muscle or group (default: all)")
+    parser.add_argument("--muscle", default="flexors", help="muscle or group (default: flexors)")
     parser.add_argument(
         "--max-utilization",
         type=float,

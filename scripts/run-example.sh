@@ -14,8 +14,8 @@ start_server "$BIN"
 
 output="$(python3 examples/peak_efforts.py --url "$BASE_URL" examples/lifting_frames.csv)"
 echo "$output"
-# 200 frames × the seven muscles of `all`, and a peak line per muscle.
-grep -q '^200 frames, 1400 efforts from dataset ' <<<"$output"
-for muscle in long_biceps short_biceps brachialis brachioradialis long_triceps lateral_triceps medial_triceps; do
+# 200 frames × the four flexors, and a peak line per flexor.
+grep -q '^200 frames, 800 efforts from dataset ' <<<"$output"
+for muscle in long_biceps short_biceps brachialis brachioradialis; do
     grep -q "^$muscle " <<<"$output"
 done
