@@ -405,7 +405,8 @@ fn csv_rows(text: &str) -> Vec<Vec<String>> {
 async fn csv_in_and_out_round_trip_to_the_json_answer() {
     let app = app();
     let mut csv = String::from("id,muscle,angle,flexion_deg,load,mass_kg\n");
-    let (points, _) = points(300, 99);
+    // Enough points that both answers are streamed in several of the route's 256 KiB chunks.
+    let (points, _) = points(2000, 99);
     for p in &points {
         let cell = |k: &str| p.get(k).map(|v| v.to_string()).unwrap_or_default();
         csv.push_str(&format!(
@@ -438,6 +439,16 @@ async fn csv_in_and_out_round_trip_to_the_json_answer() {
     .await;
     assert_eq!(as_csv.status, StatusCode::OK, "{}", as_csv.text());
     assert_eq!(as_csv.content_type, "text/csv; charset=utf-8");
+    assert!(
+        as_csv.body.len() > 2 * 256 * 1024,
+        "{} bytes",
+        as_csv.body.len()
+    );
+    assert!(
+        as_json.body.len() > 2 * 256 * 1024,
+        "{} bytes",
+        as_json.body.len()
+    );
     let results = as_json.json()["results"].as_array().unwrap().clone();
     assert_eq!(results.len(), points.len() + 1);
     let rows = csv_rows(&as_csv.text());
