@@ -250,7 +250,7 @@ paths:
               schema:
                 type: string
         '400':
-          description: The body cannot be read (not JSON, an unknown top-level field, a CSV header without the columns it needs), or a query parameter is malformed or given both in the query and in the body
+          description: The body cannot be read (not JSON, an unknown top-level field, a CSV header without the columns it needs), or a query parameter is malformed or a setting is given differently in the query and in the body
           content:
             application/problem+json:
               schema:
@@ -786,8 +786,8 @@ components:
         dataset:
           type: string
           description: |-
-            Dataset id (see `/datasets`); default: the best one loaded. Not together with the
-            `dataset` query parameter.
+            Dataset id (see `/datasets`); default: the best one loaded. The `dataset` query
+            parameter, when also given, must be the same (so for every setting here).
           example: paper
           minLength: 1
         extrapolate:

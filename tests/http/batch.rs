@@ -217,6 +217,17 @@ async fn settings_apply_to_every_point_from_the_query_or_the_body() {
     .await;
     assert_eq!(both.status, StatusCode::BAD_REQUEST);
     assert_eq!(both.json()["parameter"], "dataset");
+    // The same setting in both places is no ambiguity.
+    let alike = post(
+        &app,
+        "/effort/batch?dataset=paper&method=surface",
+        "application/json",
+        "application/json",
+        serde_json::to_vec(&json!({"dataset": "paper", "method": "surface", "include_forearm": false, "points": points})).unwrap(),
+    )
+    .await;
+    assert_eq!(alike.status, StatusCode::OK, "{}", alike.text());
+    assert_eq!(alike.body, in_body.body);
 }
 
 #[tokio::test]
@@ -332,6 +343,12 @@ async fn what_every_point_shares_refuses_the_whole_batch() {
         ),
         (json!({"points": 5}), 400, "points"),
         (json!({}), 400, "body"),
+        // A setting is left out to take its default; `null` is not one of its values.
+        (
+            json!({"extrapolate": null, "points": [point]}),
+            400,
+            "extrapolate",
+        ),
     ] {
         let reply = post_json(&app, &body).await;
         assert_eq!(reply.status.as_u16(), status, "{body}: {}", reply.text());

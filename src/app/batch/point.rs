@@ -51,15 +51,20 @@ pub struct SettingsGiven {
 }
 
 impl SettingsGiven {
-    /// The settings of two sources (the query string and the body): each given by at most one
-    /// of them, defaults as on `/effort` (the default dataset, `curve`, forearm included, no
-    /// extrapolation).
+    /// The settings of two sources (the query string and the body): each given by one of them,
+    /// or by both alike (a client may well repeat one), defaults as on `/effort` (the default
+    /// dataset, `curve`, forearm included, no extrapolation). Given differently, nobody can
+    /// tell which is meant: the batch is refused.
     pub fn merge(self, other: SettingsGiven) -> Result<BatchSettings, AppError> {
-        fn one<T>(name: &str, a: Option<T>, b: Option<T>) -> Result<Option<T>, AppError> {
+        fn one<T: PartialEq>(
+            name: &str,
+            a: Option<T>,
+            b: Option<T>,
+        ) -> Result<Option<T>, AppError> {
             match (a, b) {
-                (Some(_), Some(_)) => Err(AppError::malformed(
+                (Some(a), Some(b)) if a != b => Err(AppError::malformed(
                     name,
-                    format!("'{name}' is given both in the query string and in the body"),
+                    format!("'{name}' is given differently in the query string and in the body"),
                 )),
                 (a, b) => Ok(a.or(b)),
             }

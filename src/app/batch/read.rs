@@ -29,20 +29,26 @@ pub struct JsonBatch<'a> {
     pub points: Vec<BatchPoint<'a>>,
 }
 
-/// The whole body; its own fields are checked strictly, the points leniently (see [`Points`]).
+/// The whole body; its own fields are checked strictly (absent is the default, `null` is not a
+/// value of theirs), the points leniently (see [`Points`]).
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct Body<'a> {
-    #[serde(default)]
+    #[serde(default, deserialize_with = "present")]
     dataset: Option<String>,
-    #[serde(default)]
+    #[serde(default, deserialize_with = "present")]
     method: Option<String>,
-    #[serde(default)]
+    #[serde(default, deserialize_with = "present")]
     include_forearm: Option<bool>,
-    #[serde(default)]
+    #[serde(default, deserialize_with = "present")]
     extrapolate: Option<bool>,
     #[serde(borrow)]
     points: Points<'a>,
+}
+
+/// A field that is there has a value of its type (`Option`'s own reading would take `null`).
+fn present<'de, D: Deserializer<'de>, T: Deserialize<'de>>(d: D) -> Result<Option<T>, D::Error> {
+    T::deserialize(d).map(Some)
 }
 
 /// Reads a JSON batch; a 400-kind error names the top-level field that is wrong.

@@ -38,7 +38,7 @@ pub const BATCH_PATH: &str = "/effort/batch";
 pub const BATCH_PARAMETERS: [&str; 4] = ["dataset", "method", "include_forearm", "extrapolate"];
 
 /// The settings shared by every point, as query parameters (a JSON body may give them in its
-/// own fields instead, not both).
+/// own fields instead; given in both, they must agree).
 #[derive(Debug, IntoParams)]
 #[into_params(parameter_in = Query)]
 #[allow(dead_code)]
@@ -64,8 +64,8 @@ pub struct BatchQuery {
 #[serde(deny_unknown_fields)]
 #[allow(dead_code)]
 pub struct BatchBody {
-    /// Dataset id (see `/datasets`); default: the best one loaded. Not together with the
-    /// `dataset` query parameter.
+    /// Dataset id (see `/datasets`); default: the best one loaded. The `dataset` query
+    /// parameter, when also given, must be the same (so for every setting here).
     #[schema(min_length = 1, example = "paper")]
     #[serde(default)]
     dataset: String,
@@ -237,7 +237,7 @@ pub struct BatchPointError {
             (BatchResponse = "application/json"),
             (String = "text/csv"),
         )),
-        (status = 400, description = "The body cannot be read (not JSON, an unknown top-level field, a CSV header without the columns it needs), or a query parameter is malformed or given both in the query and in the body", body = Problem, content_type = "application/problem+json"),
+        (status = 400, description = "The body cannot be read (not JSON, an unknown top-level field, a CSV header without the columns it needs), or a query parameter is malformed or a setting is given differently in the query and in the body", body = Problem, content_type = "application/problem+json"),
         (status = 404, description = "Unknown dataset; `valid` lists the ids", body = Problem, content_type = "application/problem+json"),
         (status = 406, description = "The `Accept` header allows neither JSON nor CSV", body = Problem, content_type = "application/problem+json"),
         (status = 413, description = "More than 100 000 points, or a body over the route's size limit; the detail states the limit", body = Problem, content_type = "application/problem+json"),
