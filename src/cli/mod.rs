@@ -1,4 +1,4 @@
-//! The offline subcommands: `effort`, `fit`, `sweep`, `compare`, `solve`, `verify` and
+//! The offline subcommands: `effort`, `batch`, `fit`, `sweep`, `compare`, `solve`, `verify` and
 //! `healthcheck`. Each maps its flags to the application's input, calls the same use case the
 //! HTTP handlers call — so an offline answer and an API answer cannot differ — and renders what
 //! comes back as text or JSON for stdout; a refusal is a [`CliError`] with its exit code.
@@ -14,8 +14,10 @@ pub mod error;
 pub mod healthcheck;
 pub mod render;
 
+use std::io::Read as _;
 use std::time::Duration;
 
+use crate::app::batch::{csv_answer, read_batch, BatchInput, SettingsGiven};
 use crate::app::compare::{compare_with_paper, load_sweep};
 use crate::app::datasets::{coefficients_of, dataset};
 use crate::app::effort::{evaluate, parse_method, EffortInput};
@@ -24,7 +26,8 @@ use crate::app::startup::offline_registry;
 use crate::app::sweep::{plan_sweep, save_fixture, SweepCommand};
 use crate::app::verify::{render_report, run_verification};
 use crate::config::{
-    CompareArgs, EffortArgs, FitArgs, HealthcheckArgs, JointArg, SolveArgs, SweepArgs, VerifyArgs,
+    BatchArgs, CompareArgs, EffortArgs, FitArgs, HealthcheckArgs, JointArg, SolveArgs, SweepArgs,
+    VerifyArgs,
 };
 use crate::model::file::JointModel;
 
@@ -48,6 +51,49 @@ pub fn effort(args: &EffortArgs) -> Result<String, CliError> {
         return Ok(serde_json::to_string_pretty(&answer)?);
     }
     Ok(render::effort_table(answer))
+}
+
+/// `elbow-effort batch …`: the answers `POST /effort/batch` gives for the points on stdin (or
+/// `--input`), through the same use case (`app::batch::read_batch`): CSV (one row per point ×
+/// muscle, the route's `text/csv` answer byte for byte) or the route's JSON. A body starting with
+/// `{` is the route's JSON body, anything else CSV with a header row.
+pub fn batch(args: &BatchArgs) -> Result<String, CliError> {
+    let text = match &args.input {
+        Some(path) => std::fs::read(path).map_err(|source| CliError::Read {
+            path: path.display().to_string(),
+            source,
+        })?,
+        None => {
+            let mut bytes = Vec::new();
+            std::io::stdin()
+                .read_to_end(&mut bytes)
+                .map_err(|source| CliError::Read {
+                    path: "stdin".into(),
+                    source,
+                })?;
+            bytes
+        }
+    };
+    let flags = SettingsGiven {
+        dataset: args.dataset.clone(),
+        method: args.method.as_deref().map(parse_method).transpose()?,
+        include_forearm: args.no_forearm.then_some(false),
+        extrapolate: args.extrapolate.then_some(true),
+    };
+    let body = if text.trim_ascii_start().starts_with(b"{") {
+        BatchInput::Json(&text)
+    } else {
+        BatchInput::Csv(&text)
+    };
+    let registry = offline_registry()?;
+    let batch = read_batch(&registry, flags, body)?;
+    if args.json {
+        return Ok(render::batch_json(batch.answers())?);
+    }
+    let mut out = csv_answer(batch).text;
+    // `main` ends what it prints with a line end of its own.
+    out.pop();
+    Ok(out)
 }
 
 /// `elbow-effort fit …`: Table 3's layout — coefficients, their 95% bounds beneath, SSE, R², RMSE.
