@@ -13,7 +13,8 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::{
-    BalanceRow, Dataset, DatasetError, DatasetKind, DatasetSpec, LoadModel, MuscleFit, MuscleSeries,
+    BalanceRow, Dataset, DatasetError, DatasetKind, DatasetSpec, Geometry, LoadModel, MuscleFit,
+    MuscleSeries,
 };
 use crate::model::ModelFile;
 use crate::muscles::Muscle;
@@ -41,11 +42,14 @@ pub fn curve_degree(n_angles: usize) -> usize {
 
 /// A dataset from a sweep: per muscle the table forces, their gravity and per-newton parts,
 /// lengths and moment arms; the statics of every solve as its balance rows.
+/// `model` is the model file the sweep ran, when known: its geometry (checked against the
+/// sweep's model hash) gives every answer its elbow moment.
 pub fn dataset_from_sweep(
     id: &str,
     title: &str,
     kind: DatasetKind,
     sweep: &SweepResult,
+    model: Option<&ModelFile>,
 ) -> Result<Dataset, DatasetError> {
     let angles = sweep.settings.angles_deg.clone();
     let mut by_muscle: BTreeMap<Muscle, Vec<&sweep::SweepRow>> = BTreeMap::new();
@@ -101,6 +105,7 @@ pub fn dataset_from_sweep(
         balance: Some(balance),
         model_hash: Some(sweep.model_hash.clone()),
     })
+    .map(|dataset| dataset.with_geometry(model.and_then(|file| Geometry::of_sweep(file, sweep))))
 }
 
 /// The `fe` dataset from a sweep of the default model.
@@ -110,12 +115,13 @@ pub fn fe_dataset(sweep: &SweepResult) -> Result<Dataset, DatasetError> {
         "FE sweep of the default elbow model",
         DatasetKind::Fe,
         sweep,
+        Some(&ModelFile::default_model()),
     )
 }
 
 /// The fixture file's text for a sweep (what `elbow-effort sweep --out` writes).
 pub fn fixture_json(sweep: &SweepResult) -> Result<String, DatasetError> {
-    let fits = fe_dataset(sweep)?.fits;
+    let fits = dataset_from_sweep("fe", "fixture", DatasetKind::Fe, sweep, None)?.fits;
     let fixture = FeFixture {
         sweep: sweep.clone(),
         fits,

@@ -13,6 +13,8 @@
 //! HTTP or async.
 
 pub mod fe;
+pub mod forms;
+pub mod geometry;
 pub mod load_model;
 pub mod paper;
 pub mod query;
@@ -25,6 +27,7 @@ use serde::{Deserialize, Serialize};
 use crate::fit::{CurveFamily, FitError, PolynomialCurve, PolynomialSurface, EQ12_TERMS};
 use crate::muscles::{Muscle, MuscleGroup};
 
+pub use geometry::Geometry;
 pub use load_model::LoadModel;
 pub use query::{Effort, EffortQuery, Method, QueryError};
 pub use registry::DatasetRegistry;
@@ -179,6 +182,9 @@ pub struct Dataset {
     pub rows: Vec<SweepRow>,
     pub balance: Option<Vec<BalanceRow>>,
     pub fits: BTreeMap<Muscle, MuscleFit>,
+    /// The model geometry, where the dataset has it (FE and job-made datasets whose model is
+    /// known): the elbow moment of every answer comes from it.
+    pub geometry: Option<Geometry>,
 }
 
 /// Why a dataset could not be built or loaded.
@@ -282,7 +288,14 @@ impl Dataset {
             rows,
             balance: spec.balance,
             fits,
+            geometry: None,
         })
+    }
+
+    /// The dataset with its model geometry attached.
+    pub fn with_geometry(mut self, geometry: Option<Geometry>) -> Self {
+        self.geometry = geometry;
+        self
     }
 
     pub fn id(&self) -> &str {

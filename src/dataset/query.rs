@@ -2,17 +2,21 @@
 //! through the load model, with a 95% band from the fit's covariance.
 //!
 //! The limits here are the API's limits: the OpenAPI document quotes these constants, so the
-//! spec and the validation cannot disagree. Depends on: the rest of `dataset` and `muscles`.
+//! spec and the validation cannot disagree. Depends on: the rest of `dataset` (its geometry gives
+//! the elbow moment) and `muscles`.
 
 use serde::{Deserialize, Serialize};
 
-use super::Dataset;
+use super::{Dataset, MuscleFit};
 use crate::muscles::{Muscle, MuscleGroup, MuscleSelection};
 
 /// Loads above this are refused as absurd (a 1-tonne weight at the wrist).
 pub const MAX_LOAD_N: f64 = 10_000.0;
 /// `mass_kg` (an alternative to `load`, converted with g = 9.81 m/s²) is capped at 1000 kg.
 pub const MAX_MASS_KG: f64 = 1_000.0;
+/// Below this force per newton (N/N) the muscle is taken not to resist the load at all, and
+/// W_s' = F_g/F_u gives way to the load model's W_s' (a ratio of two vanishing numbers).
+pub const PER_NEWTON_FLOOR: f64 = 1e-9;
 /// Physically meaningful apertures: 0° (folded) … 180° (fully extended). Extrapolation is never
 /// allowed beyond these.
 pub const MIN_ANGLE_DEG: f64 = 0.0;
@@ -108,16 +112,25 @@ impl QueryError {
 impl EffortQuery {
     /// Checks the muscle-independent limits.
     pub fn validate(&self) -> Result<(), QueryError> {
-        if !(self.angle_deg.is_finite()
-            && (MIN_ANGLE_DEG..=MAX_ANGLE_DEG).contains(&self.angle_deg))
-        {
-            return Err(QueryError::AngleNotPhysical(self.angle_deg));
-        }
-        if !(self.load_n.is_finite() && (0.0..=MAX_LOAD_N).contains(&self.load_n)) {
-            return Err(QueryError::LoadOutOfRange(self.load_n));
-        }
-        Ok(())
+        validate_angle(self.angle_deg)?;
+        validate_load(self.load_n)
     }
+}
+
+/// An aperture must be a finite number of degrees in 0–180.
+pub fn validate_angle(angle_deg: f64) -> Result<(), QueryError> {
+    if !(angle_deg.is_finite() && (MIN_ANGLE_DEG..=MAX_ANGLE_DEG).contains(&angle_deg)) {
+        return Err(QueryError::AngleNotPhysical(angle_deg));
+    }
+    Ok(())
+}
+
+/// A wrist load must be a finite number of newtons in 0–[`MAX_LOAD_N`].
+pub fn validate_load(load_n: f64) -> Result<(), QueryError> {
+    if !(load_n.is_finite() && (0.0..=MAX_LOAD_N).contains(&load_n)) {
+        return Err(QueryError::LoadOutOfRange(load_n));
+    }
+    Ok(())
 }
 
 /// Units of every number in an [`Effort`].
@@ -141,8 +154,14 @@ pub struct Effort {
     pub muscle: Muscle,
     pub group: MuscleGroup,
     pub angle_deg: f64,
+    /// OpenSim's flexion angle, 180 − `angle_deg` (0 = fully extended).
+    pub flexion_deg: f64,
     pub load_n: f64,
     pub wrist_equivalent_load_n: f64,
+    /// The external moment about the elbow axis that the muscles balance, N·m, flexing positive
+    /// (docs/CONVENTIONS.md, Moments): from the dataset's model geometry at this angle; `null`
+    /// where the dataset has none (`paper`).
+    pub elbow_moment_nm: Option<f64>,
     pub effort_n: f64,
     /// 95% confidence band of the fitted effort (the fit's covariance), [lower, upper].
     #[schema(min_items = 2, max_items = 2)]
@@ -178,14 +197,18 @@ impl Dataset {
         if !query.include_forearm {
             return query.load_n;
         }
-        let nominal = self
-            .info
-            .load_model
-            .wrist_equivalent_n(0.0, muscle.group(), true);
-        if per_newton.abs() > 1e-9 {
-            query.load_n + gravity / per_newton
+        query.load_n + self.forearm_at_wrist_n(gravity, per_newton, muscle)
+    }
+
+    /// W_s' with its sign for `muscle`'s load case: F_g/F_u, or the load model's where F_u
+    /// vanishes (|F_u| ≤ [`PER_NEWTON_FLOOR`]).
+    pub(super) fn forearm_at_wrist_n(&self, gravity: f64, per_newton: f64, muscle: Muscle) -> f64 {
+        if per_newton.abs() > PER_NEWTON_FLOOR {
+            gravity / per_newton
         } else {
-            query.load_n + nominal
+            self.info
+                .load_model
+                .wrist_equivalent_n(0.0, muscle.group(), true)
         }
     }
 
@@ -215,16 +238,20 @@ impl Dataset {
         Ok(efforts)
     }
 
-    /// Evaluates the effort of `muscle` for `query` (already validated by [`EffortQuery::validate`]).
-    pub fn effort(&self, muscle: Muscle, query: &EffortQuery) -> Result<Effort, QueryError> {
-        let fit = self
-            .fits
+    /// The fits of `muscle`, or why the dataset has none.
+    pub fn fit_of(&self, muscle: Muscle) -> Result<&MuscleFit, QueryError> {
+        self.fits
             .get(&muscle)
             .ok_or_else(|| QueryError::MuscleNotInDataset {
                 muscle,
                 dataset: self.info.id.clone(),
                 available: self.info.muscles.clone(),
-            })?;
+            })
+    }
+
+    /// Evaluates the effort of `muscle` for `query` (already validated by [`EffortQuery::validate`]).
+    pub fn effort(&self, muscle: Muscle, query: &EffortQuery) -> Result<Effort, QueryError> {
+        let fit = self.fit_of(muscle)?;
         let [min, max] = self.info.angle_range_deg;
         let angle = query.angle_deg;
         let outside_angles = angle < min || angle > max;
@@ -285,8 +312,12 @@ impl Dataset {
             muscle,
             group,
             angle_deg: angle,
+            flexion_deg: MAX_ANGLE_DEG - angle,
             load_n: query.load_n,
             wrist_equivalent_load_n: w,
+            elbow_moment_nm: self.geometry.as_ref().map(|g| {
+                g.external_moment_nmm(angle, group, query.load_n, query.include_forearm) / 1000.0
+            }),
             effort_n,
             ci95_n: clamp(ci),
             pi95_n: pi.map(clamp),

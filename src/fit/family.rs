@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use super::curve::{fill_powers, powers};
 use super::lstsq::{self, quadratic_form};
+use super::poly::Polynomial;
 use super::stats::t_quantile_975;
 use super::{check_finite, FitError, ScaledAxis};
 
@@ -58,6 +59,11 @@ impl CurveFamily {
             n,
             t95: t_quantile_975(n - (degree + 1)),
         })
+    }
+
+    /// Column k as a polynomial in the scaled angle x = `axis.scale(α)`.
+    pub fn column_polynomial(&self, column: usize) -> Polynomial {
+        Polynomial::new(self.components[column].clone())
     }
 
     /// y_k(α) as fitted, for one column k.

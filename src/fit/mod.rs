@@ -12,12 +12,14 @@ pub mod basis;
 pub mod curve;
 pub mod family;
 mod lstsq;
+pub mod poly;
 pub mod stats;
 pub mod surface;
 
 pub use basis::ScaledAxis;
 pub use curve::PolynomialCurve;
 pub use family::CurveFamily;
+pub use poly::Polynomial;
 pub use stats::FitStatistics;
 pub use surface::{PolynomialSurface, EQ12_TERMS};
 

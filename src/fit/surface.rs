@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use super::basis::binomial;
 use super::lstsq::{self, quadratic_form, transform_covariance};
+use super::poly::Polynomial;
 use super::{check_finite, FitError, FitStatistics, ScaledAxis};
 
 /// Eq. 12's nine terms as (power of α, power of w), in the paper's order.
@@ -131,6 +132,29 @@ impl PolynomialSurface {
             .sqrt();
         let half = self.statistics.t95 * se;
         (y, [y - half, y + half])
+    }
+
+    /// The surface split as f(α, w) = A(x) + w·B(x), with A and B
+    /// polynomials in the surface's scaled angle x (its `angle_axis`): Eq. 12 has no w² term, so
+    /// the surface is affine in the load at every angle. `None` for a term set with a power of
+    /// w above 1.
+    pub fn affine_in_load(&self) -> Option<(Polynomial, Polynomial)> {
+        let degree = self.exponents.iter().map(|&(i, _)| i).max().unwrap_or(0);
+        let mut constant = vec![0.0; degree + 1];
+        let mut slope = vec![0.0; degree + 1];
+        // v = (w − d)/t, so b·x^i·v = −(d/t)·b·x^i + (b/t)·x^i·w.
+        let (d, t) = (self.load_axis.centre, self.load_axis.half_range);
+        for (&(i, j), &b) in self.exponents.iter().zip(&self.scaled_coefficients) {
+            match j {
+                0 => constant[i] += b,
+                1 => {
+                    constant[i] -= b * d / t;
+                    slope[i] += b / t;
+                }
+                _ => return None,
+            }
+        }
+        Some((Polynomial::new(constant), Polynomial::new(slope)))
     }
 
     fn row(&self, angle: f64, load: f64) -> Vec<f64> {
@@ -255,5 +279,30 @@ mod tests {
         let values = vec![1.0; angles.len()];
         let err = PolynomialSurface::fit(&angles, &loads, &values, &[(0, 0), (2, 0)]).unwrap_err();
         assert!(matches!(err, FitError::TermSetNotClosed { .. }), "{err:?}");
+    }
+
+    /// The affine split in the load evaluates to the surface itself.
+    #[test]
+    fn the_affine_split_in_the_load_is_the_surface() {
+        let truth = [
+            -40.0, 3.0, 1.5, -0.02, -0.03, 2.0e-4, 1.0e-4, -6.0e-7, -1.5e-7,
+        ];
+        let (angles, loads) = grid();
+        let values: Vec<f64> = angles
+            .iter()
+            .zip(&loads)
+            .map(|(&a, &w)| evaluate_monomial_surface(&EQ12_TERMS, &truth, a, w))
+            .collect();
+        let surface = PolynomialSurface::fit(&angles, &loads, &values, &EQ12_TERMS).unwrap();
+        let (a, b) = surface.affine_in_load().unwrap();
+        for (angle, w) in [(44.0, 0.0), (97.0, 235.0), (164.0, 1000.0), (120.0, -30.0)] {
+            let x = surface.angle_axis.scale(angle);
+            let split = a.eval(x) + w * b.eval(x);
+            let direct = surface.evaluate(angle, w);
+            assert!(
+                (split - direct).abs() <= 1e-9 * direct.abs().max(1.0),
+                "{split} vs {direct}"
+            );
+        }
     }
 }
