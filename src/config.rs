@@ -25,6 +25,10 @@ pub enum Command {
     Serve(ServeConfig),
     /// Answer one effort query offline (the same answer as GET /effort).
     Effort(EffortArgs),
+    /// The angle ranges where a muscle stays within an effort limit at a load (GET /limits).
+    Limits(LimitsArgs),
+    /// The largest wrist load at an angle within an effort limit (GET /capacity).
+    Capacity(CapacityArgs),
     /// Print a dataset's fitted curves the way the paper's Table 3 lays them out.
     Fit(FitArgs),
     /// Run the FE sweep (angles × both load cases) offline, with a progress bar, and write it
@@ -143,9 +147,13 @@ pub struct EffortArgs {
     /// Muscle id, alias, or group (flexors, extensors, all).
     #[arg(long)]
     pub muscle: String,
-    /// Aperture angle in degrees (180 = fully extended).
-    #[arg(long)]
-    pub angle: f64,
+    /// Aperture angle in degrees (180 = fully extended); exactly one of --angle and
+    /// --flexion-deg.
+    #[arg(long, allow_negative_numbers = true)]
+    pub angle: Option<f64>,
+    /// The angle as OpenSim's flexion in degrees (0 = extended): 180 − aperture.
+    #[arg(long, allow_negative_numbers = true)]
+    pub flexion_deg: Option<f64>,
     /// External vertical wrist load in N.
     #[arg(long, conflicts_with = "mass_kg", required_unless_present = "mass_kg")]
     pub load: Option<f64>,
@@ -162,6 +170,74 @@ pub struct EffortArgs {
     #[arg(long)]
     pub no_forearm: bool,
     /// Evaluate outside the dataset's angle range.
+    #[arg(long)]
+    pub extrapolate: bool,
+    /// Print the JSON the API returns instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct LimitsArgs {
+    /// Muscle id, alias, or group (flexors, extensors, all).
+    #[arg(long)]
+    pub muscle: String,
+    /// External vertical wrist load in N.
+    #[arg(long, conflicts_with = "mass_kg", required_unless_present = "mass_kg")]
+    pub load: Option<f64>,
+    /// The load as a mass in kg.
+    #[arg(long)]
+    pub mass_kg: Option<f64>,
+    /// The effort limit in N; exactly one of --max-effort and --max-utilization.
+    #[arg(long)]
+    pub max_effort: Option<f64>,
+    /// The limit as a fraction (0, 1] of each muscle's Fmax.
+    #[arg(long)]
+    pub max_utilization: Option<f64>,
+    /// Dataset id (default: the best one available).
+    #[arg(long)]
+    pub dataset: Option<String>,
+    /// curve (Eq. 4 × W/150) or surface (Eq. 12).
+    #[arg(long, default_value = "curve")]
+    pub method: String,
+    /// Do not add the forearm's weight: `load` already is the equivalent wrist load.
+    #[arg(long)]
+    pub no_forearm: bool,
+    /// Search 0–180° instead of the dataset's angle range.
+    #[arg(long)]
+    pub extrapolate: bool,
+    /// Print the JSON the API returns instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct CapacityArgs {
+    /// Muscle id, alias, or group (flexors, extensors, all).
+    #[arg(long)]
+    pub muscle: String,
+    /// Aperture angle in degrees; exactly one of --angle and --flexion-deg.
+    #[arg(long, allow_negative_numbers = true)]
+    pub angle: Option<f64>,
+    /// The angle as OpenSim's flexion in degrees (0 = extended).
+    #[arg(long, allow_negative_numbers = true)]
+    pub flexion_deg: Option<f64>,
+    /// The effort limit in N (default: each muscle's Fmax).
+    #[arg(long)]
+    pub max_effort: Option<f64>,
+    /// The limit as a fraction (0, 1] of each muscle's Fmax (default 1).
+    #[arg(long)]
+    pub max_utilization: Option<f64>,
+    /// Dataset id (default: the best one available).
+    #[arg(long)]
+    pub dataset: Option<String>,
+    /// curve (Eq. 4 × W/150) or surface (Eq. 12).
+    #[arg(long, default_value = "curve")]
+    pub method: String,
+    /// Do not add the forearm's weight.
+    #[arg(long)]
+    pub no_forearm: bool,
+    /// Allow an angle outside the dataset's range.
     #[arg(long)]
     pub extrapolate: bool,
     /// Print the JSON the API returns instead of a table.

@@ -18,6 +18,8 @@ fn main() -> ExitCode {
     let outcome = match cli.command {
         Command::Serve(config) => return serve(&config),
         Command::Effort(args) => cli::effort(&args),
+        Command::Limits(args) => cli::limits(&args),
+        Command::Capacity(args) => cli::capacity(&args),
         Command::Fit(args) => cli::fit(&args),
         Command::Openapi => Ok(http::openapi_yaml()),
         Command::Healthcheck(args) => cli::healthcheck(&args),

@@ -12,7 +12,7 @@ use utoipa::ToSchema;
 use crate::app::datasets::dataset;
 use crate::app::error::AppError;
 use crate::dataset::load_model::STANDARD_GRAVITY_M_S2;
-use crate::dataset::query::MAX_MASS_KG;
+use crate::dataset::query::{MAX_ANGLE_DEG, MAX_MASS_KG, MIN_ANGLE_DEG};
 use crate::dataset::{DatasetRegistry, Effort, EffortQuery, Method};
 use crate::muscles::MuscleSelection;
 
@@ -21,8 +21,10 @@ use crate::muscles::MuscleSelection;
 pub struct EffortInput<'a> {
     /// Muscle id, alias, or group.
     pub muscle: &'a str,
-    /// Aperture angle in degrees.
-    pub angle_deg: f64,
+    /// Aperture angle in degrees; exactly one of `angle_deg` and `flexion_deg`.
+    pub angle_deg: Option<f64>,
+    /// OpenSim's flexion angle in degrees (0 = extended): the aperture is 180 − flexion.
+    pub flexion_deg: Option<f64>,
     /// External wrist load in N; exactly one of `load_n` and `mass_kg`.
     pub load_n: Option<f64>,
     /// The load as a mass in kg held at the wrist.
@@ -75,44 +77,11 @@ impl EffortInput<'_> {
         if let Some(dataset) = self.dataset {
             not_empty("dataset", dataset)?;
         }
-        let load_n = match (self.load_n, self.mass_kg) {
-            (Some(_), Some(_)) => {
-                return Err(AppError::malformed(
-                    "load",
-                    "give either load or mass_kg, not both",
-                ))
-            }
-            (None, None) => {
-                return Err(AppError::malformed(
-                    "load",
-                    "query parameter 'load' (or 'mass_kg') is required",
-                ))
-            }
-            (Some(load), None) => load,
-            (None, Some(mass)) => {
-                if !(mass.is_finite() && (0.0..=MAX_MASS_KG).contains(&mass)) {
-                    return Err(AppError::out_of_range(
-                        "mass_kg",
-                        format!(
-                            "mass_kg must be a finite number between 0 and {MAX_MASS_KG}, got {mass}"
-                        ),
-                    ));
-                }
-                mass * STANDARD_GRAVITY_M_S2
-            }
-        };
-        let selection = MuscleSelection::parse(self.muscle).map_err(|e| {
-            AppError::not_found(
-                "muscle",
-                e.to_string(),
-                MuscleSelection::accepted_names()
-                    .into_iter()
-                    .map(String::from)
-                    .collect(),
-            )
-        })?;
+        let angle_deg = aperture_of(self.angle_deg, self.flexion_deg)?;
+        let load_n = load_of(self.load_n, self.mass_kg)?;
+        let selection = parse_selection(self.muscle)?;
         let query = EffortQuery {
-            angle_deg: self.angle_deg,
+            angle_deg,
             load_n,
             method: self.method,
             include_forearm: self.include_forearm,
@@ -127,9 +96,85 @@ impl EffortInput<'_> {
     }
 }
 
+/// The aperture of an angle given either way: `angle` (aperture) or `flexion_deg`
+/// (180 − aperture), exactly one of them. Every use case that takes an angle reads it here, so
+/// every edge refuses the same pairs in the same words.
+pub fn aperture_of(angle_deg: Option<f64>, flexion_deg: Option<f64>) -> Result<f64, AppError> {
+    match (angle_deg, flexion_deg) {
+        (Some(_), Some(_)) => Err(AppError::malformed(
+            "angle",
+            "give either angle or flexion_deg, not both",
+        )),
+        (None, None) => Err(AppError::malformed(
+            "angle",
+            "query parameter 'angle' (or 'flexion_deg') is required",
+        )),
+        (Some(angle), None) => Ok(angle),
+        (None, Some(flexion)) => {
+            if !(flexion.is_finite() && (MIN_ANGLE_DEG..=MAX_ANGLE_DEG).contains(&flexion)) {
+                return Err(AppError::out_of_range(
+                    "flexion_deg",
+                    format!(
+                        "flexion_deg must be a finite number of degrees between {MIN_ANGLE_DEG} and {MAX_ANGLE_DEG}, got {flexion}"
+                    ),
+                ));
+            }
+            Ok(MAX_ANGLE_DEG - flexion)
+        }
+    }
+}
+
+/// The wrist load in N of a load given either way — `load` in N or `mass_kg` — exactly one of
+/// them (the mass in range; the load's range is
+/// [`validate_load`](crate::dataset::query::validate_load)'s).
+pub fn load_of(load_n: Option<f64>, mass_kg: Option<f64>) -> Result<f64, AppError> {
+    let load_n = match (load_n, mass_kg) {
+        (Some(_), Some(_)) => {
+            return Err(AppError::malformed(
+                "load",
+                "give either load or mass_kg, not both",
+            ))
+        }
+        (None, None) => {
+            return Err(AppError::malformed(
+                "load",
+                "query parameter 'load' (or 'mass_kg') is required",
+            ))
+        }
+        (Some(load), None) => load,
+        (None, Some(mass)) => {
+            if !(mass.is_finite() && (0.0..=MAX_MASS_KG).contains(&mass)) {
+                return Err(AppError::out_of_range(
+                    "mass_kg",
+                    format!(
+                        "mass_kg must be a finite number between 0 and {MAX_MASS_KG}, got {mass}"
+                    ),
+                ));
+            }
+            mass * STANDARD_GRAVITY_M_S2
+        }
+    };
+    Ok(load_n)
+}
+
+/// The muscle, group or alias `muscle` names; not found lists every accepted name.
+pub fn parse_selection(muscle: &str) -> Result<MuscleSelection, AppError> {
+    not_empty("muscle", muscle)?;
+    MuscleSelection::parse(muscle).map_err(|e| {
+        AppError::not_found(
+            "muscle",
+            e.to_string(),
+            MuscleSelection::accepted_names()
+                .into_iter()
+                .map(String::from)
+                .collect(),
+        )
+    })
+}
+
 /// An empty value is never what anyone means (the HTTP edge refuses it while parsing; the
 /// command line reaches this).
-fn not_empty(parameter: &str, value: &str) -> Result<(), AppError> {
+pub fn not_empty(parameter: &str, value: &str) -> Result<(), AppError> {
     if value.is_empty() {
         return Err(AppError::malformed(
             parameter,

@@ -4,6 +4,8 @@
 //! what comes back (problem+json and a status, or a message and an exit code).
 //!
 //! - [`effort`] — an effort question: [`effort::EffortInput`] → validated request → answer.
+//! - [`limits`], [`capacity`] — the safe angle ranges at a load, and the largest load at an
+//!   angle, within an effort limit: solved exactly on the fitted function.
 //! - [`datasets`] — finding a dataset; its fitted coefficients.
 //! - [`jobs`] — the FE jobs: requests and their rules, one type per kind, the runner and hooks.
 //! - [`startup`] — the datasets a process starts with; finished sweeps after a restart.
@@ -14,11 +16,13 @@
 //! Depends on: `jobs`, `dataset`, `sweep`, `model`, `verification` and `muscles`. Never on the
 //! edges (`http`, `cli`, `config`), axum, tokio or clap.
 
+pub mod capacity;
 pub mod compare;
 pub mod datasets;
 pub mod effort;
 pub mod error;
 pub mod jobs;
+pub mod limits;
 pub mod startup;
 pub mod sweep;
 pub mod verify;

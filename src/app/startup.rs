@@ -88,7 +88,7 @@ pub fn register_finished_sweeps(queue: &JobQueue, registry: &DatasetRegistry) ->
         match queue
             .artifact(&job.id, SWEEP_ARTIFACT)
             .map_err(AppError::from)
-            .and_then(|bytes| register_sweep(registry, &job.id, &bytes))
+            .and_then(|bytes| register_sweep(registry, job, &bytes))
         {
             Ok(_) => registered += 1,
             Err(e) => tracing::error!(job = %job.id, error = %e, "cannot restore a sweep dataset"),

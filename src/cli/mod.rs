@@ -1,5 +1,5 @@
-//! The offline subcommands: `effort`, `fit`, `sweep`, `compare`, `solve`, `verify` and
-//! `healthcheck`. Each maps its flags to the application's input, calls the same use case the
+//! The offline subcommands: `effort`, `limits`, `capacity`, `fit`, `sweep`, `compare`, `solve`,
+//! `verify` and `healthcheck`. Each maps its flags to the application's input, calls the same use case the
 //! HTTP handlers call — so an offline answer and an API answer cannot differ — and renders what
 //! comes back as text or JSON for stdout; a refusal is a [`CliError`] with its exit code.
 //!
@@ -16,15 +16,18 @@ pub mod render;
 
 use std::time::Duration;
 
+use crate::app::capacity::{capacity as capacity_of, CapacityInput};
 use crate::app::compare::{compare_with_paper, load_sweep};
 use crate::app::datasets::{coefficients_of, dataset};
 use crate::app::effort::{evaluate, parse_method, EffortInput};
 use crate::app::jobs::{solve_now, Direction, JobLimits, ModelOverrides, SolveRequest};
+use crate::app::limits::{limits as limits_of, LimitsInput};
 use crate::app::startup::offline_registry;
 use crate::app::sweep::{plan_sweep, save_fixture, SweepCommand};
 use crate::app::verify::{render_report, run_verification};
 use crate::config::{
-    CompareArgs, EffortArgs, FitArgs, HealthcheckArgs, JointArg, SolveArgs, SweepArgs, VerifyArgs,
+    CapacityArgs, CompareArgs, EffortArgs, FitArgs, HealthcheckArgs, JointArg, LimitsArgs,
+    SolveArgs, SweepArgs, VerifyArgs,
 };
 use crate::model::file::JointModel;
 
@@ -36,6 +39,7 @@ pub fn effort(args: &EffortArgs) -> Result<String, CliError> {
     let input = EffortInput {
         muscle: &args.muscle,
         angle_deg: args.angle,
+        flexion_deg: args.flexion_deg,
         load_n: args.load,
         mass_kg: args.mass_kg,
         dataset: args.dataset.as_deref(),
@@ -48,6 +52,48 @@ pub fn effort(args: &EffortArgs) -> Result<String, CliError> {
         return Ok(serde_json::to_string_pretty(&answer)?);
     }
     Ok(render::effort_table(answer))
+}
+
+/// `elbow-effort limits …`: the answer `GET /limits` would give, as a table or as its JSON.
+pub fn limits(args: &LimitsArgs) -> Result<String, CliError> {
+    let registry = offline_registry()?;
+    let input = LimitsInput {
+        muscle: &args.muscle,
+        load_n: args.load,
+        mass_kg: args.mass_kg,
+        max_effort_n: args.max_effort,
+        max_utilization: args.max_utilization,
+        dataset: args.dataset.as_deref(),
+        method: parse_method(&args.method)?,
+        include_forearm: !args.no_forearm,
+        extrapolate: args.extrapolate,
+    };
+    let answer = limits_of(&registry, &input.validate()?)?;
+    if args.json {
+        return Ok(serde_json::to_string_pretty(&answer)?);
+    }
+    Ok(render::limits_table(&answer, input.method))
+}
+
+/// `elbow-effort capacity …`: the answer `GET /capacity` would give, as a table or its JSON.
+pub fn capacity(args: &CapacityArgs) -> Result<String, CliError> {
+    let registry = offline_registry()?;
+    let input = CapacityInput {
+        muscle: &args.muscle,
+        angle_deg: args.angle,
+        flexion_deg: args.flexion_deg,
+        max_effort_n: args.max_effort,
+        max_utilization: args.max_utilization,
+        dataset: args.dataset.as_deref(),
+        method: parse_method(&args.method)?,
+        include_forearm: !args.no_forearm,
+        extrapolate: args.extrapolate,
+    };
+    let answer = capacity_of(&registry, &input.validate()?)?;
+    if args.json {
+        return Ok(serde_json::to_string_pretty(&answer)?);
+    }
+    Ok(render::capacity_table(&answer))
 }
 
 /// `elbow-effort fit …`: Table 3's layout — coefficients, their 95% bounds beneath, SSE, R², RMSE.

@@ -1,4 +1,4 @@
-//! The offline commands' text: the effort table, the paper's Table 3 layout, the sweep table,
+//! The offline commands' text: the effort, limits and capacity tables, the paper's Table 3 layout, the sweep table,
 //! the Markdown comparison with Table 2 and the solve table — rendering only, from what the
 //! application returns.
 //!
@@ -6,10 +6,12 @@
 
 use std::fmt::Write as _;
 
+use crate::app::capacity::CapacityAnswer;
 use crate::app::compare::Comparison;
 use crate::app::effort::EffortResponse;
 use crate::app::jobs::SolveResult;
-use crate::dataset::Dataset;
+use crate::app::limits::LimitsAnswer;
+use crate::dataset::{Dataset, Method};
 use crate::muscles::{Muscle, MuscleGroup};
 use crate::sweep::SweepResult;
 
@@ -52,6 +54,88 @@ pub fn effort_table(answer: EffortResponse) -> String {
             first.load_n
         );
     }
+    out
+}
+
+/// A safe-range answer as a table: the group's intervals (if a group), then one line per muscle.
+pub fn limits_table(answer: &LimitsAnswer, method: Method) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "{:<16} {:>9}  {:<32} {}",
+        "muscle", "limit N", "within (deg)", "exceeded (deg)"
+    );
+    let members = answer.by_muscle.as_deref().unwrap_or_default();
+    for a in std::iter::once(answer).chain(members) {
+        let limit = a
+            .limit_n
+            .map_or_else(|| "each".to_string(), |l| format!("{l:.1}"));
+        let _ = writeln!(
+            out,
+            "{:<16} {:>9}  {:<32} {}",
+            a.muscle,
+            limit,
+            intervals(&a.within_deg),
+            intervals(&a.exceeded_deg)
+        );
+    }
+    let [lo, hi] = answer.angle_range_deg;
+    let _ = write!(
+        out,
+        "dataset {}, method {}, load {} N, angles {lo}–{hi}° (aperture; ends exact to 1e-9°)",
+        answer.dataset,
+        method.name(),
+        answer.load_n
+    );
+    out
+}
+
+fn intervals(list: &[[f64; 2]]) -> String {
+    if list.is_empty() {
+        return "none".into();
+    }
+    list.iter()
+        .map(|[lo, hi]| format!("{lo:.2}–{hi:.2}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// A capacity answer as a table: one line per muscle (the group's members after it), why an
+/// answer is 0 or capped, and what limits a group.
+pub fn capacity_table(answer: &CapacityAnswer) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "{:<16} {:>9} {:>12} {:>9}",
+        "muscle", "limit N", "max load N", "max kg"
+    );
+    let members = answer.by_muscle.as_deref().unwrap_or_default();
+    for a in std::iter::once(answer).chain(members) {
+        let limit = a
+            .limit_n
+            .map_or_else(|| "each".to_string(), |l| format!("{l:.1}"));
+        let _ = writeln!(
+            out,
+            "{:<16} {:>9} {:>12.1} {:>9.2}{}",
+            a.muscle,
+            limit,
+            a.max_load_n,
+            a.max_mass_kg,
+            if a.feasible { "" } else { "  (infeasible)" }
+        );
+    }
+    if let Some(reason) = &answer.reason {
+        let _ = writeln!(out, "{reason}");
+    }
+    let _ = write!(
+        out,
+        "dataset {}, method {}, angle {}° (flexion {}°), limited by {}; exact (effort affine in the load)",
+        answer.dataset,
+        answer.effort_method.name(),
+        answer.angle_deg,
+        answer.flexion_deg,
+        answer.limiting_muscle.id()
+    );
     out
 }
 

@@ -64,10 +64,17 @@ fn write_effort(out: &mut Vec<u8>, e: &Effort) -> serde_json::Result<()> {
     out.extend_from_slice(e.group.id().as_bytes());
     out.extend_from_slice(br#"","angle_deg":"#);
     number(out, e.angle_deg)?;
+    out.extend_from_slice(br#","flexion_deg":"#);
+    number(out, e.flexion_deg)?;
     out.extend_from_slice(br#","load_n":"#);
     number(out, e.load_n)?;
     out.extend_from_slice(br#","wrist_equivalent_load_n":"#);
     number(out, e.wrist_equivalent_load_n)?;
+    out.extend_from_slice(br#","elbow_moment_nm":"#);
+    match e.elbow_moment_nm {
+        Some(moment) => number(out, moment)?,
+        None => out.extend_from_slice(b"null"),
+    }
     out.extend_from_slice(br#","effort_n":"#);
     number(out, e.effort_n)?;
     out.extend_from_slice(br#","ci95_n":"#);
@@ -147,8 +154,10 @@ mod tests {
             muscle,
             group: muscle.group(),
             angle_deg: 119.0,
+            flexion_deg: 61.0,
             load_n: 235.0,
             wrist_equivalent_load_n: 245.54575,
+            elbow_moment_nm: None,
             effort_n: 478.8515840873693,
             ci95_n: [455.9084060296399, 501.79476214509873],
             pi95_n: Some([433.4823189591338, 524.2208492156049]),
@@ -202,7 +211,8 @@ mod tests {
                     ] {
                         let input = EffortInput {
                             muscle,
-                            angle_deg,
+                            angle_deg: Some(angle_deg),
+                            flexion_deg: None,
                             load_n,
                             mass_kg,
                             dataset: None,
@@ -243,6 +253,8 @@ mod tests {
         for (i, &x) in odd_numbers.iter().enumerate() {
             let mut e = effort(Muscle::ALL[i % 7]);
             e.angle_deg = x;
+            e.flexion_deg = 180.0 - x;
+            e.elbow_moment_nm = if i % 2 == 0 { Some(x / 3.0) } else { None };
             e.load_n = -x;
             e.effort_n = x * 3.0;
             e.ci95_n = [x, 1.0 / x];

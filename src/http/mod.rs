@@ -56,6 +56,8 @@ struct ApiDoc;
 fn api_router() -> OpenApiRouter<AppState> {
     OpenApiRouter::with_openapi(ApiDoc::openapi())
         .routes(routes!(routes::effort::get_effort))
+        .routes(routes!(routes::limits::get_limits))
+        .routes(routes!(routes::capacity::get_capacity))
         .routes(routes!(routes::muscles::list_muscles))
         .routes(routes!(routes::datasets::list_datasets))
         .routes(routes!(routes::datasets::get_dataset))

@@ -92,7 +92,7 @@ pub fn solve_output(result: SweepResult, field: Option<Vec<u8>>) -> Result<JobOu
 pub fn sweep_output(job_id: &str, result: &SweepResult) -> Result<JobOutput, JobFailure> {
     let id = dataset_id(job_id);
     // Fit now, so a sweep whose fits fail fails as a job rather than at registration.
-    dataset_from_sweep(&id, "job sweep", DatasetKind::Job, result)
+    dataset_from_sweep(&id, "job sweep", DatasetKind::Job, result, None)
         .map_err(|e| JobFailure::from_error(&e))?;
     let text = fixture_json(result).map_err(|e| JobFailure::from_error(&e))?;
     let value = serde_json::to_value(SweepJobResult { dataset: id })

@@ -14,7 +14,7 @@ use utoipa::openapi::RefOr;
 use utoipa::{PartialSchema, ToSchema};
 
 use crate::app::effort::{evaluate, parse_method, EffortInput, EffortRequest, EffortResponse};
-use crate::dataset::query::BUILT_IN_ANGLE_RANGE_DEG;
+use crate::dataset::query::{BUILT_IN_ANGLE_RANGE_DEG, MAX_ANGLE_DEG};
 use crate::dataset::Method;
 use crate::http::error::{ApiError, Problem};
 use crate::http::json;
@@ -34,9 +34,15 @@ pub struct EffortQueryFields {
     muscle: MuscleName,
     /// Aperture angle in degrees (180 = fully extended, 44 = strongly flexed). Without
     /// `extrapolate=true` it must lie in the dataset's angle range (44–164 for the built-in
-    /// datasets).
+    /// datasets). Exactly one of `angle` and `flexion_deg` is required.
     #[schema(minimum = 0.0, maximum = 180.0, example = 119.0)]
+    #[serde(default)]
     angle: f64,
+    /// The angle as OpenSim's flexion `r_elbow_flex` in degrees (0 = fully extended):
+    /// 180 − aperture.
+    #[schema(minimum = 0.0, maximum = 180.0, example = 61.0)]
+    #[serde(default)]
+    flexion_deg: f64,
     /// External vertical load at the wrist in N (down for flexors, up for extensors). Exactly one
     /// of `load` and `mass_kg` is required.
     #[schema(minimum = 0.0, maximum = 10000.0, example = 235.0)]
@@ -90,6 +96,10 @@ impl PartialSchema for EffortQueryParams {
                 .schema_type(Type::Boolean)
                 .enum_values(Some([true])),
         );
+        let exactly_one_angle = OneOfBuilder::new()
+            .description(Some("Exactly one of `angle` and `flexion_deg`."))
+            .item(required("angle"))
+            .item(required("flexion_deg"));
         let in_dataset_range = ObjectBuilder::new()
             .schema_type(SchemaType::AnyValue)
             .property(
@@ -98,12 +108,21 @@ impl PartialSchema for EffortQueryParams {
                     .schema_type(Type::Number)
                     .minimum(Some(lo))
                     .maximum(Some(hi)),
+            )
+            .property(
+                "flexion_deg",
+                ObjectBuilder::new()
+                    .schema_type(Type::Number)
+                    .minimum(Some(MAX_ANGLE_DEG - hi))
+                    .maximum(Some(MAX_ANGLE_DEG - lo)),
             );
         let angle_rule = AnyOfBuilder::new()
             .description(Some(format!(
                 "Without `extrapolate=true`, `angle` lies in the dataset's range: {lo}–{hi}° for the \
-built-in datasets (`paper`, and `fe` when loaded); another dataset's range is its \
-`angle_range_deg` in `/datasets/{{id}}`, outside which the answer is 422."
+built-in datasets ({}–{}° as `flexion_deg`) (`paper`, and `fe` when loaded); another dataset's range is its \
+`angle_range_deg` in `/datasets/{{id}}`, outside which the answer is 422.",
+                MAX_ANGLE_DEG - hi,
+                MAX_ANGLE_DEG - lo
             )))
             .item(extrapolating)
             .item(in_dataset_range);
@@ -114,6 +133,7 @@ built-in datasets (`paper`, and `fe` when loaded); another dataset's range is it
             .item(EffortQueryFields::schema())
             .item(exactly_one_load)
             .item(angle_rule)
+            .item(exactly_one_angle)
             .into()
     }
 }
@@ -158,9 +178,10 @@ pub enum MuscleName {
 }
 
 /// The parameter names [`EffortQueryFields`] documents.
-pub const EFFORT_PARAMETERS: [&str; 8] = [
+pub const EFFORT_PARAMETERS: [&str; 9] = [
     "muscle",
     "angle",
+    "flexion_deg",
     "load",
     "mass_kg",
     "dataset",
@@ -207,7 +228,8 @@ pub async fn get_effort(State(state): State<AppState>, uri: Uri) -> Result<Respo
 pub fn parse_query(raw: Option<&str>) -> Result<EffortRequest, ApiError> {
     let params = QueryParams::parse(raw, &EFFORT_PARAMETERS)?;
     let muscle = params.required_text("muscle")?;
-    let angle_deg = params.required_number("angle")?;
+    let angle_deg = params.number("angle")?;
+    let flexion_deg = params.number("flexion_deg")?;
     let load_n = params.number("load")?;
     let mass_kg = params.number("mass_kg")?;
     let method = match params.text("method")? {
@@ -220,6 +242,7 @@ pub fn parse_query(raw: Option<&str>) -> Result<EffortRequest, ApiError> {
     let input = EffortInput {
         muscle,
         angle_deg,
+        flexion_deg,
         load_n,
         mass_kg,
         dataset,

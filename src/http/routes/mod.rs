@@ -2,9 +2,11 @@
 //! the command line shares (the effort answer, a dataset's coefficients, the job request), which
 //! are the application's (`app`).
 
+pub mod capacity;
 pub mod datasets;
 pub mod effort;
 pub mod health;
 pub mod job_bodies;
 pub mod jobs;
+pub mod limits;
 pub mod muscles;

@@ -1,0 +1,278 @@
+//! The capacity use case — `GET /capacity` and `elbow-effort capacity`: the largest external
+//! wrist load at an angle for which a muscle (or every member of a group) stays within a limit.
+//!
+//! Exact, not searched: at a fixed angle the effort is affine in the load (Eq. 8 for the curve
+//! method; Eq. 12 has no w² term), effort(L) = max(0, a + b·L) — with, for the surface method,
+//! slack while the equivalent load W = L + W_s' ≤ 0. The loads within the limit are therefore
+//! a union of at most two intervals whose ends are among 0, L* = (limit − a)/b, the slack
+//! boundary and [`MAX_LOAD_N`]; the largest of those ends that is within the limit is the
+//! answer. When even no load exceeds the limit (the forearm's own weight), the answer is 0 and
+//! infeasible, with a sentence why; it is never negative.
+//!
+//! Depends on: `dataset` (the effort, its affine form in the load, the load model's g),
+//! `muscles`, and beside it `app::effort` (the readers of muscle, angle and dataset),
+//! `app::limits` (the limit and a selection's members), `app::datasets` and `app::error`.
+
+use serde::Serialize;
+use utoipa::ToSchema;
+
+use crate::app::datasets::dataset;
+use crate::app::effort::{aperture_of, not_empty, parse_selection};
+use crate::app::error::AppError;
+use crate::app::limits::{members, Limit};
+use crate::dataset::forms::LoadResponse;
+use crate::dataset::load_model::STANDARD_GRAVITY_M_S2;
+use crate::dataset::query::{validate_angle, MAX_ANGLE_DEG, MAX_LOAD_N};
+use crate::dataset::{Dataset, DatasetRegistry, EffortQuery, Method};
+use crate::muscles::{Muscle, MuscleSelection};
+
+/// A capacity question as the edges read it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CapacityInput<'a> {
+    pub muscle: &'a str,
+    /// Aperture in degrees; exactly one of `angle_deg` and `flexion_deg`.
+    pub angle_deg: Option<f64>,
+    pub flexion_deg: Option<f64>,
+    /// At most one of `max_effort_n` and `max_utilization`; neither means Fmax
+    /// (`max_utilization = 1`).
+    pub max_effort_n: Option<f64>,
+    pub max_utilization: Option<f64>,
+    pub dataset: Option<&'a str>,
+    pub method: Method,
+    pub include_forearm: bool,
+    pub extrapolate: bool,
+}
+
+/// A validated capacity question.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CapacityRequest {
+    pub selection: MuscleSelection,
+    pub dataset: Option<String>,
+    pub angle_deg: f64,
+    pub limit: Limit,
+    pub method: Method,
+    pub include_forearm: bool,
+    pub extrapolate: bool,
+}
+
+impl CapacityInput<'_> {
+    pub fn validate(&self) -> Result<CapacityRequest, AppError> {
+        not_empty("muscle", self.muscle)?;
+        if let Some(dataset) = self.dataset {
+            not_empty("dataset", dataset)?;
+        }
+        let angle_deg = aperture_of(self.angle_deg, self.flexion_deg)?;
+        let selection = parse_selection(self.muscle)?;
+        validate_angle(angle_deg)?;
+        let limit = Limit::read(
+            self.max_effort_n,
+            self.max_utilization,
+            Some(Limit::Utilization(1.0)),
+        )?;
+        Ok(CapacityRequest {
+            selection,
+            dataset: self.dataset.map(str::to_string),
+            angle_deg,
+            limit,
+            method: self.method,
+            include_forearm: self.include_forearm,
+            extrapolate: self.extrapolate,
+        })
+    }
+}
+
+/// How a capacity was found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum CapacityMethod {
+    /// Exactly: the effort is affine in the load at a fixed angle (Eq. 8; Eq. 12 has no w²
+    /// term), so the largest load is (limit − a)/b, bounded by the slack boundary, 0 and the
+    /// largest load accepted.
+    ExactAffineInLoad,
+}
+
+/// The largest wrist load within the limit.
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
+pub struct CapacityAnswer {
+    pub dataset: String,
+    /// The muscle id, or the group's name.
+    pub muscle: String,
+    pub angle_deg: f64,
+    /// OpenSim's flexion angle, 180 − `angle_deg`.
+    pub flexion_deg: f64,
+    /// The limit, N; `null` for a group held to a fraction of each member's own Fmax.
+    pub limit_n: Option<f64>,
+    /// The largest external wrist load, N, within the limit: 0 when infeasible, and at most
+    /// 10000 (the largest load the service accepts).
+    pub max_load_n: f64,
+    /// `max_load_n` as a mass held at the wrist, kg (g = 9.81 m/s²).
+    pub max_mass_kg: f64,
+    /// The member that sets `max_load_n` (the muscle itself for one muscle).
+    pub limiting_muscle: Muscle,
+    /// False when even no load at the wrist exceeds the limit.
+    pub feasible: bool,
+    /// Why the answer is 0 (infeasible) or capped at the largest load accepted; `null`
+    /// otherwise.
+    pub reason: Option<String>,
+    /// How `max_load_n` was found.
+    pub method: CapacityMethod,
+    /// How the effort is evaluated: `curve` or `surface`, as on `/effort`.
+    pub effort_method: Method,
+    /// For a group: one answer per member the dataset has.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    #[schema(no_recursion)]
+    pub by_muscle: Option<Vec<CapacityAnswer>>,
+}
+
+/// Answers a validated capacity question from the registry.
+pub fn capacity(
+    registry: &DatasetRegistry,
+    request: &CapacityRequest,
+) -> Result<CapacityAnswer, AppError> {
+    let dataset = dataset(registry, request.dataset.as_deref())?;
+    let answers = members(&dataset, request.selection)?
+        .into_iter()
+        .map(|m| muscle_capacity(&dataset, m, request))
+        .collect::<Result<Vec<_>, _>>()?;
+    let limiting = answers
+        .iter()
+        // The smallest load; on a tie, an infeasible member (its reason is the one to give).
+        .min_by(|a, b| {
+            (a.max_load_n, a.feasible)
+                .partial_cmp(&(b.max_load_n, b.feasible))
+                .unwrap_or(std::cmp::Ordering::Equal)
+        })
+        .expect("a selection has at least one member")
+        .clone();
+    if request.selection.is_single() {
+        return Ok(limiting);
+    }
+    Ok(CapacityAnswer {
+        muscle: request.selection.to_string(),
+        limit_n: request.limit.common_n(),
+        feasible: answers.iter().all(|a| a.feasible),
+        by_muscle: Some(answers),
+        ..limiting
+    })
+}
+
+/// One muscle's capacity from its affine form in the load.
+fn muscle_capacity(
+    dataset: &Dataset,
+    muscle: Muscle,
+    request: &CapacityRequest,
+) -> Result<CapacityAnswer, AppError> {
+    let limit_n = request.limit.for_muscle(muscle);
+    let effort_at = |load_n: f64| {
+        let query = EffortQuery {
+            angle_deg: request.angle_deg,
+            load_n,
+            method: request.method,
+            include_forearm: request.include_forearm,
+            extrapolate: request.extrapolate,
+        };
+        dataset.effort(muscle, &query).map(|e| e.effort_n)
+    };
+    // Also the angle's check against the dataset's range, in `/effort`'s words.
+    let unloaded = effort_at(0.0)?;
+    let response = dataset.load_response(
+        muscle,
+        request.angle_deg,
+        request.method,
+        request.include_forearm,
+    )?;
+    let largest = largest_load_within(&response, limit_n);
+    let angle = request.angle_deg;
+    let (max_load_n, reason) = match largest {
+        None => (
+            0.0,
+            Some(format!(
+                "even with no load at the wrist, {} must develop {unloaded:.1} N at {angle}° (the forearm's own weight), above the limit of {limit_n:.1} N",
+                muscle.id()
+            )),
+        ),
+        Some(load) if load >= MAX_LOAD_N => (
+            MAX_LOAD_N,
+            Some(format!(
+                "{} stays within {limit_n:.1} N at {angle}° up to {MAX_LOAD_N} N, the largest load the service accepts",
+                muscle.id()
+            )),
+        ),
+        Some(load) => (load, None),
+    };
+    Ok(CapacityAnswer {
+        dataset: dataset.info.id.clone(),
+        muscle: muscle.id().to_string(),
+        angle_deg: angle,
+        flexion_deg: MAX_ANGLE_DEG - angle,
+        limit_n: Some(limit_n),
+        max_load_n,
+        max_mass_kg: max_load_n / STANDARD_GRAVITY_M_S2,
+        limiting_muscle: muscle,
+        feasible: largest.is_some(),
+        reason,
+        method: CapacityMethod::ExactAffineInLoad,
+        effort_method: request.method,
+        by_muscle: None,
+    })
+}
+
+/// The largest load in [0, [`MAX_LOAD_N`]] whose effort is within `limit_n` (> 0), or `None`
+/// when there is none. The set of such loads is a union of closed intervals — the slack loads
+/// L ≤ s, and the loads where a + b·L ≤ limit — so its largest member is one of their ends.
+fn largest_load_within(response: &LoadResponse, limit_n: f64) -> Option<f64> {
+    let LoadResponse {
+        offset_n: a,
+        per_newton: b,
+        slack_up_to_n,
+    } = *response;
+    let mut candidates = vec![0.0, MAX_LOAD_N];
+    if b != 0.0 {
+        candidates.push((limit_n - a) / b);
+    }
+    candidates.extend(slack_up_to_n);
+    // L* itself gives a + b·L* = limit up to rounding: allow that rounding, 1e-9 relative
+    // (far below the 0.01 N the answer is held to).
+    let within = |load: f64| response.effort_n(load) <= limit_n * (1.0 + 1e-9);
+    candidates
+        .into_iter()
+        .filter(|l| l.is_finite() && (0.0..=MAX_LOAD_N).contains(l) && within(*l))
+        .max_by(f64::total_cmp)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn response(a: f64, b: f64, slack: Option<f64>) -> LoadResponse {
+        LoadResponse {
+            offset_n: a,
+            per_newton: b,
+            slack_up_to_n: slack,
+        }
+    }
+
+    #[test]
+    fn the_largest_load_is_the_affine_root_or_a_bound() {
+        // 10 + 2L ≤ 110 → L ≤ 50.
+        assert_eq!(
+            largest_load_within(&response(10.0, 2.0, None), 110.0),
+            Some(50.0)
+        );
+        // Already over at no load.
+        assert_eq!(
+            largest_load_within(&response(120.0, 2.0, None), 110.0),
+            None
+        );
+        // Slack up to 10 N, then 30 + 1·L: over the limit of 20 as soon as it pulls.
+        assert_eq!(
+            largest_load_within(&response(30.0, 1.0, Some(10.0)), 20.0),
+            Some(10.0)
+        );
+        // Effort falling with the load: capped at the largest load accepted.
+        assert_eq!(
+            largest_load_within(&response(50.0, -0.1, None), 100.0),
+            Some(MAX_LOAD_N)
+        );
+    }
+}

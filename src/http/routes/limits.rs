@@ -1,0 +1,121 @@
+//! `GET /limits`: the angle intervals where a muscle's (or every member's) effort stays within
+//! a limit at a load. The handler reads the query string into a [`LimitsInput`] (400 for
+//! malformed text) and leaves every rule and the answer to `app::limits`; the parameters are
+//! documented one by one ([`LimitsParams`]), as generated clients need them.
+//!
+//! Depends on: `app` (the use case and the readers it shares with `/effort`), `dataset` (the
+//! methods), `http::error`, `http::params`, `http::state` and `super::effort` (the muscle
+//! names).
+
+use axum::extract::State;
+use axum::http::Uri;
+use axum::Json;
+use utoipa::IntoParams;
+
+use super::effort::MuscleName;
+use crate::app::effort::parse_method;
+use crate::app::limits::{limits, LimitsAnswer, LimitsInput, LimitsRequest};
+use crate::dataset::Method;
+use crate::http::error::{ApiError, Problem};
+use crate::http::params::QueryParams;
+use crate::http::state::AppState;
+
+/// The query parameters of `/limits`. Rules the list cannot state, enforced by the server: exactly
+/// one of `load` and `mass_kg`, and exactly one of `max_effort` and `max_utilization` (400
+/// otherwise).
+#[derive(Debug, IntoParams)]
+#[into_params(parameter_in = Query)]
+#[allow(dead_code)]
+pub struct LimitsParams {
+    /// Muscle id, alias, or group (`flexors`, `extensors`, `all`: the angles where every
+    /// member stays within its own limit).
+    muscle: MuscleName,
+    /// External vertical load at the wrist in N (down for flexors, up for extensors). Exactly
+    /// one of `load` and `mass_kg` (enforced by the server).
+    #[param(minimum = 0.0, maximum = 10000.0, example = 150.0)]
+    load: Option<f64>,
+    /// The load as a mass in kg held at the wrist (g = 9.81 m/s²).
+    #[param(minimum = 0.0, maximum = 1000.0)]
+    mass_kg: Option<f64>,
+    /// The effort limit in N, the same for every member of a group. Exactly one of
+    /// `max_effort` and `max_utilization` (enforced by the server).
+    #[param(exclusive_minimum = 0.0, maximum = 100000.0, example = 200.0)]
+    max_effort: Option<f64>,
+    /// The limit as a fraction of each muscle's own Fmax, in (0, 1].
+    #[param(exclusive_minimum = 0.0, maximum = 1.0)]
+    max_utilization: Option<f64>,
+    /// Dataset id (see `/datasets`); default: the best one loaded (`fe`, else `paper`).
+    #[param(min_length = 1, example = "paper")]
+    dataset: Option<String>,
+    /// `curve` (Eq. 4 scaled by W/150, Eq. 8) or `surface` (Eq. 12); default `curve`.
+    #[param(inline)]
+    method: Option<Method>,
+    /// Add the forearm's own weight (Eq. 10–11); default true. With `false`, `load` already
+    /// is the equivalent wrist load W.
+    include_forearm: Option<bool>,
+    /// Search the whole physical range 0–180° (the fit evaluated outside its data) instead of
+    /// the dataset's angle range; default false.
+    extrapolate: Option<bool>,
+}
+
+/// The parameter names [`LimitsParams`] documents.
+pub const LIMITS_PARAMETERS: [&str; 9] = [
+    "muscle",
+    "load",
+    "mass_kg",
+    "max_effort",
+    "max_utilization",
+    "dataset",
+    "method",
+    "include_forearm",
+    "extrapolate",
+];
+
+/// Safe angle ranges at a load
+///
+/// The aperture intervals, within the dataset's angle range, where the muscle's effort stays at
+/// or under the limit (`within_deg`) and where it exceeds it (`exceeded_deg`): found by exact
+/// root bracketing on the fitted function, never by sampling, ends to 1e-9°. A group answers
+/// the intervals where every member stays within its own limit, plus `by_muscle`.
+#[utoipa::path(
+    get,
+    path = "/limits",
+    tag = "effort",
+    params(LimitsParams),
+    responses(
+        (status = 200, description = "The intervals within and over the limit", body = LimitsAnswer),
+        (status = 400, description = "A parameter is missing, repeated, unknown or malformed; not exactly one of `load`/`mass_kg` or of `max_effort`/`max_utilization`", body = Problem, content_type = "application/problem+json"),
+        (status = 404, description = "Unknown muscle or dataset, or a muscle the dataset has no data for; `valid` lists the ids", body = Problem, content_type = "application/problem+json"),
+        (status = 422, description = "A negative, non-finite or absurd load, or a limit out of its range", body = Problem, content_type = "application/problem+json"),
+        (status = 503, description = "No dataset loaded yet", body = Problem, content_type = "application/problem+json"),
+    )
+)]
+pub async fn get_limits(
+    State(state): State<AppState>,
+    uri: Uri,
+) -> Result<Json<LimitsAnswer>, ApiError> {
+    let request = parse_query(uri.query())?;
+    Ok(Json(limits(&state.registry, &request)?))
+}
+
+/// Parses `/limits`'s query string (400 for malformed text) and checks it with the
+/// application's rules.
+pub fn parse_query(raw: Option<&str>) -> Result<LimitsRequest, ApiError> {
+    let params = QueryParams::parse(raw, &LIMITS_PARAMETERS)?;
+    let method = match params.text("method")? {
+        Some(name) => parse_method(name)?,
+        None => Method::default(),
+    };
+    let input = LimitsInput {
+        muscle: params.required_text("muscle")?,
+        load_n: params.number("load")?,
+        mass_kg: params.number("mass_kg")?,
+        max_effort_n: params.number("max_effort")?,
+        max_utilization: params.number("max_utilization")?,
+        dataset: params.text("dataset")?,
+        method,
+        include_forearm: params.boolean("include_forearm")?.unwrap_or(true),
+        extrapolate: params.boolean("extrapolate")?.unwrap_or(false),
+    };
+    Ok(input.validate()?)
+}
