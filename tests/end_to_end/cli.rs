@@ -86,3 +86,71 @@ fn healthcheck_fails_when_nothing_listens() {
     ]);
     assert!(!out.status.success());
 }
+
+/// `limits` and `capacity` give the API's answers (`--json`), a table otherwise, and exit 2 on
+/// a usage error and 1 on a refusal.
+#[test]
+fn limits_and_capacity_cli_give_the_api_answers() {
+    let out = elbow_effort(&[
+        "limits",
+        "--muscle",
+        "lateral_triceps",
+        "--load",
+        "150",
+        "--no-forearm",
+        "--max-effort",
+        "200",
+        "--dataset",
+        "paper",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let body: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let exceeded = body["exceeded_deg"].as_array().unwrap();
+    assert_eq!(exceeded.len(), 1, "{body}");
+    let (lo, hi) = (
+        exceeded[0][0].as_f64().unwrap(),
+        exceeded[0][1].as_f64().unwrap(),
+    );
+    assert!(
+        (lo - 65.0).abs() <= 5.0 && (hi - 130.0).abs() <= 5.0,
+        "{lo}–{hi}"
+    );
+    let table = elbow_effort(&[
+        "capacity",
+        "--muscle",
+        "flexors",
+        "--flexion-deg",
+        "86",
+        "--dataset",
+        "fe",
+    ]);
+    assert!(
+        table.status.success(),
+        "{}",
+        String::from_utf8_lossy(&table.stderr)
+    );
+    let text = String::from_utf8_lossy(&table.stdout);
+    assert!(
+        text.contains("max load N") && text.contains("limited by"),
+        "{text}"
+    );
+    let usage = elbow_effort(&["capacity", "--angle", "94"]);
+    assert_eq!(usage.status.code(), Some(2));
+    let refused = elbow_effort(&[
+        "capacity",
+        "--muscle",
+        "brachialis",
+        "--angle",
+        "94",
+        "--flexion-deg",
+        "86",
+    ]);
+    assert_eq!(refused.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&refused.stderr)
+        .contains("give either angle or flexion_deg, not both"));
+}

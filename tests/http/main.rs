@@ -10,6 +10,7 @@
 mod common;
 mod contract;
 mod errors;
+mod limits;
 mod middleware;
 mod openapi;
 mod openapi_job_bodies;

@@ -91,7 +91,8 @@ fn effort_parameters_are_exactly_those_the_parser_accepts() {
         .iter()
         .map(|v| v.as_str().unwrap())
         .collect();
-    assert_eq!(required, BTreeSet::from(["muscle", "angle"]));
+    // `angle` or `flexion_deg`: exactly one, stated as a oneOf of the two.
+    assert_eq!(required, BTreeSet::from(["muscle"]));
 }
 
 #[test]
@@ -183,10 +184,11 @@ async fn every_documented_path_is_routed() {
             } else {
                 path.replace("{id}", "paper")
             };
-            let uri = if uri == "/effort" {
-                "/effort?muscle=all&angle=90&load=10".to_string()
-            } else {
-                uri
+            let uri = match uri.as_str() {
+                "/effort" => "/effort?muscle=all&angle=90&load=10".to_string(),
+                "/limits" => "/limits?muscle=all&load=10&max_utilization=0.5".to_string(),
+                "/capacity" => "/capacity?muscle=all&angle=90".to_string(),
+                _ => uri,
             };
             let request = axum::http::Request::builder()
                 .method(method.to_uppercase().as_str())
