@@ -118,6 +118,8 @@ pub struct CapacityAnswer {
     pub method: CapacityMethod,
     /// How the effort is evaluated: `curve` or `surface`, as on `/effort`.
     pub effort_method: Method,
+    /// Whether the forearm's own weight was added to the load, as on `/effort`.
+    pub include_forearm: bool,
     /// For a group: one answer per member the dataset has.
     #[serde(skip_serializing_if = "Option::is_none")]
     #[schema(no_recursion)]
@@ -213,6 +215,7 @@ fn muscle_capacity(
         reason,
         method: CapacityMethod::ExactAffineInLoad,
         effort_method: request.method,
+        include_forearm: request.include_forearm,
         by_muscle: None,
     })
 }

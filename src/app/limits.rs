@@ -152,6 +152,16 @@ impl LimitsInput<'_> {
     }
 }
 
+/// How the interval ends were found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum LimitsMethod {
+    /// Exactly: the effort is piecewise a polynomial in the angle at a fixed load, so every
+    /// end is a real root of effort − limit (or an angle where the effort's form changes),
+    /// bracketed between the polynomial's critical points and bisected to 1e-9°.
+    ExactRootBracketing,
+}
+
 /// Where the effort stays within the limit, and where it does not.
 #[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
 pub struct LimitsAnswer {
@@ -171,6 +181,12 @@ pub struct LimitsAnswer {
     /// The range searched: the dataset's angle range, or 0–180° with `extrapolate=true`.
     #[schema(min_items = 2, max_items = 2)]
     pub angle_range_deg: [f64; 2],
+    /// How the interval ends were found.
+    pub method: LimitsMethod,
+    /// How the effort is evaluated: `curve` or `surface`, as on `/effort`.
+    pub effort_method: Method,
+    /// Whether the forearm's own weight was added to the load, as on `/effort`.
+    pub include_forearm: bool,
     /// For a group: one answer per member the dataset has.
     #[serde(skip_serializing_if = "Option::is_none")]
     #[schema(no_recursion)]
@@ -209,6 +225,9 @@ pub fn limits(
         exceeded_deg: complement(&within, range),
         within_deg: within,
         angle_range_deg: range,
+        method: LimitsMethod::ExactRootBracketing,
+        effort_method: request.method,
+        include_forearm: request.include_forearm,
         by_muscle: Some(answers),
     })
 }
@@ -287,6 +306,9 @@ fn muscle_limits(
         exceeded_deg: complement(&within, range),
         within_deg: within,
         angle_range_deg: range,
+        method: LimitsMethod::ExactRootBracketing,
+        effort_method: request.method,
+        include_forearm: request.include_forearm,
         by_muscle: None,
     })
 }

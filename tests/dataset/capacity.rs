@@ -56,7 +56,7 @@ fn the_largest_load_on_the_papers_curve_is_150_fmax_over_the_curve() {
 #[test]
 fn the_effort_at_the_largest_load_is_the_limit() {
     let mut rng = Seeded::new(0xCA9A_C17);
-    let (mut exact, mut infeasible, mut jumps) = (0, 0, 0);
+    let (mut exact, mut infeasible, mut jumps, mut worst) = (0, 0, 0, 0.0_f64);
     for _ in 0..600 {
         let muscle = rng.pick(&Muscle::ALL);
         let setting = Setting {
@@ -103,12 +103,16 @@ fn the_effort_at_the_largest_load_is_the_limit() {
                 jumps += 1;
             } else {
                 assert!((at - limit_n).abs() <= 0.01, "{a:?}: {at} N");
+                worst = worst.max((at - limit_n).abs());
                 exact += 1;
             }
             // And it is the largest: a newton more is over the limit.
             assert!(e(a.max_load_n + 1.0) > limit_n, "{a:?}");
         }
     }
+    println!(
+        "capacity: {exact} exact, {infeasible} infeasible, {jumps} at a slack boundary; worst |effort − limit| {worst:.3e} N"
+    );
     assert!(
         exact > 300 && infeasible > 5 && jumps < exact / 10,
         "{exact} exact, {infeasible} infeasible, {jumps} at a slack boundary"

@@ -1,9 +1,12 @@
 //! The datasets' model geometry: every effort answer's `elbow_moment_nm` is the external moment
-//! of the FE solves at the sweep's angles, affine in the load at any angle, and `null` where a
-//! dataset has no geometry (`paper`).
+//! of the FE solves at the sweep's angles, the meshed model's own external moment at any other
+//! angle, affine in the load, and `null` where a dataset has no geometry (`paper`).
 
 use elbow_effort::app::effort::{evaluate, EffortInput, EffortResponse};
+use elbow_effort::dataset::fe::{FeFixture, FE_FIXTURE_JSON};
 use elbow_effort::dataset::{Effort, Method};
+use elbow_effort::model::fe::ElbowFe;
+use elbow_effort::model::ModelFile;
 use elbow_effort::muscles::MuscleGroup;
 
 use crate::support::REGISTRY;
@@ -94,4 +97,36 @@ fn the_papers_dataset_has_no_moment() {
         assert_eq!(e.elbow_moment_nm, None, "{}", e.muscle);
         assert_eq!(e.flexion_deg, 86.0);
     }
+}
+
+/// Off the sweep's angles, against the meshed model itself: the FE engine's own external
+/// moment (wrist load and the meshed forearm's weight at its true centre of mass, which the
+/// dataset never sees — it recovers it from 26 balance rows) at the sweep's mesh size and joint.
+/// Without the forearm, the moment is the load's part alone: ext(L) − ext(0). Tolerance 1e-6
+/// N·m: both are closed forms of the same rigid posing; the recovered centre of mass carries
+/// only the round-off of the rows it was fitted to (printed to 1e-9 relative).
+#[test]
+fn the_moment_at_any_angle_is_the_meshed_models() {
+    let fixture: FeFixture = serde_json::from_str(FE_FIXTURE_JSON).unwrap();
+    let settings = &fixture.sweep.settings;
+    let file = ModelFile::default_model();
+    let elbow = ElbowFe::build(&file, settings.h_mm, settings.joint).unwrap();
+    let mut worst: f64 = 0.0;
+    for angle in [44.0, 50.5, 61.3, 88.8, 99.9, 127.2, 151.0, 164.0] {
+        for group in [MuscleGroup::Flexors, MuscleGroup::Extensors] {
+            for load in [0.0, 35.0, 150.0, 480.0] {
+                let with = elbow.external_moment_nmm(angle, group, load) / 1000.0;
+                let without = with - elbow.external_moment_nmm(angle, group, 0.0) / 1000.0;
+                for (include_forearm, want) in [(true, with), (false, without)] {
+                    let got = moment_nm(angle, group, load, include_forearm);
+                    worst = worst.max((got - want).abs());
+                    assert!(
+                        (got - want).abs() <= 1e-6,
+                        "{group} {angle}° {load} N forearm={include_forearm}: {got} vs {want}"
+                    );
+                }
+            }
+        }
+    }
+    println!("elbow moment vs the meshed model: worst error {worst:.3e} N·m");
 }

@@ -38,6 +38,7 @@ fn the_papers_lateral_triceps_example_comes_out() {
     let a = answer(input("lateral_triceps", 150.0, 200.0, setting));
     assert_eq!(a.exceeded_deg.len(), 1, "{a:?}");
     let [lo, hi] = a.exceeded_deg[0];
+    println!("paper example: exceeded over {lo:.4}°–{hi:.4}°");
     assert!(
         (lo - 65.0).abs() <= 5.0 && (hi - 130.0).abs() <= 5.0,
         "{lo}–{hi}"
@@ -53,11 +54,13 @@ fn the_papers_lateral_triceps_example_comes_out() {
 /// limit to 0.1 N (or, where the effort jumps there — the surface method's W = 0, below which
 /// the muscle is slack — the limit lies between the two sides), and at nine points inside every
 /// interval it is on the stated side.
-fn check_muscle(a: &LimitsAnswer, setting: Setting, limit_n: f64) -> usize {
+/// Answers the number of interior ends checked and the largest |effort − limit| at them.
+fn check_muscle(a: &LimitsAnswer, setting: Setting, limit_n: f64) -> (usize, f64) {
     let muscle = a.muscle.as_str();
     let e = |angle: f64| effort_n(setting, muscle, angle, a.load_n);
     let [lo, hi] = a.angle_range_deg;
     let mut ends = 0;
+    let mut worst: f64 = 0.0;
     for &[from, to] in a.within_deg.iter().chain(&a.exceeded_deg) {
         for end in [from, to] {
             if end == lo || end == hi {
@@ -70,6 +73,7 @@ fn check_muscle(a: &LimitsAnswer, setting: Setting, limit_n: f64) -> usize {
                 assert!(low <= limit_n && limit_n <= high, "{a:?}: jump at {end}°");
             } else {
                 let at = e(end);
+                worst = worst.max((at - limit_n).abs());
                 assert!((at - limit_n).abs() <= 0.1, "{a:?}: {at} N at {end}°");
             }
         }
@@ -87,7 +91,7 @@ fn check_muscle(a: &LimitsAnswer, setting: Setting, limit_n: f64) -> usize {
             }
         }
     }
-    ends
+    (ends, worst)
 }
 
 /// The two lists partition the range: ascending, disjoint, alternating, covering it.
@@ -118,7 +122,7 @@ fn check_partition(a: &LimitsAnswer) {
 #[test]
 fn interval_ends_meet_the_limit_and_every_interval_is_on_its_side() {
     let mut rng = Seeded::new(0x11A1_75);
-    let (mut cases, mut ends) = (0, 0);
+    let (mut cases, mut ends, mut worst) = (0, 0, 0.0_f64);
     for _ in 0..400 {
         let muscle = rng.pick(&Muscle::ALL);
         let setting = Setting {
@@ -142,9 +146,12 @@ fn interval_ends_meet_the_limit_and_every_interval_is_on_its_side() {
         let limit_n = rng.uniform(min.max(0.5), (max * 1.05).max(1.0));
         let a = answer(input(muscle.id(), load_n, limit_n, setting));
         check_partition(&a);
-        ends += check_muscle(&a, setting, limit_n);
+        let (checked, error) = check_muscle(&a, setting, limit_n);
+        ends += checked;
+        worst = worst.max(error);
         cases += 1;
     }
+    println!("limits: {cases} cases, {ends} interior ends, worst |effort − limit| {worst:.3e} N");
     // The draw must exercise crossings, not only ranges wholly on one side.
     assert!(
         cases > 300 && ends > 300,

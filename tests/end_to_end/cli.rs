@@ -154,3 +154,49 @@ fn limits_and_capacity_cli_give_the_api_answers() {
     assert!(String::from_utf8_lossy(&refused.stderr)
         .contains("give either angle or flexion_deg, not both"));
 }
+
+/// The same question asked on the command line (`--json`) and of the route gets the same JSON,
+/// number for number: both edges call `app::limits` / `app::capacity`.
+#[tokio::test]
+async fn limits_and_capacity_cli_print_the_routes_answers() {
+    let app = crate::common::app();
+    let questions: [(&[&str], &str); 4] = [
+        (
+            &[
+                "limits", "--muscle", "lateral_triceps", "--load", "150", "--no-forearm",
+                "--max-effort", "200", "--dataset", "paper",
+            ],
+            "/limits?muscle=lateral_triceps&load=150&include_forearm=false&max_effort=200&dataset=paper",
+        ),
+        (
+            &[
+                "limits", "--muscle", "flexors", "--mass-kg", "12", "--max-utilization", "0.3",
+                "--method", "surface", "--dataset", "fe",
+            ],
+            "/limits?muscle=flexors&mass_kg=12&max_utilization=0.3&method=surface&dataset=fe",
+        ),
+        (
+            &["capacity", "--muscle", "all", "--flexion-deg", "86", "--dataset", "fe"],
+            "/capacity?muscle=all&flexion_deg=86&dataset=fe",
+        ),
+        (
+            &[
+                "capacity", "--muscle", "long_biceps", "--angle", "119", "--max-effort", "5",
+                "--dataset", "paper",
+            ],
+            "/capacity?muscle=long_biceps&angle=119&max_effort=5&dataset=paper",
+        ),
+    ];
+    for (args, uri) in questions {
+        let out = elbow_effort(&[args, &["--json"]].concat());
+        assert!(
+            out.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let printed: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let reply = crate::common::get(&app, uri).await;
+        assert_eq!(reply.status, 200, "{uri}: {}", reply.text());
+        assert_eq!(printed, reply.json(), "{args:?} vs {uri}");
+    }
+}

@@ -39,7 +39,10 @@ async fn limits_answers_the_applications_answer() {
             "limit_n",
             "within_deg",
             "exceeded_deg",
-            "angle_range_deg"
+            "angle_range_deg",
+            "method",
+            "effort_method",
+            "include_forearm"
         ])
     );
     let registry = offline_registry().unwrap();
@@ -91,12 +94,14 @@ async fn capacity_answers_the_applications_answer() {
         "reason",
         "method",
         "effort_method",
+        "include_forearm",
         "by_muscle",
     ] {
         assert!(body.get(key).is_some(), "{key} missing: {body}");
     }
     assert_eq!(body["angle_deg"], 94.0);
     assert_eq!(body["method"], "exact_affine_in_load");
+    assert_eq!(body["effort_method"], "surface");
     let registry = offline_registry().unwrap();
     let request = CapacityInput {
         muscle: "all",
