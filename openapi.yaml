@@ -9,6 +9,127 @@ info:
     name: MIT OR Apache-2.0
   version: 0.1.0
 paths:
+  /capacity:
+    get:
+      tags:
+      - effort
+      summary: The largest load at an angle
+      description: |-
+        The largest external wrist load in N at this angle for which the muscle's effort stays
+        within the limit (default: its Fmax). Exact: the effort is affine in the load at a fixed
+        angle (Eq. 8), so the answer solves a + b·L = limit. When even no load is within the limit
+        (the forearm's own weight), `max_load_n` is 0 with `feasible: false` and a `reason`.
+      operationId: get_capacity
+      parameters:
+      - name: muscle
+        in: query
+        description: |-
+          Muscle id, alias, or group (`flexors`, `extensors`, `all`: the smallest capacity of its
+          members, and which member sets it).
+        required: true
+        schema:
+          $ref: '#/components/schemas/MuscleName'
+      - name: angle
+        in: query
+        description: |-
+          Aperture angle in degrees (180 = fully extended). Exactly one of `angle` and
+          `flexion_deg` (enforced by the server).
+        required: false
+        schema:
+          type: number
+          format: double
+          maximum: 180
+          minimum: 0
+        example: 94.0
+      - name: flexion_deg
+        in: query
+        description: 'The angle as OpenSim''s flexion `r_elbow_flex` in degrees (0 = extended): 180 − aperture.'
+        required: false
+        schema:
+          type: number
+          format: double
+          maximum: 180
+          minimum: 0
+      - name: max_effort
+        in: query
+        description: 'The effort limit in N; default: each muscle''s Fmax (`max_utilization=1`).'
+        required: false
+        schema:
+          type: number
+          format: double
+          maximum: 100000
+          exclusiveMinimum: 0
+        example: 200.0
+      - name: max_utilization
+        in: query
+        description: The limit as a fraction of each muscle's own Fmax, in (0, 1]; default 1.
+        required: false
+        schema:
+          type: number
+          format: double
+          maximum: 1
+          exclusiveMinimum: 0
+      - name: dataset
+        in: query
+        description: 'Dataset id (see `/datasets`); default: the best one loaded (`fe`, else `paper`).'
+        required: false
+        schema:
+          type: string
+          minLength: 1
+        example: paper
+      - name: method
+        in: query
+        description: '`curve` (Eq. 4 scaled by W/150, Eq. 8) or `surface` (Eq. 12); default `curve`.'
+        required: false
+        schema:
+          type: string
+          description: How an effort is evaluated.
+          enum:
+          - curve
+          - surface
+      - name: include_forearm
+        in: query
+        description: Add the forearm's own weight (Eq. 10–11); default true.
+        required: false
+        schema:
+          type: boolean
+      - name: extrapolate
+        in: query
+        description: Allow an angle outside the dataset's range; default false.
+        required: false
+        schema:
+          type: boolean
+      responses:
+        '200':
+          description: The largest load within the limit
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/CapacityAnswer'
+        '400':
+          description: A parameter is missing, repeated, unknown or malformed; not exactly one of `angle`/`flexion_deg`, or both `max_effort` and `max_utilization`
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: Unknown muscle or dataset, or a muscle the dataset has no data for; `valid` lists the ids
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Angle outside the dataset's range (without extrapolate), or a limit out of its range
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: No dataset loaded yet
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /datasets:
     get:
       tags:
@@ -378,6 +499,133 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+  /limits:
+    get:
+      tags:
+      - effort
+      summary: Safe angle ranges at a load
+      description: |-
+        The aperture intervals, within the dataset's angle range, where the muscle's effort stays at
+        or under the limit (`within_deg`) and where it exceeds it (`exceeded_deg`): found by exact
+        root bracketing on the fitted function, never by sampling, ends to 1e-9°. A group answers
+        the intervals where every member stays within its own limit, plus `by_muscle`.
+      operationId: get_limits
+      parameters:
+      - name: muscle
+        in: query
+        description: |-
+          Muscle id, alias, or group (`flexors`, `extensors`, `all`: the angles where every
+          member stays within its own limit).
+        required: true
+        schema:
+          $ref: '#/components/schemas/MuscleName'
+      - name: load
+        in: query
+        description: |-
+          External vertical load at the wrist in N (down for flexors, up for extensors). Exactly
+          one of `load` and `mass_kg` (enforced by the server).
+        required: false
+        schema:
+          type: number
+          format: double
+          maximum: 10000
+          minimum: 0
+        example: 150.0
+      - name: mass_kg
+        in: query
+        description: The load as a mass in kg held at the wrist (g = 9.81 m/s²).
+        required: false
+        schema:
+          type: number
+          format: double
+          maximum: 1000
+          minimum: 0
+      - name: max_effort
+        in: query
+        description: |-
+          The effort limit in N, the same for every member of a group. Exactly one of
+          `max_effort` and `max_utilization` (enforced by the server).
+        required: false
+        schema:
+          type: number
+          format: double
+          maximum: 100000
+          exclusiveMinimum: 0
+        example: 200.0
+      - name: max_utilization
+        in: query
+        description: The limit as a fraction of each muscle's own Fmax, in (0, 1].
+        required: false
+        schema:
+          type: number
+          format: double
+          maximum: 1
+          exclusiveMinimum: 0
+      - name: dataset
+        in: query
+        description: 'Dataset id (see `/datasets`); default: the best one loaded (`fe`, else `paper`).'
+        required: false
+        schema:
+          type: string
+          minLength: 1
+        example: paper
+      - name: method
+        in: query
+        description: '`curve` (Eq. 4 scaled by W/150, Eq. 8) or `surface` (Eq. 12); default `curve`.'
+        required: false
+        schema:
+          type: string
+          description: How an effort is evaluated.
+          enum:
+          - curve
+          - surface
+      - name: include_forearm
+        in: query
+        description: |-
+          Add the forearm's own weight (Eq. 10–11); default true. With `false`, `load` already
+          is the equivalent wrist load W.
+        required: false
+        schema:
+          type: boolean
+      - name: extrapolate
+        in: query
+        description: |-
+          Search the whole physical range 0–180° (the fit evaluated outside its data) instead of
+          the dataset's angle range; default false.
+        required: false
+        schema:
+          type: boolean
+      responses:
+        '200':
+          description: The intervals within and over the limit
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/LimitsAnswer'
+        '400':
+          description: A parameter is missing, repeated, unknown or malformed; not exactly one of `load`/`mass_kg` or of `max_effort`/`max_utilization`
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: Unknown muscle or dataset, or a muscle the dataset has no data for; `valid` lists the ids
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: A negative, non-finite or absurd load, or a limit out of its range
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: No dataset loaded yet
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /metrics:
     get:
       tags:
@@ -668,6 +916,84 @@ components:
             type: number
             format: double
           description: Displacement of the wrist point, mm (world frame).
+    CapacityAnswer:
+      type: object
+      description: The largest wrist load within the limit.
+      required:
+      - dataset
+      - muscle
+      - angle_deg
+      - flexion_deg
+      - max_load_n
+      - max_mass_kg
+      - limiting_muscle
+      - feasible
+      - method
+      - effort_method
+      - include_forearm
+      properties:
+        angle_deg:
+          type: number
+          format: double
+        by_muscle:
+          type:
+          - array
+          - 'null'
+          items:
+            $ref: '#/components/schemas/CapacityAnswer'
+          description: 'For a group: one answer per member the dataset has.'
+        dataset:
+          type: string
+        effort_method:
+          $ref: '#/components/schemas/Method'
+          description: 'How the effort is evaluated: `curve` or `surface`, as on `/effort`.'
+        feasible:
+          type: boolean
+          description: False when even no load at the wrist exceeds the limit.
+        flexion_deg:
+          type: number
+          format: double
+          description: OpenSim's flexion angle, 180 − `angle_deg`.
+        include_forearm:
+          type: boolean
+          description: Whether the forearm's own weight was added to the load, as on `/effort`.
+        limit_n:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: The limit, N; `null` for a group held to a fraction of each member's own Fmax.
+        limiting_muscle:
+          $ref: '#/components/schemas/Muscle'
+          description: The member that sets `max_load_n` (the muscle itself for one muscle).
+        max_load_n:
+          type: number
+          format: double
+          description: |-
+            The largest external wrist load, N, within the limit: 0 when infeasible, and at most
+            10000 (the largest load the service accepts).
+        max_mass_kg:
+          type: number
+          format: double
+          description: '`max_load_n` as a mass held at the wrist, kg (g = 9.81 m/s²).'
+        method:
+          $ref: '#/components/schemas/CapacityMethod'
+          description: How `max_load_n` was found.
+        muscle:
+          type: string
+          description: The muscle id, or the group's name.
+        reason:
+          type:
+          - string
+          - 'null'
+          description: |-
+            Why the answer is 0 (infeasible) or capped at the largest load accepted; `null`
+            otherwise.
+    CapacityMethod:
+      type: string
+      description: How a capacity was found.
+      enum:
+      - exact_affine_in_load
     Coefficients:
       type: object
       description: 'Every muscle''s fits: its Eq. 4 curve and Eq. 12 surface, coefficients of α in degrees.'
@@ -862,6 +1188,7 @@ components:
       - muscle
       - group
       - angle_deg
+      - flexion_deg
       - load_n
       - wrist_equivalent_load_n
       - effort_n
@@ -889,12 +1216,25 @@ components:
         effort_n:
           type: number
           format: double
+        elbow_moment_nm:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: |-
+            The external moment about the elbow axis that the muscles balance, N·m, flexing positive
+            (docs/CONVENTIONS.md, Moments): from the dataset's model geometry at this angle; `null`
+            where the dataset has none (`paper`).
         extrapolated:
           type: boolean
           description: |-
             True when the answer lies outside the data the fit was made on: an angle outside the
             dataset's range (`extrapolate=true`), or for a surface an equivalent load W outside its
             fitted range.
+        flexion_deg:
+          type: number
+          format: double
+          description: OpenSim's flexion angle, 180 − `angle_deg` (0 = fully extended).
         fmax_n:
           type: number
           format: double
@@ -946,7 +1286,6 @@ components:
         description: The parameters of `/effort`, one property each; an unknown parameter is a 400.
         required:
         - muscle
-        - angle
         properties:
           angle:
             type: number
@@ -954,7 +1293,7 @@ components:
             description: |-
               Aperture angle in degrees (180 = fully extended, 44 = strongly flexed). Without
               `extrapolate=true` it must lie in the dataset's angle range (44–164 for the built-in
-              datasets).
+              datasets). Exactly one of `angle` and `flexion_deg` is required.
             example: 119.0
             maximum: 180
             minimum: 0
@@ -967,6 +1306,15 @@ components:
             type: boolean
             description: Evaluate the fit outside the dataset's angle range.
             default: false
+          flexion_deg:
+            type: number
+            format: double
+            description: |-
+              The angle as OpenSim's flexion `r_elbow_flex` in degrees (0 = fully extended):
+              180 − aperture.
+            example: 61.0
+            maximum: 180
+            minimum: 0
           include_forearm:
             type: boolean
             description: |-
@@ -1014,7 +1362,17 @@ components:
               type: number
               maximum: 164
               minimum: 44
-        description: 'Without `extrapolate=true`, `angle` lies in the dataset''s range: 44–164° for the built-in datasets (`paper`, and `fe` when loaded); another dataset''s range is its `angle_range_deg` in `/datasets/{id}`, outside which the answer is 422.'
+            flexion_deg:
+              type: number
+              maximum: 136
+              minimum: 16
+        description: 'Without `extrapolate=true`, `angle` lies in the dataset''s range: 44–164° for the built-in datasets (16–136° as `flexion_deg`) (`paper`, and `fe` when loaded); another dataset''s range is its `angle_range_deg` in `/datasets/{id}`, outside which the answer is 422.'
+      - oneOf:
+        - required:
+          - angle
+        - required:
+          - flexion_deg
+        description: Exactly one of `angle` and `flexion_deg`.
       description: 'The query string of `/effort`: one parameter per property.'
     EffortResponse:
       oneOf:
@@ -1134,6 +1492,84 @@ components:
       enum:
       - hinge
       - cartilage_ties
+    LimitsAnswer:
+      type: object
+      description: Where the effort stays within the limit, and where it does not.
+      required:
+      - dataset
+      - muscle
+      - load_n
+      - within_deg
+      - exceeded_deg
+      - angle_range_deg
+      - method
+      - effort_method
+      - include_forearm
+      properties:
+        angle_range_deg:
+          type: array
+          items:
+            type: number
+            format: double
+          description: 'The range searched: the dataset''s angle range, or 0–180° with `extrapolate=true`.'
+          maxItems: 2
+          minItems: 2
+        by_muscle:
+          type:
+          - array
+          - 'null'
+          items:
+            $ref: '#/components/schemas/LimitsAnswer'
+          description: 'For a group: one answer per member the dataset has.'
+        dataset:
+          type: string
+        effort_method:
+          $ref: '#/components/schemas/Method'
+          description: 'How the effort is evaluated: `curve` or `surface`, as on `/effort`.'
+        exceeded_deg:
+          type: array
+          items:
+            type: array
+            items:
+              type: number
+              format: double
+          description: 'The rest of `angle_range_deg`: where the effort exceeds the limit.'
+        include_forearm:
+          type: boolean
+          description: Whether the forearm's own weight was added to the load, as on `/effort`.
+        limit_n:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: |-
+            The limit, N; `null` for a group held to a fraction of each member's own Fmax (each
+            member's is in `by_muscle`).
+        load_n:
+          type: number
+          format: double
+          description: The external wrist load, N.
+        method:
+          $ref: '#/components/schemas/LimitsMethod'
+          description: How the interval ends were found.
+        muscle:
+          type: string
+          description: The muscle id, or the group's name.
+        within_deg:
+          type: array
+          items:
+            type: array
+            items:
+              type: number
+              format: double
+          description: |-
+            Aperture intervals [lo, hi], degrees, ascending, where the effort is at or under the
+            limit (every member's, for a group). Interior ends are exact to 1e-9°.
+    LimitsMethod:
+      type: string
+      description: How the interval ends were found.
+      enum:
+      - exact_root_bracketing
     LoadModel:
       type: object
       description: Parameters of Eq. 7–11 for one dataset.

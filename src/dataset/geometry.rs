@@ -3,14 +3,14 @@
 //! only at the sweep's, the external moment about the elbow axis that the muscles balance (and,
 //! from the model file, each muscle's path and moment arm).
 //!
-//! The forearm's centre of mass is the meshed forearm's (it depends on the mesh size), and a
-//! sweep stores only its mass and the projection a/b on the elbow–wrist line. The moment of its
-//! weight about the elbow axis depends only on the two components of the centre of mass normal
-//! to the axis, and is linear in them; every solve's balance row carries the external moment,
-//! whose load part the geometry gives exactly. So those two components are recovered from the
-//! rows by least squares (2 unknowns, one equation per solve: 26 for the built-in sweep) —
-//! and a test holds every row to the recovered geometry. Depends on: `model` (the model file,
-//! posing, the load directions), `sweep` (the result it reads) and `muscles`.
+//! The forearm's centre of mass is the meshed forearm's (it varies with the mesh size), and a sweep
+//! stores only its mass and the projection a/b on the elbow–wrist line. The moment of its weight
+//! about the elbow axis is a function of the two components of the centre of mass normal to the
+//! axis alone, and is linear in them; every solve's balance row carries the external moment, whose
+//! load part the geometry gives exactly. So those two components are recovered from the rows by
+//! least squares (2 unknowns, one equation per solve: 26 for the built-in sweep) — and tests hold
+//! every row, and the meshed model's own moment at other angles, to it. Depends on: `model` (the
+//! model file, posing, the load directions), `sweep` (the result it reads) and `muscles`.
 
 use std::sync::Arc;
 

@@ -3,7 +3,7 @@
 //! malformed text) and leaves every rule and the answer to `app::limits`; the parameters are
 //! documented one by one ([`LimitsParams`]), as generated clients need them.
 //!
-//! Depends on: `app` (the use case and the readers it shares with `/effort`), `dataset` (the
+//! Depends on: `app` (the use case and the readers it shares with the effort route), `dataset` (the
 //! methods), `http::error`, `http::params`, `http::state` and `super::effort` (the muscle
 //! names).
 
