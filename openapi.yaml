@@ -935,6 +935,9 @@ components:
         angle_deg:
           type: number
           format: double
+          description: The aperture, degrees (180 = fully extended).
+          maximum: 180
+          minimum: 0
         by_muscle:
           type:
           - array
@@ -953,7 +956,9 @@ components:
         flexion_deg:
           type: number
           format: double
-          description: OpenSim's flexion angle, 180 − `angle_deg`.
+          description: OpenSim's flexion angle, 180 − `angle_deg`, degrees.
+          maximum: 180
+          minimum: 0
         include_forearm:
           type: boolean
           description: Whether the forearm's own weight was added to the load, as on `/effort`.
@@ -963,6 +968,8 @@ components:
           - 'null'
           format: double
           description: The limit, N; `null` for a group held to a fraction of each member's own Fmax.
+          maximum: 100000
+          exclusiveMinimum: 0
         limiting_muscle:
           $ref: '#/components/schemas/Muscle'
           description: The member that sets `max_load_n` (the muscle itself for one muscle).
@@ -972,10 +979,14 @@ components:
           description: |-
             The largest external wrist load, N, within the limit: 0 when infeasible, and at most
             10000 (the largest load the service accepts).
+          maximum: 10000
+          minimum: 0
         max_mass_kg:
           type: number
           format: double
           description: '`max_load_n` as a mass held at the wrist, kg (g = 9.81 m/s²).'
+          maximum: 1019.37
+          minimum: 0
         method:
           $ref: '#/components/schemas/CapacityMethod'
           description: How `max_load_n` was found.
@@ -1234,7 +1245,9 @@ components:
         flexion_deg:
           type: number
           format: double
-          description: OpenSim's flexion angle, 180 − `angle_deg` (0 = fully extended).
+          description: OpenSim's flexion angle, 180 − `angle_deg` (0 = fully extended), degrees.
+          maximum: 180
+          minimum: 0
         fmax_n:
           type: number
           format: double
@@ -1511,7 +1524,9 @@ components:
           items:
             type: number
             format: double
-          description: 'The range searched: the dataset''s angle range, or 0–180° with `extrapolate=true`.'
+            maximum: 180
+            minimum: 0
+          description: 'The range searched, degrees: the dataset''s angle range, or 0–180° with `extrapolate=true`.'
           maxItems: 2
           minItems: 2
         by_muscle:
@@ -1533,7 +1548,11 @@ components:
             items:
               type: number
               format: double
-          description: 'The rest of `angle_range_deg`: where the effort exceeds the limit.'
+              maximum: 180
+              minimum: 0
+            maxItems: 2
+            minItems: 2
+          description: 'Aperture intervals [lo, hi], degrees, ascending: the rest of `angle_range_deg`, where the effort exceeds the limit (some member''s, for a group).'
         include_forearm:
           type: boolean
           description: Whether the forearm's own weight was added to the load, as on `/effort`.
@@ -1545,10 +1564,14 @@ components:
           description: |-
             The limit, N; `null` for a group held to a fraction of each member's own Fmax (each
             member's is in `by_muscle`).
+          maximum: 100000
+          exclusiveMinimum: 0
         load_n:
           type: number
           format: double
           description: The external wrist load, N.
+          maximum: 10000
+          minimum: 0
         method:
           $ref: '#/components/schemas/LimitsMethod'
           description: How the interval ends were found.
@@ -1562,9 +1585,11 @@ components:
             items:
               type: number
               format: double
-          description: |-
-            Aperture intervals [lo, hi], degrees, ascending, where the effort is at or under the
-            limit (every member's, for a group). Interior ends are exact to 1e-9°.
+              maximum: 180
+              minimum: 0
+            maxItems: 2
+            minItems: 2
+          description: Aperture intervals [lo, hi], degrees, ascending, where the effort is at or under the limit (every member's, for a group). Interior ends are exact to 1e-9°.
     LimitsMethod:
       type: string
       description: How the interval ends were found.

@@ -97,15 +97,21 @@ pub struct CapacityAnswer {
     pub dataset: String,
     /// The muscle id, or the group's name.
     pub muscle: String,
+    /// The aperture, degrees (180 = fully extended).
+    #[schema(minimum = 0.0, maximum = 180.0)]
     pub angle_deg: f64,
-    /// OpenSim's flexion angle, 180 − `angle_deg`.
+    /// OpenSim's flexion angle, 180 − `angle_deg`, degrees.
+    #[schema(minimum = 0.0, maximum = 180.0)]
     pub flexion_deg: f64,
     /// The limit, N; `null` for a group held to a fraction of each member's own Fmax.
+    #[schema(exclusive_minimum = 0.0, maximum = 100000.0)]
     pub limit_n: Option<f64>,
     /// The largest external wrist load, N, within the limit: 0 when infeasible, and at most
     /// 10000 (the largest load the service accepts).
+    #[schema(minimum = 0.0, maximum = 10000.0)]
     pub max_load_n: f64,
     /// `max_load_n` as a mass held at the wrist, kg (g = 9.81 m/s²).
+    #[schema(minimum = 0.0, maximum = 1019.37)]
     pub max_mass_kg: f64,
     /// The member that sets `max_load_n` (the muscle itself for one muscle).
     pub limiting_muscle: Muscle,

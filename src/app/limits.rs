@@ -14,6 +14,9 @@
 //! `app::error`.
 
 use serde::Serialize;
+use utoipa::openapi::schema::{
+    Array, ArrayBuilder, KnownFormat, ObjectBuilder, SchemaFormat, Type,
+};
 use utoipa::ToSchema;
 
 use crate::app::datasets::dataset;
@@ -169,17 +172,21 @@ pub struct LimitsAnswer {
     /// The muscle id, or the group's name.
     pub muscle: String,
     /// The external wrist load, N.
+    #[schema(minimum = 0.0, maximum = 10000.0)]
     pub load_n: f64,
     /// The limit, N; `null` for a group held to a fraction of each member's own Fmax (each
     /// member's is in `by_muscle`).
+    #[schema(exclusive_minimum = 0.0, maximum = 100000.0)]
     pub limit_n: Option<f64>,
     /// Aperture intervals [lo, hi], degrees, ascending, where the effort is at or under the
     /// limit (every member's, for a group). Interior ends are exact to 1e-9°.
+    #[schema(schema_with = within_schema)]
     pub within_deg: Vec<[f64; 2]>,
     /// The rest of `angle_range_deg`: where the effort exceeds the limit.
+    #[schema(schema_with = exceeded_schema)]
     pub exceeded_deg: Vec<[f64; 2]>,
     /// The range searched: the dataset's angle range, or 0–180° with `extrapolate=true`.
-    #[schema(min_items = 2, max_items = 2)]
+    #[schema(schema_with = range_schema)]
     pub angle_range_deg: [f64; 2],
     /// How the interval ends were found.
     pub method: LimitsMethod,
@@ -191,6 +198,51 @@ pub struct LimitsAnswer {
     #[serde(skip_serializing_if = "Option::is_none")]
     #[schema(no_recursion)]
     pub by_muscle: Option<Vec<LimitsAnswer>>,
+}
+
+/// An aperture interval [lo, hi] in the schema: two numbers of degrees in 0–180.
+fn degree_interval() -> ArrayBuilder {
+    let degrees = ObjectBuilder::new()
+        .schema_type(Type::Number)
+        .format(Some(SchemaFormat::KnownFormat(KnownFormat::Double)))
+        .minimum(Some(MIN_ANGLE_DEG))
+        .maximum(Some(MAX_ANGLE_DEG));
+    ArrayBuilder::new()
+        .items(degrees)
+        .min_items(Some(2))
+        .max_items(Some(2))
+}
+
+// `schema_with` replaces the field's schema, doc comment included: each field's function
+// states its description again.
+
+fn within_schema() -> Array {
+    ArrayBuilder::new()
+        .items(degree_interval())
+        .description(Some(
+            "Aperture intervals [lo, hi], degrees, ascending, where the effort is at or under the \
+limit (every member's, for a group). Interior ends are exact to 1e-9°.",
+        ))
+        .build()
+}
+
+fn exceeded_schema() -> Array {
+    ArrayBuilder::new()
+        .items(degree_interval())
+        .description(Some(
+            "Aperture intervals [lo, hi], degrees, ascending: the rest of `angle_range_deg`, \
+where the effort exceeds the limit (some member's, for a group).",
+        ))
+        .build()
+}
+
+fn range_schema() -> Array {
+    degree_interval()
+        .description(Some(
+            "The range searched, degrees: the dataset's angle range, or 0–180° with \
+`extrapolate=true`.",
+        ))
+        .build()
 }
 
 /// Answers a validated safe-range question from the registry.

@@ -154,7 +154,8 @@ pub struct Effort {
     pub muscle: Muscle,
     pub group: MuscleGroup,
     pub angle_deg: f64,
-    /// OpenSim's flexion angle, 180 − `angle_deg` (0 = fully extended).
+    /// OpenSim's flexion angle, 180 − `angle_deg` (0 = fully extended), degrees.
+    #[schema(minimum = 0.0, maximum = 180.0)]
     pub flexion_deg: f64,
     pub load_n: f64,
     pub wrist_equivalent_load_n: f64,
