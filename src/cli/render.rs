@@ -62,8 +62,8 @@ pub fn limits_table(answer: &LimitsAnswer, method: Method) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "{:<16} {:>9}  {:<32} {}",
-        "muscle", "limit N", "within (deg)", "exceeded (deg)"
+        "{:<16} {:>9}  {:<32} exceeded (deg)",
+        "muscle", "limit N", "within (deg)"
     );
     let members = answer.by_muscle.as_deref().unwrap_or_default();
     for a in std::iter::once(answer).chain(members) {

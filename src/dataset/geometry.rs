@@ -127,7 +127,9 @@ impl Geometry {
         // Two unknowns: the 2×2 normal equations are well conditioned when the angles spread
         // (u turns with θ); refuse them when they are not (a single angle, no weight).
         let det = s11 * s22 - s12 * s12;
-        if !(det > 1e-12 * (s11 * s22).max(f64::MIN_POSITIVE)) {
+        // NaN (no weight, a broken row) compares to nothing and is refused too.
+        let conditioned = det.partial_cmp(&(1e-12 * (s11 * s22).max(f64::MIN_POSITIVE)));
+        if conditioned != Some(std::cmp::Ordering::Greater) {
             return None;
         }
         let q1 = (s22 * r1 - s12 * r2) / det;

@@ -91,7 +91,8 @@ impl Polynomial {
     /// Roots of even multiplicity where p touches zero without reaching it in floating point are
     /// not sign changes and are not reported; the zero polynomial has no roots reported.
     pub fn real_roots_in(&self, lo: f64, hi: f64, tolerance: f64) -> Vec<f64> {
-        if !(lo <= hi) {
+        // An empty or NaN interval has no roots.
+        if lo.partial_cmp(&hi).is_none_or(|order| order.is_gt()) {
             return Vec::new();
         }
         let degree = self.degree();

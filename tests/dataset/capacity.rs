@@ -55,7 +55,7 @@ fn the_largest_load_on_the_papers_curve_is_150_fmax_over_the_curve() {
 
 #[test]
 fn the_effort_at_the_largest_load_is_the_limit() {
-    let mut rng = Seeded::new(0xCA9A_C17);
+    let mut rng = Seeded::new(0x0CA9_AC17);
     let (mut exact, mut infeasible, mut jumps, mut worst) = (0, 0, 0, 0.0_f64);
     for _ in 0..600 {
         let muscle = rng.pick(&Muscle::ALL);

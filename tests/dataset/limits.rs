@@ -121,7 +121,7 @@ fn check_partition(a: &LimitsAnswer) {
 
 #[test]
 fn interval_ends_meet_the_limit_and_every_interval_is_on_its_side() {
-    let mut rng = Seeded::new(0x11A1_75);
+    let mut rng = Seeded::new(0x0011_A175);
     let (mut cases, mut ends, mut worst) = (0, 0, 0.0_f64);
     for _ in 0..400 {
         let muscle = rng.pick(&Muscle::ALL);
