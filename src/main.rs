@@ -19,6 +19,8 @@ fn main() -> ExitCode {
         Command::Serve(config) => return serve(&config),
         Command::Effort(args) => cli::effort(&args),
         Command::Batch(args) => cli::batch(&args),
+        Command::Limits(args) => cli::limits(&args),
+        Command::Capacity(args) => cli::capacity(&args),
         Command::Fit(args) => cli::fit(&args),
         Command::Openapi => Ok(http::openapi_yaml()),
         Command::Healthcheck(args) => cli::healthcheck(&args),

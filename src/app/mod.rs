@@ -6,6 +6,8 @@
 //! - [`effort`] — an effort question: [`effort::EffortInput`] → validated request → answer.
 //! - [`batch`] — many effort questions in one call (`POST /effort/batch`, `batch`), each
 //!   answered by [`effort`]'s rules; JSON and CSV in, CSV out.
+//! - [`limits`], [`capacity`] — the safe angle ranges at a load, and the largest load at an
+//!   angle, within an effort limit: solved exactly on the fitted function.
 //! - [`datasets`] — finding a dataset; its fitted coefficients.
 //! - [`jobs`] — the FE jobs: requests and their rules, one type per kind, the runner and hooks.
 //! - [`startup`] — the datasets a process starts with; finished sweeps after a restart.
@@ -17,11 +19,13 @@
 //! edges (`http`, `cli`, `config`), axum, tokio or clap.
 
 pub mod batch;
+pub mod capacity;
 pub mod compare;
 pub mod datasets;
 pub mod effort;
 pub mod error;
 pub mod jobs;
+pub mod limits;
 pub mod startup;
 pub mod sweep;
 pub mod verify;

@@ -165,3 +165,117 @@ async fn batch_cli_writes_the_csv_the_batch_route_answers() {
     assert_eq!(bad.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("header"));
 }
+
+/// `limits` and `capacity` give the API's answers (`--json`), a table otherwise, and exit 2 on
+/// a usage error and 1 on a refusal.
+#[test]
+fn limits_and_capacity_cli_give_the_api_answers() {
+    let out = elbow_effort(&[
+        "limits",
+        "--muscle",
+        "lateral_triceps",
+        "--load",
+        "150",
+        "--no-forearm",
+        "--max-effort",
+        "200",
+        "--dataset",
+        "paper",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let body: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let exceeded = body["exceeded_deg"].as_array().unwrap();
+    assert_eq!(exceeded.len(), 1, "{body}");
+    let (lo, hi) = (
+        exceeded[0][0].as_f64().unwrap(),
+        exceeded[0][1].as_f64().unwrap(),
+    );
+    assert!(
+        (lo - 65.0).abs() <= 5.0 && (hi - 130.0).abs() <= 5.0,
+        "{lo}–{hi}"
+    );
+    let table = elbow_effort(&[
+        "capacity",
+        "--muscle",
+        "flexors",
+        "--flexion-deg",
+        "86",
+        "--dataset",
+        "fe",
+    ]);
+    assert!(
+        table.status.success(),
+        "{}",
+        String::from_utf8_lossy(&table.stderr)
+    );
+    let text = String::from_utf8_lossy(&table.stdout);
+    assert!(
+        text.contains("max load N") && text.contains("limited by"),
+        "{text}"
+    );
+    let usage = elbow_effort(&["capacity", "--angle", "94"]);
+    assert_eq!(usage.status.code(), Some(2));
+    let refused = elbow_effort(&[
+        "capacity",
+        "--muscle",
+        "brachialis",
+        "--angle",
+        "94",
+        "--flexion-deg",
+        "86",
+    ]);
+    assert_eq!(refused.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&refused.stderr)
+        .contains("give either angle or flexion_deg, not both"));
+}
+
+/// The same question asked on the command line (`--json`) and of the route gets the same JSON,
+/// number for number: both edges call `app::limits` / `app::capacity`.
+#[tokio::test]
+async fn limits_and_capacity_cli_print_the_routes_answers() {
+    let app = crate::common::app();
+    let questions: [(&[&str], &str); 4] = [
+        (
+            &[
+                "limits", "--muscle", "lateral_triceps", "--load", "150", "--no-forearm",
+                "--max-effort", "200", "--dataset", "paper",
+            ],
+            "/limits?muscle=lateral_triceps&load=150&include_forearm=false&max_effort=200&dataset=paper",
+        ),
+        (
+            &[
+                "limits", "--muscle", "flexors", "--mass-kg", "12", "--max-utilization", "0.3",
+                "--method", "surface", "--dataset", "fe",
+            ],
+            "/limits?muscle=flexors&mass_kg=12&max_utilization=0.3&method=surface&dataset=fe",
+        ),
+        (
+            &["capacity", "--muscle", "all", "--flexion-deg", "86", "--dataset", "fe"],
+            "/capacity?muscle=all&flexion_deg=86&dataset=fe",
+        ),
+        (
+            &[
+                "capacity", "--muscle", "long_biceps", "--angle", "119", "--max-effort", "5",
+                "--dataset", "paper",
+            ],
+            "/capacity?muscle=long_biceps&angle=119&max_effort=5&dataset=paper",
+        ),
+    ];
+    for (args, uri) in questions {
+        let out = elbow_effort(&[args, &["--json"]].concat());
+        assert!(
+            out.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let printed: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let reply = crate::common::get(&app, uri).await;
+        assert_eq!(reply.status, 200, "{uri}: {}", reply.text());
+        assert_eq!(printed, reply.json(), "{args:?} vs {uri}");
+    }
+}

@@ -11,6 +11,7 @@ mod batch;
 mod common;
 mod contract;
 mod errors;
+mod limits;
 mod middleware;
 mod openapi;
 mod openapi_job_bodies;

@@ -36,8 +36,7 @@ use crate::dataset::{Dataset, DatasetRegistry, Method};
 use crate::muscles::MuscleSelection;
 
 pub use point::{
-    aperture_deg, BatchPoint, BatchSettings, PointOutcome, SettingsGiven, BATCH_BODY_LIMIT_BYTES,
-    MAX_POINTS,
+    BatchPoint, BatchSettings, PointOutcome, SettingsGiven, BATCH_BODY_LIMIT_BYTES, MAX_POINTS,
 };
 pub use read::{read_csv, read_json, JsonBatch};
 

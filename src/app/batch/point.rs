@@ -3,13 +3,12 @@
 //! `app::batch` share (so that none of them imports another).
 //!
 //! Depends on: `app::effort` (the single-query input a point becomes), `app::error` and
-//! `dataset` (the evaluation method, the angle limits).
+//! `dataset` (the evaluation method).
 
 use std::borrow::Cow;
 
 use crate::app::effort::{EffortInput, EffortResponse};
 use crate::app::error::AppError;
-use crate::dataset::query::{MAX_ANGLE_DEG, MIN_ANGLE_DEG};
 use crate::dataset::Method;
 
 /// Most points one batch may hold; a larger batch is refused whole (413 at the HTTP edge).
@@ -120,8 +119,9 @@ impl BatchPoint<'_> {
             .ok_or_else(|| AppError::malformed("muscle", "'muscle' is required in every point"))?;
         Ok(EffortInput {
             muscle,
-            // Flexion becomes aperture here and nowhere else (see `aperture_deg`).
-            angle_deg: aperture_deg(self.angle_deg, self.flexion_deg)?,
+            // `/effort`'s own rule turns flexion into aperture (`app::effort::aperture_of`).
+            angle_deg: self.angle_deg,
+            flexion_deg: self.flexion_deg,
             load_n: self.load_n,
             mass_kg: self.mass_kg,
             dataset: None,
@@ -129,40 +129,6 @@ impl BatchPoint<'_> {
             include_forearm: settings.include_forearm,
             extrapolate: settings.extrapolate,
         })
-    }
-}
-
-/// The aperture of a point given as exactly one of `angle` (aperture) and `flexion_deg`:
-/// aperture = 180° − flexion (flexion 0 = extended, as OpenSim's `r_elbow_flex`), flexion itself
-/// within 0–180°; the aperture's own checks are `/effort`'s.
-//
-// The one place the batch converts flexion (the readers keep both fields as given; only
-// `effort_input` calls this). When `EffortInput` takes `angle_deg: Option<f64>` and
-// `flexion_deg: Option<f64>` itself (the /limits branch; its `app::effort::aperture_of` is this
-// rule with the same messages), `effort_input`'s `angle_deg:` line becomes
-// `angle_deg: self.angle_deg, flexion_deg: self.flexion_deg,` and this function goes.
-pub fn aperture_deg(angle_deg: Option<f64>, flexion_deg: Option<f64>) -> Result<f64, AppError> {
-    match (angle_deg, flexion_deg) {
-        (Some(_), Some(_)) => Err(AppError::malformed(
-            "angle",
-            "give either angle or flexion_deg, not both",
-        )),
-        (None, None) => Err(AppError::malformed(
-            "angle",
-            "'angle' (or 'flexion_deg') is required",
-        )),
-        (Some(aperture), None) => Ok(aperture),
-        (None, Some(flexion)) => {
-            if !(flexion.is_finite() && (MIN_ANGLE_DEG..=MAX_ANGLE_DEG).contains(&flexion)) {
-                return Err(AppError::out_of_range(
-                    "flexion_deg",
-                    format!(
-                        "flexion_deg must be a finite number of degrees between {MIN_ANGLE_DEG} and {MAX_ANGLE_DEG}, got {flexion}"
-                    ),
-                ));
-            }
-            Ok(MAX_ANGLE_DEG - flexion)
-        }
     }
 }
 

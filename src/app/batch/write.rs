@@ -14,12 +14,12 @@ use crate::app::error::AppError;
 use crate::dataset::query::Effort;
 
 /// The header row of the CSV answer.
-pub const CSV_HEADER: &str = "point,id,muscle,group,angle_deg,load_n,wrist_equivalent_load_n,\
-effort_n,ci95_low_n,ci95_high_n,pi95_low_n,pi95_high_n,fmax_n,utilization,method,extrapolated,\
+pub const CSV_HEADER: &str = "point,id,muscle,group,angle_deg,flexion_deg,load_n,\
+wrist_equivalent_load_n,elbow_moment_nm,effort_n,ci95_low_n,ci95_high_n,pi95_low_n,pi95_high_n,fmax_n,utilization,method,extrapolated,\
 slack,dataset,error";
 
 /// Bytes of one CSV row, about (to size the buffer once).
-pub const CSV_ROW_BYTES: usize = 260;
+pub const CSV_ROW_BYTES: usize = 300;
 
 /// The header row, with its line end.
 pub fn write_csv_header(out: &mut String) {
@@ -57,16 +57,19 @@ fn effort_row(out: &mut String, index: usize, id: &str, e: &Effort) {
     cell(out, id);
     let _ = write!(
         out,
-        ",{},{},{},{},{},{},{},{},",
+        ",{},{},{},{},{},{},",
         e.muscle.id(),
         e.group.id(),
         e.angle_deg,
+        e.flexion_deg,
         e.load_n,
         e.wrist_equivalent_load_n,
-        e.effort_n,
-        e.ci95_n[0],
-        e.ci95_n[1],
     );
+    // Empty where the dataset has no geometry for the moment (`paper`), as `null` in JSON.
+    if let Some(moment) = e.elbow_moment_nm {
+        let _ = write!(out, "{moment}");
+    }
+    let _ = write!(out, ",{},{},{},", e.effort_n, e.ci95_n[0], e.ci95_n[1]);
     if let Some([lo, hi]) = e.pi95_n {
         let _ = write!(out, "{lo},{hi}");
     } else {
@@ -90,7 +93,7 @@ fn error_row(out: &mut String, index: usize, id: &str, muscle: &str, problem: &A
     cell(out, id);
     out.push(',');
     cell(out, muscle);
-    out.push_str(",,,,,,,,,,,,,,,,");
+    out.push_str(",,,,,,,,,,,,,,,,,,");
     cell(out, &problem.to_string());
     out.push('\n');
 }

@@ -3,9 +3,11 @@
 //! are the application's (`app`).
 
 pub mod batch;
+pub mod capacity;
 pub mod datasets;
 pub mod effort;
 pub mod health;
 pub mod job_bodies;
 pub mod jobs;
+pub mod limits;
 pub mod muscles;
