@@ -10,6 +10,7 @@
 pub mod error;
 pub mod json;
 pub mod middleware;
+pub mod negotiate;
 pub mod params;
 pub mod routes;
 pub mod serve;
@@ -48,7 +49,7 @@ own weight is added by the model unless `include_forearm=false`. Errors are RFC 
         (name = "jobs", description = "Background FE re-solves"),
         (name = "operations", description = "Health and documents"),
     ),
-    components(schemas(Problem, routes::effort::EffortQueryParams))
+    components(schemas(Problem, routes::effort::MuscleName, crate::dataset::Method))
 )]
 struct ApiDoc;
 

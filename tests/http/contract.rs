@@ -77,9 +77,11 @@ async fn surface_leaves_extensors_slack_under_the_forearms_weight() {
 }
 
 /// The spec's rules for `/effort`, evaluated by hand on a grid of requests (schemathesis'
-/// positive- and negative-data checks, made deterministic): exactly one of `load` and `mass_kg`;
-/// without `extrapolate=true`, the angle in the built-in datasets' range; then every request the
-/// spec allows is a 200 and every other one a 400 or 422 problem.
+/// positive- and negative-data checks, made deterministic): each parameter's range, and the two
+/// rules the operation's description states because no parameter's schema can — exactly one of
+/// `load` and `mass_kg`; without `extrapolate=true`, the angle in the built-in datasets' range.
+/// Every request the spec allows is a 200 and every other one a 400 or 422 problem. (The fuzzer
+/// cannot know the two rules, so `scripts/schemathesis.toml` lets it meet their 400 and 422.)
 #[tokio::test]
 async fn effort_answers_exactly_the_requests_its_spec_allows() {
     let app = app();

@@ -1,7 +1,7 @@
 //! The committed `openapi.yaml` is exactly what the handlers generate, and its ranges and enums
 //! are the code's validation constants — so the contract cannot drift from the service.
 
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 
 use serde_json::Value;
 
@@ -18,31 +18,22 @@ fn spec() -> Value {
     serde_json::to_value(elbow_effort::http::openapi()).unwrap()
 }
 
-/// `/effort`'s query string is one form-exploded object parameter; its schema is an `allOf` of
-/// the fields and the rules that tie them together.
-fn effort_query_schema(spec: &Value) -> Value {
-    let parameters = spec["paths"]["/effort"]["get"]["parameters"]
+/// `/effort`'s parameters: one per query parameter, the form generated clients turn into
+/// `muscle`, `angle`, `load` … arguments.
+fn effort_parameters(spec: &Value) -> Vec<Value> {
+    spec["paths"]["/effort"]["get"]["parameters"]
         .as_array()
-        .unwrap();
-    assert_eq!(parameters.len(), 1, "/effort has one object parameter");
-    let parameter = &parameters[0];
-    assert_eq!(parameter["in"], "query");
-    assert_eq!(parameter["style"], "form");
-    assert_eq!(parameter["explode"], true);
-    assert_eq!(parameter["required"], true);
-    assert_eq!(
-        parameter["schema"]["$ref"],
-        "#/components/schemas/EffortQueryParams"
-    );
-    spec["components"]["schemas"]["EffortQueryParams"].clone()
+        .unwrap()
+        .clone()
 }
 
-fn effort_fields(spec: &Value) -> Value {
-    effort_query_schema(spec)["allOf"][0].clone()
-}
-
+/// The schema of one of `/effort`'s parameters.
 fn effort_parameter(spec: &Value, name: &str) -> Value {
-    effort_fields(spec)["properties"][name].clone()
+    effort_parameters(spec)
+        .into_iter()
+        .find(|p| p["name"] == name)
+        .unwrap_or_else(|| panic!("/effort documents no parameter {name}"))["schema"]
+        .clone()
 }
 
 fn resolve(spec: &Value, schema: &Value) -> Value {
@@ -73,23 +64,23 @@ fn the_document_is_openapi_3_1() {
 
 #[test]
 fn effort_parameters_are_exactly_those_the_parser_accepts() {
-    let spec = spec();
-    let fields = effort_fields(&spec);
-    let documented: BTreeSet<String> = fields["properties"]
-        .as_object()
-        .unwrap()
-        .keys()
-        .cloned()
-        .collect();
-    let accepted: BTreeSet<String> = EFFORT_PARAMETERS.iter().map(|s| s.to_string()).collect();
-    assert_eq!(documented, accepted);
-    // The parser refuses any other parameter with a 400, and the spec says so.
-    assert_eq!(fields["additionalProperties"], false);
-    let required: BTreeSet<&str> = fields["required"]
-        .as_array()
-        .unwrap()
+    let parameters = effort_parameters(&spec());
+    let names: Vec<&str> = parameters
         .iter()
-        .map(|v| v.as_str().unwrap())
+        .map(|p| p["name"].as_str().unwrap())
+        .collect();
+    // In the parser's order, which a generated client's signature follows.
+    assert_eq!(names, EFFORT_PARAMETERS);
+    for parameter in &parameters {
+        assert_eq!(parameter["in"], "query", "{parameter}");
+        // A description on the parameter, where generators put it in the argument's docs.
+        assert!(parameter["description"].is_string() || parameter["name"] == "muscle");
+        assert!(parameter["schema"]["description"].is_null(), "{parameter}");
+    }
+    let required: BTreeSet<&str> = parameters
+        .iter()
+        .filter(|p| p["required"] == true)
+        .map(|p| p["name"].as_str().unwrap())
         .collect();
     assert_eq!(required, BTreeSet::from(["muscle", "angle"]));
 }
@@ -111,38 +102,27 @@ fn effort_ranges_are_the_validation_constants() {
     assert_eq!(effort_parameter(&spec, "dataset")["minLength"], 1);
 }
 
-/// Regression (schemathesis ST202 on `load=…&mass_kg=…`): "exactly one of load and mass_kg" is
-/// stated as a oneOf of the two, not left to prose, so a spec-valid request is never a 400.
+/// Regressions (schemathesis ST202 on `load=…&mass_kg=…` and on `angle=0` without
+/// `extrapolate`): the two rules that tie `/effort`'s parameters together cannot be a schema
+/// of one parameter, so the operation says that the server enforces them, with the range the
+/// built-in datasets have. (`contract.rs` checks that the server does, on a grid of requests.)
 #[test]
-fn effort_spec_states_exactly_one_of_load_and_mass_kg() {
-    let rule = &effort_query_schema(&spec())["allOf"][1]["oneOf"];
-    let required: Vec<Value> = rule
-        .as_array()
+fn effort_spec_states_the_rules_the_server_enforces() {
+    let spec = spec();
+    let description = spec["paths"]["/effort"]["get"]["description"]
+        .as_str()
         .unwrap()
-        .iter()
-        .map(|branch| branch["required"].clone())
-        .collect();
-    assert_eq!(
-        required,
-        [serde_json::json!(["load"]), serde_json::json!(["mass_kg"])]
+        .replace('\n', " ");
+    assert!(
+        description.contains("exactly one of `load` and `mass_kg` (else 400)"),
+        "{description}"
     );
-}
-
-/// Regression (schemathesis ST202 on `angle=0` without `extrapolate`): the dataset's range binds
-/// unless `extrapolate=true`, and the range quoted is the one the built-in dataset has.
-#[test]
-fn effort_spec_states_the_dataset_angle_range_unless_extrapolating() {
-    let branches = effort_query_schema(&spec())["allOf"][2]["anyOf"].clone();
-    let branches = branches.as_array().unwrap();
-    assert_eq!(branches.len(), 2);
-    assert_eq!(branches[0]["required"], serde_json::json!(["extrapolate"]));
-    assert_eq!(
-        branches[0]["properties"]["extrapolate"]["enum"],
-        serde_json::json!([true])
+    let [lo, hi] = BUILT_IN_ANGLE_RANGE_DEG;
+    assert!(
+        description.contains(&format!("{lo}–{hi} for the built-in datasets")),
+        "{description}"
     );
-    let angle = &branches[1]["properties"]["angle"];
-    assert_eq!(angle["minimum"].as_f64(), Some(BUILT_IN_ANGLE_RANGE_DEG[0]));
-    assert_eq!(angle["maximum"].as_f64(), Some(BUILT_IN_ANGLE_RANGE_DEG[1]));
+    assert!(description.contains("without `extrapolate=true`"));
     let paper = elbow_effort::dataset::paper::paper_dataset().unwrap();
     assert_eq!(paper.info.angle_range_deg, BUILT_IN_ANGLE_RANGE_DEG);
 }
@@ -168,6 +148,119 @@ fn effort_enums_are_the_names_the_code_accepts() {
     }
     let methods: BTreeSet<String> = Method::NAMES.iter().map(|s| s.to_string()).collect();
     assert_eq!(names("method"), methods);
+}
+
+/// What client generators cannot turn into code (openapi-python-client 0.29 left out `POST
+/// /solve` and `POST /sweeps` over it): a schema to be merged from an `allOf`, a union other
+/// than "this or null", or a whole query string as one object parameter. Checked on everything
+/// a request is made of — parameters, bodies and the components they refer to. A `not`, which
+/// generators pass over, is not walked.
+#[test]
+fn request_schemas_need_no_merging() {
+    let spec = spec();
+    let mut walk = Walk {
+        spec: &spec,
+        seen: BTreeSet::new(),
+        problems: Vec::new(),
+    };
+    for (path, item) in spec["paths"].as_object().unwrap() {
+        for (method, operation) in item.as_object().unwrap() {
+            let at = format!("{method} {path}");
+            for parameter in operation["parameters"].as_array().into_iter().flatten() {
+                if parameter["schema"]["type"] == "object" {
+                    walk.problems.push(format!("{at}: an object parameter"));
+                }
+                walk.schema(&parameter["schema"], &at);
+            }
+            let bodies = operation["requestBody"]["content"].as_object();
+            for media in bodies.into_iter().flat_map(|c| c.values()) {
+                walk.schema(&media["schema"], &at);
+            }
+        }
+    }
+    assert!(walk.seen.contains("#/components/schemas/SolveBody"));
+    assert!(walk.seen.contains("#/components/schemas/ModelOverrides"));
+    assert!(walk.problems.is_empty(), "{}", walk.problems.join("\n"));
+}
+
+struct Walk<'a> {
+    spec: &'a Value,
+    seen: BTreeSet<String>,
+    problems: Vec<String>,
+}
+
+impl Walk<'_> {
+    fn schema(&mut self, schema: &Value, at: &str) {
+        if let Some(reference) = schema["$ref"].as_str() {
+            if self.seen.insert(reference.to_string()) {
+                self.schema(&resolve(self.spec, schema), reference);
+            }
+            return;
+        }
+        if schema.get("allOf").is_some() {
+            self.problems.push(format!("{at}: allOf"));
+        }
+        for key in ["anyOf", "oneOf"] {
+            if let Some(branches) = schema[key].as_array() {
+                let nulls = branches.iter().filter(|b| b["type"] == "null").count();
+                if branches.len() != 2 || nulls != 1 {
+                    self.problems
+                        .push(format!("{at}: a {key} other than one schema or null"));
+                }
+            }
+        }
+        let properties = schema["properties"].as_object().into_iter().flat_map(|p| p.values());
+        let nested = ["items", "additionalProperties"]
+            .into_iter()
+            .map(|key| &schema[key])
+            .filter(|s| s.is_object());
+        let branches = ["anyOf", "oneOf"]
+            .into_iter()
+            .flat_map(|key| schema[key].as_array().into_iter().flatten());
+        for child in properties.chain(nested).chain(branches) {
+            self.schema(child, at);
+        }
+    }
+}
+
+/// The answers that create a job lead a client — and schemathesis' stateful phase — to it: a
+/// link to each follow-up operation, with the `id` taken from the answer's body (`Job.id`,
+/// always present). A sweep has no field, so no link to `result.vtu`.
+#[test]
+fn job_answers_link_to_the_job_they_created() {
+    let spec = spec();
+    let mut operations = BTreeMap::new();
+    for (path, item) in spec["paths"].as_object().unwrap() {
+        for operation in item.as_object().unwrap().values() {
+            operations.insert(operation["operationId"].as_str().unwrap(), path.as_str());
+        }
+    }
+    for (path, expected) in [
+        ("/solve", vec!["get_job", "get_result", "get_vtu"]),
+        ("/sweeps", vec!["get_job", "get_result"]),
+    ] {
+        for status in ["200", "202"] {
+            let links = spec["paths"][path]["post"]["responses"][status]["links"]
+                .as_object()
+                .unwrap_or_else(|| panic!("POST {path} {status} has links"));
+            let mut targets: Vec<&str> = links
+                .values()
+                .map(|l| l["operationId"].as_str().unwrap())
+                .collect();
+            targets.sort_unstable();
+            assert_eq!(targets, expected, "POST {path} {status}");
+            for link in links.values() {
+                let target = operations[link["operationId"].as_str().unwrap()];
+                assert!(target.starts_with("/jobs/{id}"), "{target}");
+                assert_eq!(
+                    link["parameters"],
+                    serde_json::json!({"id": "$response.body#/id"})
+                );
+            }
+        }
+    }
+    let job = &spec["components"]["schemas"]["Job"];
+    assert!(job["required"].as_array().unwrap().contains(&"id".into()));
 }
 
 /// Every documented path is served (the reverse holds by construction: routes are only added

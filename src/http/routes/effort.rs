@@ -2,19 +2,15 @@
 //! reads the query string into an [`EffortInput`] (400 for malformed text) and leaves every
 //! other rule and the answer to `app::effort`; the rest of this file documents the parameters.
 
-use std::borrow::Cow;
-
 use axum::extract::State;
 use axum::http::Uri;
 use axum::response::Response;
-use utoipa::openapi::schema::{
-    AllOfBuilder, AnyOfBuilder, ObjectBuilder, OneOfBuilder, Schema, SchemaType, Type,
-};
-use utoipa::openapi::RefOr;
-use utoipa::{PartialSchema, ToSchema};
+use utoipa::openapi::path::{Parameter, ParameterBuilder, ParameterIn};
+use utoipa::openapi::schema::Schema;
+use utoipa::openapi::{RefOr, Required};
+use utoipa::{IntoParams, PartialSchema, ToSchema};
 
 use crate::app::effort::{evaluate, parse_method, EffortInput, EffortRequest, EffortResponse};
-use crate::dataset::query::BUILT_IN_ANGLE_RANGE_DEG;
 use crate::dataset::Method;
 use crate::http::error::{ApiError, Problem};
 use crate::http::json;
@@ -25,8 +21,8 @@ use crate::http::state::AppState;
 //
 // Documentation only: parsing is `parse_query`, which names the offending parameter in every
 // error. Optional fields are plain types with `serde(default)` so that the schema says "may be
-// absent" rather than "may be null" (a query string has no null). The rules that tie parameters
-// together are added by `EffortQueryParams`.
+// absent" rather than "may be null" (a query string has no null). `EffortQueryParams` turns the
+// fields into the operation's parameters.
 #[derive(Debug, ToSchema)]
 #[serde(deny_unknown_fields)]
 #[allow(dead_code)]
@@ -65,66 +61,63 @@ pub struct EffortQueryFields {
     extrapolate: bool,
 }
 
-/// `/effort`'s whole query string as one form-exploded object parameter: its fields, plus the
-/// two rules no list of independent parameters can state — exactly one of `load` and `mass_kg`,
-/// and the dataset's angle range unless `extrapolate=true`. Stating them lets clients (and
-/// schemathesis) know which requests are answered 200 and which are refused, instead of the spec
-/// calling requests valid that the service must refuse.
+/// `/effort`'s query string as one OpenAPI parameter per property of [`EffortQueryFields`] (the
+/// form generated clients turn into `muscle`, `angle`, `load` … arguments): the property's
+/// description becomes the parameter's, its schema the parameter's schema, and the parameters
+/// keep the order of [`EFFORT_PARAMETERS`]. The field list stays in the struct alone.
+///
+/// Two rules tie parameters together, and no list of independent parameters can state them:
+/// exactly one of `load` and `mass_kg` (400), and, without `extrapolate=true`, `angle` inside
+/// the dataset's range (422). The operation's description says that the server enforces them;
+/// `scripts/schemathesis.toml` tells the fuzzer the same.
 pub struct EffortQueryParams;
 
-impl PartialSchema for EffortQueryParams {
-    fn schema() -> RefOr<Schema> {
-        let [lo, hi] = BUILT_IN_ANGLE_RANGE_DEG;
-        let required = |name: &str| {
-            ObjectBuilder::new()
-                .schema_type(SchemaType::AnyValue)
-                .required(name)
+impl IntoParams for EffortQueryParams {
+    fn into_params(_: impl Fn() -> Option<ParameterIn>) -> Vec<Parameter> {
+        let RefOr::T(Schema::Object(fields)) = EffortQueryFields::schema() else {
+            unreachable!("EffortQueryFields derives an object schema")
         };
-        let exactly_one_load = OneOfBuilder::new()
-            .description(Some("Exactly one of `load` and `mass_kg`."))
-            .item(required("load"))
-            .item(required("mass_kg"));
-        let extrapolating = required("extrapolate").property(
-            "extrapolate",
-            ObjectBuilder::new()
-                .schema_type(Type::Boolean)
-                .enum_values(Some([true])),
-        );
-        let in_dataset_range = ObjectBuilder::new()
-            .schema_type(SchemaType::AnyValue)
-            .property(
-                "angle",
-                ObjectBuilder::new()
-                    .schema_type(Type::Number)
-                    .minimum(Some(lo))
-                    .maximum(Some(hi)),
-            );
-        let angle_rule = AnyOfBuilder::new()
-            .description(Some(format!(
-                "Without `extrapolate=true`, `angle` lies in the dataset's range: {lo}–{hi}° for the \
-built-in datasets (`paper`, and `fe` when loaded); another dataset's range is its \
-`angle_range_deg` in `/datasets/{{id}}`, outside which the answer is 422."
-            )))
-            .item(extrapolating)
-            .item(in_dataset_range);
-        AllOfBuilder::new()
-            .description(Some(
-                "The query string of `/effort`: one parameter per property.",
-            ))
-            .item(EffortQueryFields::schema())
-            .item(exactly_one_load)
-            .item(angle_rule)
-            .into()
+        let mut parameters: Vec<Parameter> = fields
+            .properties
+            .into_iter()
+            .map(|(name, schema)| {
+                let (description, schema) = take_description(schema);
+                // `in` before `required`: the builder forces `required` for a path parameter,
+                // its default.
+                ParameterBuilder::new()
+                    .parameter_in(ParameterIn::Query)
+                    .required(if fields.required.contains(&name) {
+                        Required::True
+                    } else {
+                        Required::False
+                    })
+                    .name(name)
+                    .description(description)
+                    .schema(Some(schema))
+                    .build()
+            })
+            .collect();
+        parameters.sort_by_key(|p| {
+            EFFORT_PARAMETERS
+                .iter()
+                .position(|n| *n == p.name)
+                .unwrap_or(usize::MAX)
+        });
+        parameters
     }
 }
 
-impl ToSchema for EffortQueryParams {
-    fn name() -> Cow<'static, str> {
-        Cow::Borrowed("EffortQueryParams")
-    }
-
-    fn schemas(schemas: &mut Vec<(String, RefOr<Schema>)>) {
-        EffortQueryFields::schemas(schemas);
+/// Moves a property's description out of its schema, to be the parameter's.
+fn take_description(schema: RefOr<Schema>) -> (Option<String>, RefOr<Schema>) {
+    match schema {
+        RefOr::T(Schema::Object(mut object)) => {
+            (object.description.take(), RefOr::T(Schema::Object(object)))
+        }
+        RefOr::Ref(mut reference) => {
+            let text = std::mem::take(&mut reference.description);
+            ((!text.is_empty()).then_some(text), RefOr::Ref(reference))
+        }
+        other => (None, other),
     }
 }
 
@@ -173,12 +166,16 @@ pub const EFFORT_PARAMETERS: [&str; 8] = [
 ///
 /// The force each selected muscle must develop to hold the load at the wrist at this aperture
 /// angle (isometric), from the dataset's fits, with the 95% band of the fit.
+///
+/// Two rules tie parameters together; the server enforces them, as no schema of a single
+/// parameter can: exactly one of `load` and `mass_kg` (else 400), and without
+/// `extrapolate=true`, `angle` inside the dataset's `angle_range_deg` (`/datasets/{id}`; 44–164
+/// for the built-in datasets), else 422.
 #[utoipa::path(
     get,
     path = "/effort",
     tag = "effort",
-    params(("query" = EffortQueryParams, Query, style = Form, explode,
-        description = "The query parameters (`muscle=…&angle=…&load=…`), as the properties of `EffortQueryParams`.")),
+    params(EffortQueryParams),
     responses(
         (status = 200, description = "Effort of the muscle, or `{results: [...]}` for a group", body = EffortResponse),
         (status = 400, description = "A parameter is missing, repeated, unknown or malformed", body = Problem, content_type = "application/problem+json"),
