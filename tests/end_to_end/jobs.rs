@@ -88,7 +88,20 @@ async fn a_solve_is_submitted_polled_and_its_result_and_field_fetched() {
         .await
         .unwrap();
     assert_eq!(vtu.status(), 200);
+    assert_eq!(vtu.headers()["content-type"], "application/xml");
     let text = vtu.text().await.unwrap();
+    // The same file under XML's text type, for clients that read only text types.
+    let as_text = client
+        .get(server.url(&format!("/jobs/{id}/result.vtu")))
+        .header("accept", "text/xml")
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(
+        as_text.headers()["content-type"],
+        "text/xml; charset=utf-8"
+    );
+    assert_eq!(as_text.text().await.unwrap(), text);
     let points: usize = text
         .split("NumberOfPoints=\"")
         .nth(1)

@@ -2,7 +2,8 @@
 //! of bodies goes both through a small JSON Schema evaluator over the generated document and
 //! through `POST /solve` and `POST /sweeps` of the real router, and the two verdicts must agree.
 //! (schemathesis checks the same agreement by random generation in `.ci/run`; this table pins
-//! the edges — both angle forms, nulls, repeats, list lengths, ranges.)
+//! the edges — both angle forms, nulls, repeats, list lengths, ranges, and the two rules each
+//! stated as a `not`.)
 
 use axum::body::Body;
 use axum::http::{Request, StatusCode};
@@ -44,9 +45,11 @@ impl Evaluator {
         let one = schema["oneOf"]
             .as_array()
             .is_none_or(|s| s.iter().filter(|s| self.valid(s, value)).count() == 1);
+        let not = schema.get("not").is_none_or(|n| !self.valid(n, value));
         all("allOf")
             && any("anyOf")
             && one
+            && not
             && self.type_ok(schema, value)
             && self.keywords_ok(schema, value)
     }
@@ -184,6 +187,8 @@ fn table() -> Vec<Value> {
         json!({"angle": 90, "model": {"upper_arm_scale": 1.1, "upper_arm_length_mm": 300}}),
         json!({"angle": 90, "model": {"upper_arm_scale": null, "upper_arm_length_mm": 300}}),
         json!({"angle": 90, "model": {"forearm_scale": 1.2, "forearm_length_mm": null}}),
+        json!({"angle": 90, "model": {"upper_arm_scale": 1.1, "forearm_length_mm": 300}}),
+        json!({"angle": null, "angles": null}),
         json!({"angle": 90, "model": {"upper_arm_length_mm": upper_min}}),
         json!({"angle": 90, "model": {"upper_arm_length_mm": upper_max}}),
         json!({"angle": 90, "model": {"upper_arm_length_mm": upper_min - 0.01}}),

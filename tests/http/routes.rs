@@ -313,6 +313,14 @@ async fn health_readiness_and_the_spec() {
     let spec = get(&app, "/openapi.yaml").await;
     assert_eq!(spec.content_type, "application/yaml");
     assert!(spec.text().starts_with("openapi: 3.1"));
+    // The same text as text/plain when asked for, for clients that read only text types.
+    let request = Request::get("/openapi.yaml")
+        .header("accept", "text/plain")
+        .body(Body::empty())
+        .unwrap();
+    let as_text = send(&app, request).await;
+    assert_eq!(as_text.content_type, "text/plain; charset=utf-8");
+    assert_eq!(as_text.body, spec.body);
 
     let starting = app_not_ready();
     let not_ready = get(&starting, "/readyz").await;

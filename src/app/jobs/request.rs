@@ -79,11 +79,10 @@ pub struct ModelOverrides {
     /// Forearm size relative to the default, 0.5–2.
     #[schema(minimum = 0.5, maximum = 2.0)]
     pub forearm_scale: Option<f64>,
-    /// Shoulder–elbow distance, mm (default 290.7; 0.5–2 times it, the exact bounds in the
-    /// request body's rule).
+    /// Shoulder–elbow distance, mm.
     #[schema(exclusive_minimum = 0.0)]
     pub upper_arm_length_mm: Option<f64>,
-    /// Elbow–wrist distance, mm (default 253.8; 0.5–2 times it, as above).
+    /// Elbow–wrist distance, mm.
     #[schema(exclusive_minimum = 0.0)]
     pub forearm_length_mm: Option<f64>,
     /// Upper-arm mass, kg (default 4.3).

@@ -1,13 +1,14 @@
 //! Liveness, readiness and the OpenAPI document.
 
 use axum::extract::State;
-use axum::http::{header, HeaderValue};
+use axum::http::{header, HeaderMap, HeaderValue};
 use axum::response::{IntoResponse, Response};
 use axum::Json;
 use serde::Serialize;
 use utoipa::ToSchema;
 
 use crate::http::error::{ApiError, Problem};
+use crate::http::negotiate;
 use crate::http::state::AppState;
 
 #[derive(Debug, Serialize, ToSchema)]
@@ -48,14 +49,17 @@ pub async fn readyz(State(state): State<AppState>) -> Result<Json<Health>, ApiEr
 }
 
 /// This API's OpenAPI 3.1 document
+///
+/// YAML, as `application/yaml`; the same text as `text/plain` with `Accept: text/plain`, for
+/// clients (and generated ones) that read only text types.
 #[utoipa::path(get, path = "/openapi.yaml", tag = "operations",
-    responses((status = 200, description = "The OpenAPI document (YAML)", body = String, content_type = "application/yaml")))]
-pub async fn openapi_yaml(State(state): State<AppState>) -> Response {
+    responses((status = 200, description = "The OpenAPI document (YAML)", content(
+        (String = "application/yaml"),
+        (String = "text/plain"),
+    ))))]
+pub async fn openapi_yaml(State(state): State<AppState>, headers: HeaderMap) -> Response {
     let mut response = state.openapi_yaml.to_string().into_response();
-    response.headers_mut().insert(
-        header::CONTENT_TYPE,
-        HeaderValue::from_static("application/yaml"),
-    );
+    negotiate::set_content_type(&mut response, &headers, "application/yaml", "text/plain");
     response
 }
 

@@ -18,6 +18,7 @@ use utoipa::{IntoParams, PartialSchema, ToSchema};
 
 use crate::app::jobs::{kind_names, FeJob, SolveJob, SolveRequest, SweepJob, VTU_ARTIFACT};
 use crate::http::error::{ApiError, Problem};
+use crate::http::negotiate;
 use crate::http::params::QueryParams;
 use crate::http::routes::job_bodies::{SolveBody, SweepBody};
 use crate::http::state::{AppState, JobsState};
@@ -147,9 +148,20 @@ pub struct IdempotencyHeader {
     params(WaitParams, IdempotencyHeader),
     request_body(content = SolveBody, description = "What to solve", content_type = "application/json"),
     responses(
-        (status = 200, description = "Finished within `wait`: the job with its result", body = JobWithResult),
+        (status = 200, description = "Finished within `wait`: the job with its result", body = JobWithResult,
+            headers(("Location" = String, description = "/jobs/{id}")),
+            links(
+                ("job" = (operation_id = "get_job", parameters(("id" = "$response.body#/id")), description = "The job's state")),
+                ("result" = (operation_id = "get_result", parameters(("id" = "$response.body#/id")), description = "Its result, once it has succeeded")),
+                ("field" = (operation_id = "get_vtu", parameters(("id" = "$response.body#/id")), description = "The first configuration's field, once it has succeeded")),
+            )),
         (status = 202, description = "Queued or running; follow `Location`", body = Job,
-            headers(("Location" = String, description = "/jobs/{id}"))),
+            headers(("Location" = String, description = "/jobs/{id}")),
+            links(
+                ("job" = (operation_id = "get_job", parameters(("id" = "$response.body#/id")), description = "The job's state")),
+                ("result" = (operation_id = "get_result", parameters(("id" = "$response.body#/id")), description = "Its result, once it has succeeded")),
+                ("field" = (operation_id = "get_vtu", parameters(("id" = "$response.body#/id")), description = "The first configuration's field, once it has succeeded")),
+            )),
         (status = 400, description = "Malformed body or parameter", body = Problem, content_type = "application/problem+json"),
         (status = 415, description = "Body is not JSON", body = Problem, content_type = "application/problem+json"),
         (status = 422, description = "Out of range (angle, load, h, overrides; h too small for memory) or an idempotency key reused with another body", body = Problem, content_type = "application/problem+json"),
@@ -173,9 +185,18 @@ pub async fn post_solve(
     params(WaitParams, IdempotencyHeader),
     request_body(content = SweepBody, description = "What to sweep", content_type = "application/json"),
     responses(
-        (status = 200, description = "Finished within `wait`: the job with its result", body = JobWithResult),
+        (status = 200, description = "Finished within `wait`: the job with its result", body = JobWithResult,
+            headers(("Location" = String, description = "/jobs/{id}")),
+            links(
+                ("job" = (operation_id = "get_job", parameters(("id" = "$response.body#/id")), description = "The job's state")),
+                ("result" = (operation_id = "get_result", parameters(("id" = "$response.body#/id")), description = "Its result (`{\"dataset\": id}`), once it has succeeded")),
+            )),
         (status = 202, description = "Queued or running; follow `Location`", body = Job,
-            headers(("Location" = String, description = "/jobs/{id}"))),
+            headers(("Location" = String, description = "/jobs/{id}")),
+            links(
+                ("job" = (operation_id = "get_job", parameters(("id" = "$response.body#/id")), description = "The job's state")),
+                ("result" = (operation_id = "get_result", parameters(("id" = "$response.body#/id")), description = "Its result (`{\"dataset\": id}`), once it has succeeded")),
+            )),
         (status = 400, description = "Malformed body or parameter", body = Problem, content_type = "application/problem+json"),
         (status = 415, description = "Body is not JSON", body = Problem, content_type = "application/problem+json"),
         (status = 422, description = "Out of range, or an idempotency key reused with another body", body = Problem, content_type = "application/problem+json"),
@@ -440,16 +461,23 @@ pub async fn get_result(
 }
 
 /// A solve's field for ParaView
+///
+/// A VTK XML file, as `application/xml`; the same bytes as `text/xml` (XML's text type) with
+/// `Accept: text/xml`, for clients (and generated ones) that read only text types.
 #[utoipa::path(get, path = "/jobs/{id}/result.vtu", tag = "jobs",
     params(("id" = String, Path, description = "Job id")),
     responses(
-        (status = 200, description = "VTK XML unstructured grid: displacement, von Mises, rod forces", body = String, content_type = "application/xml"),
+        (status = 200, description = "VTK XML unstructured grid: displacement, von Mises, rod forces", content(
+            (String = "application/xml"),
+            (String = "text/xml"),
+        )),
         (status = 404, description = "Unknown job, or a job without a field (sweeps)", body = Problem, content_type = "application/problem+json"),
         (status = 409, description = "The job has not succeeded (yet)", body = Problem, content_type = "application/problem+json"),
     ))]
 pub async fn get_vtu(
     State(state): State<AppState>,
     Path(id): Path<String>,
+    request_headers: HeaderMap,
 ) -> Result<Response, ApiError> {
     let queue = state.jobs()?.queue.clone();
     let record = {
@@ -465,13 +493,16 @@ pub async fn get_vtu(
     let name = id.clone();
     let bytes = blocking(move || queue.artifact(&id, VTU_ARTIFACT)).await?;
     let mut response = bytes.into_response();
-    let headers = response.headers_mut();
-    headers.insert(
-        header::CONTENT_TYPE,
-        HeaderValue::from_static("application/xml"),
+    negotiate::set_content_type(
+        &mut response,
+        &request_headers,
+        "application/xml",
+        "text/xml",
     );
     if let Ok(v) = HeaderValue::from_str(&format!("attachment; filename=\"{name}.vtu\"")) {
-        headers.insert(header::CONTENT_DISPOSITION, v);
+        response
+            .headers_mut()
+            .insert(header::CONTENT_DISPOSITION, v);
     }
     Ok(response)
 }
