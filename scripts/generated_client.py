@@ -1,0 +1,160 @@
+"""Calls the service through the client openapi-python-client generated from its OpenAPI
+document (scripts/generated-client.sh makes the package and runs this), and checks each answer
+against a plain HTTP request for the same thing: the generated functions, arguments and models
+must carry the API exactly, not just run.
+
+    PYTHONPATH=target/generated-client python3 scripts/generated_client.py http://127.0.0.1:PORT
+
+Each check is one function marked @check; to cover another operation, add one. Exits non-zero
+on the first wrong answer.
+"""
+
+import json
+import sys
+import urllib.error
+import urllib.parse
+import urllib.request
+
+import httpx
+
+from elbow_effort_client import Client
+from elbow_effort_client.api.effort import get_effort
+from elbow_effort_client.api.jobs import get_job, get_result, get_vtu, post_solve
+from elbow_effort_client.api.operations import openapi_yaml
+from elbow_effort_client.models import (
+    Direction,
+    Effort,
+    EffortGroup,
+    JobWithResult,
+    Method,
+    MuscleName,
+    Problem,
+    SolveBody,
+)
+
+CHECKS = []
+
+
+def check(function):
+    """Registers a check: a function of (client, base_url) that raises on a wrong answer."""
+    CHECKS.append(function)
+    return function
+
+
+def plain(base_url, path, params=None, accept=None):
+    """(status, body bytes) of a GET without the generated client."""
+    url = base_url + path
+    if params:
+        url += "?" + urllib.parse.urlencode(params)
+    request = urllib.request.Request(url, headers={"Accept": accept} if accept else {})
+    try:
+        with urllib.request.urlopen(request, timeout=60) as reply:
+            return reply.status, reply.read()
+    except urllib.error.HTTPError as error:
+        return error.code, error.read()
+
+
+def plain_json(base_url, path, params=None):
+    status, body = plain(base_url, path, params)
+    return status, json.loads(body)
+
+
+def expect(condition, message):
+    if not condition:
+        raise AssertionError(message)
+
+
+@check
+def effort_of_one_muscle(client, base_url):
+    """The paper's worked example (long biceps, 119°, 235 N): one argument per parameter."""
+    reply = get_effort.sync_detailed(
+        client=client,
+        muscle=MuscleName("long_biceps"),
+        angle=119.0,
+        load=235.0,
+        dataset="paper",
+    )
+    expect(reply.status_code == 200, f"status {reply.status_code}: {reply.content!r}")
+    expect(isinstance(reply.parsed, Effort), f"parsed as {type(reply.parsed).__name__}")
+    status, direct = plain_json(
+        base_url, "/effort", {"muscle": "long_biceps", "angle": 119, "load": 235, "dataset": "paper"}
+    )
+    expect(status == 200, f"plain GET: {status}")
+    expect(reply.parsed.effort_n == direct["effort_n"], f"{reply.parsed.effort_n} != {direct['effort_n']}")
+    expect(reply.parsed.to_dict() == direct, f"the model does not round-trip:\n{reply.parsed.to_dict()}\n{direct}")
+    return f"effort_n {reply.parsed.effort_n} N"
+
+
+@check
+def effort_of_a_group_by_mass(client, base_url):
+    """A group answers one effort per member; `mass_kg` instead of `load`; the surface method."""
+    reply = get_effort.sync_detailed(
+        client=client, muscle=MuscleName("extensors"), angle=90.0, mass_kg=5.0, method=Method("surface")
+    )
+    params = {"muscle": "extensors", "angle": 90, "mass_kg": 5, "method": "surface"}
+    expect(isinstance(reply.parsed, EffortGroup), f"parsed as {type(reply.parsed).__name__}")
+    status, direct = plain_json(base_url, "/effort", params)
+    expect(status == 200, f"plain GET: {status}")
+    expect(reply.parsed.to_dict() == direct, "the group does not round-trip")
+    return f"{len(reply.parsed.results)} extensors"
+
+
+@check
+def effort_refused_as_a_problem(client, base_url):
+    """A server-enforced rule (the dataset's angle range) comes back as a typed problem."""
+    reply = get_effort.sync_detailed(
+        client=client, muscle=MuscleName("brachialis"), angle=20.0, load=50.0, dataset="paper"
+    )
+    expect(reply.status_code == 422, f"status {reply.status_code}")
+    expect(isinstance(reply.parsed, Problem), f"parsed as {type(reply.parsed).__name__}")
+    expect(reply.parsed.parameter == "angle", f"parameter {reply.parsed.parameter}")
+    return reply.parsed.title
+
+
+@check
+def solve_and_its_results(client, base_url):
+    """A small FE solve (h = 8 mm, one angle, flexors) waited for, then its job, result and field."""
+    body = SolveBody(angle=94.0, h=8.0, direction=Direction.DOWN)
+    reply = post_solve.sync_detailed(client=client, body=body, wait=60.0)
+    expect(reply.status_code == 200, f"status {reply.status_code}: {reply.content!r}")
+    job = reply.parsed
+    expect(isinstance(job, JobWithResult), f"parsed as {type(job).__name__}")
+    expect(job.state.value == "succeeded", f"state {job.state}, error {job.error}")
+    status, direct = plain_json(base_url, f"/jobs/{job.id}/result")
+    expect(status == 200, f"plain GET result: {status}")
+    expect(job.result.to_dict() == direct, "the waited-for result differs from /result")
+    rows = direct["rows"]
+    expect(len(rows) == 4 and {r["load_case"] for r in rows} == {"flexors"}, f"rows {rows}")
+
+    state = get_job.sync(client=client, id=job.id)
+    expect(state.state.value == "succeeded", f"GET /jobs/{{id}}: {state.state}")
+    result = get_result.sync(client=client, id=job.id)
+    expect(result.to_dict() == direct, "GET /jobs/{id}/result differs")
+    field = get_vtu.sync(client=client, id=job.id)
+    status, vtu = plain(base_url, f"/jobs/{job.id}/result.vtu")
+    expect(status == 200 and isinstance(field, str), f"field {type(field).__name__}, plain {status}")
+    expect(field.encode() == vtu and "<VTKFile" in field, "the .vtu differs")
+    return f"job {job.id}: {len(rows)} rows, {len(vtu)} bytes of VTU"
+
+
+@check
+def the_document_itself(client, base_url):
+    """The YAML response is generated too (text), and is the document the client was made from."""
+    text = openapi_yaml.sync(client=client)
+    status, direct = plain(base_url, "/openapi.yaml")
+    expect(status == 200 and text.encode() == direct, "the OpenAPI text differs")
+    return f"{len(direct)} bytes"
+
+
+def main():
+    base_url = sys.argv[1].rstrip("/")
+    # `?wait=` may hold a job POST for up to 60 s by contract.
+    client = Client(base_url=base_url, timeout=httpx.Timeout(90.0), raise_on_unexpected_status=True)
+    for function in CHECKS:
+        outcome = function(client, base_url)
+        print(f"ok   {function.__name__}: {outcome}")
+    print(f"generated-client: {len(CHECKS)} passed, 0 failed")
+
+
+if __name__ == "__main__":
+    main()
