@@ -135,16 +135,83 @@ paths:
       description: |-
         The force each selected muscle must develop to hold the load at the wrist at this aperture
         angle (isometric), from the dataset's fits, with the 95% band of the fit.
+
+        Two rules tie parameters together; the server enforces them, as no schema of a single
+        parameter can: exactly one of `load` and `mass_kg` (else 400), and without
+        `extrapolate=true`, `angle` inside the dataset's `angle_range_deg` (`/datasets/{id}`; 44–164
+        for the built-in datasets), else 422.
       operationId: get_effort
       parameters:
-      - name: query
+      - name: muscle
         in: query
-        description: The query parameters (`muscle=…&angle=…&load=…`), as the properties of `EffortQueryParams`.
         required: true
         schema:
-          $ref: '#/components/schemas/EffortQueryParams'
-        style: form
-        explode: true
+          $ref: '#/components/schemas/MuscleName'
+      - name: angle
+        in: query
+        description: |-
+          Aperture angle in degrees (180 = fully extended, 44 = strongly flexed). Without
+          `extrapolate=true` it must lie in the dataset's angle range (44–164 for the built-in
+          datasets).
+        required: true
+        schema:
+          type: number
+          format: double
+          example: 119.0
+          maximum: 180
+          minimum: 0
+      - name: load
+        in: query
+        description: |-
+          External vertical load at the wrist in N (down for flexors, up for extensors). Exactly one
+          of `load` and `mass_kg` is required.
+        required: false
+        schema:
+          type: number
+          format: double
+          example: 235.0
+          maximum: 10000
+          minimum: 0
+      - name: mass_kg
+        in: query
+        description: The load as a mass in kg held at the wrist (converted with g = 9.81 m/s²).
+        required: false
+        schema:
+          type: number
+          format: double
+          maximum: 1000
+          minimum: 0
+      - name: dataset
+        in: query
+        description: 'Dataset id (see `/datasets`); default: the best one loaded (`fe`, else `paper`).'
+        required: false
+        schema:
+          type: string
+          example: paper
+          minLength: 1
+      - name: method
+        in: query
+        description: '`curve` (Eq. 4 scaled by W/150, Eq. 8) or `surface` (Eq. 12).'
+        required: false
+        schema:
+          $ref: '#/components/schemas/Method'
+          default: curve
+      - name: include_forearm
+        in: query
+        description: |-
+          Add the forearm's own weight as W_s' = m·g·a/b at the wrist (Eq. 10–11). With `false`,
+          `load` already is the equivalent wrist load W.
+        required: false
+        schema:
+          type: boolean
+          default: true
+      - name: extrapolate
+        in: query
+        description: Evaluate the fit outside the dataset's angle range.
+        required: false
+        schema:
+          type: boolean
+          default: false
       responses:
         '200':
           description: 'Effort of the muscle, or `{results: [...]}` for a group'
@@ -351,6 +418,9 @@ paths:
       tags:
       - jobs
       summary: A solve's field for ParaView
+      description: |-
+        A VTK XML file, as `application/xml`; the same bytes as `text/xml` (XML's text type) with
+        `Accept: text/xml`, for clients (and generated ones) that read only text types.
       operationId: get_vtu
       parameters:
       - name: id
@@ -364,6 +434,9 @@ paths:
           description: 'VTK XML unstructured grid: displacement, von Mises, rod forces'
           content:
             application/xml:
+              schema:
+                type: string
+            text/xml:
               schema:
                 type: string
         '404':
@@ -412,12 +485,18 @@ paths:
       tags:
       - operations
       summary: This API's OpenAPI 3.1 document
+      description: |-
+        YAML, as `application/yaml`; the same text as `text/plain` with `Accept: text/plain`, for
+        clients (and generated ones) that read only text types.
       operationId: openapi_yaml
       responses:
         '200':
           description: The OpenAPI document (YAML)
           content:
             application/yaml:
+              schema:
+                type: string
+            text/plain:
               schema:
                 type: string
   /readyz:
@@ -480,10 +559,31 @@ paths:
       responses:
         '200':
           description: 'Finished within `wait`: the job with its result'
+          headers:
+            Location:
+              schema:
+                type: string
+              description: /jobs/{id}
           content:
             application/json:
               schema:
                 $ref: '#/components/schemas/JobWithResult'
+          links:
+            field:
+              operationId: get_vtu
+              parameters:
+                id: $response.body#/id
+              description: The first configuration's field, once it has succeeded
+            job:
+              operationId: get_job
+              parameters:
+                id: $response.body#/id
+              description: The job's state
+            result:
+              operationId: get_result
+              parameters:
+                id: $response.body#/id
+              description: Its result, once it has succeeded
         '202':
           description: Queued or running; follow `Location`
           headers:
@@ -495,6 +595,22 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/Job'
+          links:
+            field:
+              operationId: get_vtu
+              parameters:
+                id: $response.body#/id
+              description: The first configuration's field, once it has succeeded
+            job:
+              operationId: get_job
+              parameters:
+                id: $response.body#/id
+              description: The job's state
+            result:
+              operationId: get_result
+              parameters:
+                id: $response.body#/id
+              description: Its result, once it has succeeded
         '400':
           description: Malformed body or parameter
           content:
@@ -566,10 +682,26 @@ paths:
       responses:
         '200':
           description: 'Finished within `wait`: the job with its result'
+          headers:
+            Location:
+              schema:
+                type: string
+              description: /jobs/{id}
           content:
             application/json:
               schema:
                 $ref: '#/components/schemas/JobWithResult'
+          links:
+            job:
+              operationId: get_job
+              parameters:
+                id: $response.body#/id
+              description: The job's state
+            result:
+              operationId: get_result
+              parameters:
+                id: $response.body#/id
+              description: 'Its result (`{"dataset": id}`), once it has succeeded'
         '202':
           description: Queued or running; follow `Location`
           headers:
@@ -581,6 +713,17 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/Job'
+          links:
+            job:
+              operationId: get_job
+              parameters:
+                id: $response.body#/id
+              description: The job's state
+            result:
+              operationId: get_result
+              parameters:
+                id: $response.body#/id
+              description: 'Its result (`{"dataset": id}`), once it has succeeded'
         '400':
           description: Malformed body or parameter
           content:
@@ -940,82 +1083,6 @@ components:
           type: array
           items:
             $ref: '#/components/schemas/Effort'
-    EffortQueryParams:
-      allOf:
-      - type: object
-        description: The parameters of `/effort`, one property each; an unknown parameter is a 400.
-        required:
-        - muscle
-        - angle
-        properties:
-          angle:
-            type: number
-            format: double
-            description: |-
-              Aperture angle in degrees (180 = fully extended, 44 = strongly flexed). Without
-              `extrapolate=true` it must lie in the dataset's angle range (44–164 for the built-in
-              datasets).
-            example: 119.0
-            maximum: 180
-            minimum: 0
-          dataset:
-            type: string
-            description: 'Dataset id (see `/datasets`); default: the best one loaded (`fe`, else `paper`).'
-            example: paper
-            minLength: 1
-          extrapolate:
-            type: boolean
-            description: Evaluate the fit outside the dataset's angle range.
-            default: false
-          include_forearm:
-            type: boolean
-            description: |-
-              Add the forearm's own weight as W_s' = m·g·a/b at the wrist (Eq. 10–11). With `false`,
-              `load` already is the equivalent wrist load W.
-            default: true
-          load:
-            type: number
-            format: double
-            description: |-
-              External vertical load at the wrist in N (down for flexors, up for extensors). Exactly one
-              of `load` and `mass_kg` is required.
-            example: 235.0
-            maximum: 10000
-            minimum: 0
-          mass_kg:
-            type: number
-            format: double
-            description: The load as a mass in kg held at the wrist (converted with g = 9.81 m/s²).
-            maximum: 1000
-            minimum: 0
-          method:
-            $ref: '#/components/schemas/Method'
-            description: '`curve` (Eq. 4 scaled by W/150, Eq. 8) or `surface` (Eq. 12).'
-            default: curve
-          muscle:
-            $ref: '#/components/schemas/MuscleName'
-        additionalProperties: false
-      - oneOf:
-        - required:
-          - load
-        - required:
-          - mass_kg
-        description: Exactly one of `load` and `mass_kg`.
-      - anyOf:
-        - required:
-          - extrapolate
-          properties:
-            extrapolate:
-              type: boolean
-              enum:
-              - true
-        - properties:
-            angle:
-              type: number
-              maximum: 164
-              minimum: 44
-        description: 'Without `extrapolate=true`, `angle` lies in the dataset''s range: 44–164° for the built-in datasets (`paper`, and `fe` when loaded); another dataset''s range is its `angle_range_deg` in `/datasets/{id}`, outside which the answer is 422.'
-      description: 'The query string of `/effort`: one parameter per property.'
     EffortResponse:
       oneOf:
       - $ref: '#/components/schemas/Effort'
@@ -1181,8 +1248,9 @@ components:
           - number
           - 'null'
           format: double
-          description: Elbow–wrist distance, mm (default 253.8; 0.5–2 times it, as above).
-          exclusiveMinimum: 0
+          description: Elbow–wrist distance, mm. 0.5–2 times the default 253.8 mm; not together with `forearm_scale`.
+          maximum: 507.5472785859461
+          minimum: 126.88681964648653
         forearm_mass_kg:
           type:
           - number
@@ -1225,10 +1293,9 @@ components:
           - number
           - 'null'
           format: double
-          description: |-
-            Shoulder–elbow distance, mm (default 290.7; 0.5–2 times it, the exact bounds in the
-            request body's rule).
-          exclusiveMinimum: 0
+          description: Shoulder–elbow distance, mm. 0.5–2 times the default 290.7 mm; not together with `upper_arm_scale`.
+          maximum: 581.4487423668572
+          minimum: 145.3621855917143
         upper_arm_mass_kg:
           type:
           - number
@@ -1246,6 +1313,25 @@ components:
           maximum: 2
           minimum: 0.5
       additionalProperties: false
+      not:
+        anyOf:
+        - properties:
+            upper_arm_length_mm:
+              type: number
+            upper_arm_scale:
+              type: number
+          required:
+          - upper_arm_scale
+          - upper_arm_length_mm
+        - properties:
+            forearm_length_mm:
+              type: number
+            forearm_scale:
+              type: number
+          required:
+          - forearm_scale
+          - forearm_length_mm
+        description: A segment by scale factor or by length, not both (null counts as absent).
     Muscle:
       type: string
       description: One elbow muscle (a musculotendon unit modelled as one ROD element).
@@ -1387,117 +1473,80 @@ components:
             type: string
           description: The values that would have been accepted, when they are a short list.
     SolveBody:
-      allOf:
-      - type: object
-        description: The body of `POST /solve` and `POST /sweeps`.
-        properties:
-          angle:
-            type:
-            - number
-            - 'null'
+      type: object
+      description: 'What to solve: one configuration at `angle`, or one per entry of `angles` (exactly one of the two).'
+      properties:
+        angle:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: One aperture, degrees (0–180). Give `angle` or `angles`, not both.
+          example: 94.0
+          maximum: 180
+          minimum: 0
+        angles:
+          type:
+          - array
+          - 'null'
+          items:
+            type: number
             format: double
-            description: One aperture, degrees (0–180). Give `angle` or `angles`, not both.
-            example: 94.0
             maximum: 180
             minimum: 0
-          angles:
-            type:
-            - array
-            - 'null'
-            items:
-              type: number
-              format: double
-            description: |-
-              Several apertures, degrees (at most 37; a sweep needs 3 distinct ones and defaults to
-              the paper's 44…164 every 10).
-          direction:
-            oneOf:
-            - $ref: '#/components/schemas/Direction'
-              description: '`down` (flexors), `up` (extensors) or `both` (default).'
-            - type: 'null'
-          h:
-            type:
-            - number
-            - 'null'
-            format: double
-            description: |-
-              Mesh size, mm (default the model's 3.5; 1–20, and small enough sizes are refused when the
-              solve would not fit in memory).
-            example: 4.0
-            maximum: 20
-            minimum: 1
-          load:
-            type:
-            - number
-            - 'null'
-            format: double
-            description: External vertical wrist load, N (default 150).
-            example: 150.0
-            maximum: 10000
-            minimum: 0
-          model:
-            oneOf:
-            - $ref: '#/components/schemas/ModelOverrides'
-              description: Changes to the default model.
-            - type: 'null'
-        additionalProperties: false
-      - anyOf:
-        - required:
-          - angle
-          properties:
+          description: |-
+            Several apertures, degrees (at most 37; a sweep needs 3 distinct ones and defaults to
+            the paper's 44…164 every 10).
+          maxItems: 37
+          minItems: 1
+          uniqueItems: true
+        direction:
+          oneOf:
+          - $ref: '#/components/schemas/Direction'
+            description: '`down` (flexors), `up` (extensors) or `both` (default).'
+          - type: 'null'
+        h:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: |-
+            Mesh size, mm (default the model's 3.5; 1–20, and small enough sizes are refused when the
+            solve would not fit in memory).
+          example: 4.0
+          maximum: 20
+          minimum: 1
+        load:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: External vertical wrist load, N (default 150).
+          example: 150.0
+          maximum: 10000
+          minimum: 0
+        model:
+          oneOf:
+          - $ref: '#/components/schemas/ModelOverrides'
+            description: Changes to the default model.
+          - type: 'null'
+      additionalProperties: false
+      not:
+        anyOf:
+        - properties:
             angle:
               type: number
-              maximum: 180
-              minimum: 0
-            angles:
-              type: 'null'
-        - required:
-          - angles
-          properties:
-            angle:
-              type: 'null'
             angles:
               type: array
-              items:
-                type: number
-                maximum: 180
-                minimum: 0
-              maxItems: 37
-              minItems: 1
-              uniqueItems: true
-        description: Exactly one of `angle` and `angles` (null counts as absent); the angles distinct.
-      - properties:
-          model:
-            allOf:
-            - allOf:
-              - anyOf:
-                - properties:
-                    upper_arm_scale:
-                      type: 'null'
-                - properties:
-                    upper_arm_length_mm:
-                      type: 'null'
-                description: '`upper_arm_scale` or `upper_arm_length_mm`, not both'
-              - properties:
-                  upper_arm_length_mm:
-                    description: 0.5–2 times the default 290.7243711834286 mm
-                    maximum: 581.4487423668572
-                    minimum: 145.3621855917143
-            - allOf:
-              - anyOf:
-                - properties:
-                    forearm_scale:
-                      type: 'null'
-                - properties:
-                    forearm_length_mm:
-                      type: 'null'
-                description: '`forearm_scale` or `forearm_length_mm`, not both'
-              - properties:
-                  forearm_length_mm:
-                    description: 0.5–2 times the default 253.77363929297306 mm
-                    maximum: 507.5472785859461
-                    minimum: 126.88681964648653
-      description: What to solve.
+          required:
+          - angle
+          - angles
+        - properties:
+            angle:
+              type: 'null'
+            angles:
+              type: 'null'
+        description: Exactly one of `angle` and `angles` (null counts as absent).
     SurfaceCoefficients:
       type: object
       description: Eq. 12 surface of one muscle, f(α, W), α in degrees and W the equivalent wrist load in N.
@@ -1573,107 +1622,58 @@ components:
           items:
             $ref: '#/components/schemas/SweepRow'
     SweepBody:
-      allOf:
-      - type: object
-        description: The body of `POST /solve` and `POST /sweeps`.
-        properties:
-          angle:
-            type:
-            - number
-            - 'null'
+      type: object
+      description: 'What to sweep: `angles` — at least 3 distinct, default the paper''s 44…164° every 10° — and no `angle`.'
+      properties:
+        angle:
+          type: 'null'
+          description: Not for a sweep (it takes `angles`); only null is accepted.
+        angles:
+          type:
+          - array
+          - 'null'
+          items:
+            type: number
             format: double
-            description: One aperture, degrees (0–180). Give `angle` or `angles`, not both.
-            example: 94.0
             maximum: 180
             minimum: 0
-          angles:
-            type:
-            - array
-            - 'null'
-            items:
-              type: number
-              format: double
-            description: |-
-              Several apertures, degrees (at most 37; a sweep needs 3 distinct ones and defaults to
-              the paper's 44…164 every 10).
-          direction:
-            oneOf:
-            - $ref: '#/components/schemas/Direction'
-              description: '`down` (flexors), `up` (extensors) or `both` (default).'
-            - type: 'null'
-          h:
-            type:
-            - number
-            - 'null'
-            format: double
-            description: |-
-              Mesh size, mm (default the model's 3.5; 1–20, and small enough sizes are refused when the
-              solve would not fit in memory).
-            example: 4.0
-            maximum: 20
-            minimum: 1
-          load:
-            type:
-            - number
-            - 'null'
-            format: double
-            description: External vertical wrist load, N (default 150).
-            example: 150.0
-            maximum: 10000
-            minimum: 0
-          model:
-            oneOf:
-            - $ref: '#/components/schemas/ModelOverrides'
-              description: Changes to the default model.
-            - type: 'null'
-        additionalProperties: false
-      - description: A sweep takes `angles` — at least 3 distinct, default the paper's 44…164° every 10° — and no `angle` (null counts as absent).
-        properties:
-          angle:
-            type: 'null'
-          angles:
-            anyOf:
-            - type: 'null'
-            - type: array
-              items:
-                type: number
-                maximum: 180
-                minimum: 0
-              maxItems: 37
-              minItems: 3
-              uniqueItems: true
-      - properties:
-          model:
-            allOf:
-            - allOf:
-              - anyOf:
-                - properties:
-                    upper_arm_scale:
-                      type: 'null'
-                - properties:
-                    upper_arm_length_mm:
-                      type: 'null'
-                description: '`upper_arm_scale` or `upper_arm_length_mm`, not both'
-              - properties:
-                  upper_arm_length_mm:
-                    description: 0.5–2 times the default 290.7243711834286 mm
-                    maximum: 581.4487423668572
-                    minimum: 145.3621855917143
-            - allOf:
-              - anyOf:
-                - properties:
-                    forearm_scale:
-                      type: 'null'
-                - properties:
-                    forearm_length_mm:
-                      type: 'null'
-                description: '`forearm_scale` or `forearm_length_mm`, not both'
-              - properties:
-                  forearm_length_mm:
-                    description: 0.5–2 times the default 253.77363929297306 mm
-                    maximum: 507.5472785859461
-                    minimum: 126.88681964648653
-      description: What to sweep.
+          description: |-
+            Several apertures, degrees (at most 37; a sweep needs 3 distinct ones and defaults to
+            the paper's 44…164 every 10).
+          maxItems: 37
+          minItems: 3
+          uniqueItems: true
+        direction:
+          oneOf:
+          - $ref: '#/components/schemas/Direction'
+            description: '`down` (flexors), `up` (extensors) or `both` (default).'
+          - type: 'null'
+        h:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: |-
+            Mesh size, mm (default the model's 3.5; 1–20, and small enough sizes are refused when the
+            solve would not fit in memory).
+          example: 4.0
+          maximum: 20
+          minimum: 1
+        load:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: External vertical wrist load, N (default 150).
+          example: 150.0
+          maximum: 10000
+          minimum: 0
+        model:
+          oneOf:
+          - $ref: '#/components/schemas/ModelOverrides'
+            description: Changes to the default model.
+          - type: 'null'
+      additionalProperties: false
     SweepRow:
       type: object
       description: 'A row of the sweep table: one muscle at one angle in one load case.'

@@ -2,6 +2,7 @@
 //! (the same bytes under a second name that client generators read, e.g. `text/xml` beside
 //! `application/xml`): the alternative when the `Accept` header lists it and does not list the
 //! default before it. No q-values: a client that wants the alternative says so plainly.
+//! Depends on: nothing in the crate.
 
 use axum::http::{header, HeaderMap, HeaderValue};
 use axum::response::Response;

@@ -97,10 +97,7 @@ async fn a_solve_is_submitted_polled_and_its_result_and_field_fetched() {
         .send()
         .await
         .unwrap();
-    assert_eq!(
-        as_text.headers()["content-type"],
-        "text/xml; charset=utf-8"
-    );
+    assert_eq!(as_text.headers()["content-type"], "text/xml; charset=utf-8");
     assert_eq!(as_text.text().await.unwrap(), text);
     let points: usize = text
         .split("NumberOfPoints=\"")

@@ -209,7 +209,10 @@ impl Walk<'_> {
                 }
             }
         }
-        let properties = schema["properties"].as_object().into_iter().flat_map(|p| p.values());
+        let properties = schema["properties"]
+            .as_object()
+            .into_iter()
+            .flat_map(|p| p.values());
         let nested = ["items", "additionalProperties"]
             .into_iter()
             .map(|key| &schema[key])

@@ -20,8 +20,8 @@ use utoipa::openapi::RefOr;
 use utoipa::{PartialSchema, ToSchema};
 
 use crate::app::jobs::{
-    length_range_mm, ModelOverrides, SolveRequest, MAX_ANGLES, MAX_APERTURE_DEG,
-    MIN_SWEEP_ANGLES, SCALE_RANGE,
+    length_range_mm, ModelOverrides, SolveRequest, MAX_ANGLES, MAX_APERTURE_DEG, MIN_SWEEP_ANGLES,
+    SCALE_RANGE,
 };
 use crate::model::ModelFile;
 
@@ -97,8 +97,7 @@ fn model_overrides() -> RefOr<Schema> {
     ] {
         let (min_mm, max_mm) = length_range_mm(default_mm);
         let length = format!("{segment}_length_mm");
-        let Some(RefOr::T(Schema::Object(property))) = overrides.properties.get_mut(&length)
-        else {
+        let Some(RefOr::T(Schema::Object(property))) = overrides.properties.get_mut(&length) else {
             unreachable!("ModelOverrides::{length} is an optional number")
         };
         property.exclusive_minimum = None;
@@ -141,7 +140,8 @@ impl PartialSchema for SolveBody {
 one of the two).",
             1,
         );
-        let neither = json!({ "properties": { "angle": { "type": "null" }, "angles": { "type": "null" } } });
+        let neither =
+            json!({ "properties": { "angle": { "type": "null" }, "angles": { "type": "null" } } });
         forbid(
             &mut body,
             "Exactly one of `angle` and `angles` (null counts as absent).",
@@ -176,7 +176,9 @@ paper's 44…164° every 10° — and no `angle`."
         );
         let no_angle = ObjectBuilder::new()
             .schema_type(Type::Null)
-            .description(Some("Not for a sweep (it takes `angles`); only null is accepted."));
+            .description(Some(
+                "Not for a sweep (it takes `angles`); only null is accepted.",
+            ));
         body.properties.insert("angle".to_string(), no_angle.into());
         body.into()
     }
