@@ -29,8 +29,9 @@ start_server "$BIN" --workers 1
 
 rm -rf "$OUT"
 mkdir -p "$OUT"
-# No post-generation hooks (ruff is not installed here, and its absence would be reported as a
-# warning); --fail-on-warning turns every left-out operation, schema or response into a failure.
+# No post-generation hooks: they only format the output, with whichever `ruff` is first on PATH
+# (a missing one is a warning); --fail-on-warning turns every left-out operation, schema or
+# response into a failure.
 printf 'post_hooks: []\n' >"$OUT/config.yaml"
 python3 -m openapi_python_client generate \
     --url "$BASE_URL/openapi.yaml" \

@@ -103,11 +103,15 @@ def effort_of_a_group_by_mass(client, base_url):
 def effort_refused_as_a_problem(client, base_url):
     """A server-enforced rule (the dataset's angle range) comes back as a typed problem."""
     reply = get_effort.sync_detailed(
-        client=client, muscle=MuscleName("brachialis"), angle=20.0, load=50.0, dataset="paper"
+        client=client, muscle=MuscleName("long_biceps"), angle=20.0, load=50.0, dataset="paper"
     )
     expect(reply.status_code == 422, f"status {reply.status_code}")
     expect(isinstance(reply.parsed, Problem), f"parsed as {type(reply.parsed).__name__}")
     expect(reply.parsed.parameter == "angle", f"parameter {reply.parsed.parameter}")
+    status, direct = plain_json(
+        base_url, "/effort", {"muscle": "long_biceps", "angle": 20, "load": 50, "dataset": "paper"}
+    )
+    expect(status == 422 and reply.parsed.to_dict() == direct, f"plain GET: {status} {direct}")
     return reply.parsed.title
 
 
