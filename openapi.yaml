@@ -673,12 +673,13 @@ paths:
           - 'null'
           pattern: ^[\x21-\x7E]{1,255}$
       requestBody:
-        description: What to sweep
+        description: What to sweep; optional (no body, like `{}`, is the paper's default sweep)
         content:
           application/json:
             schema:
-              $ref: '#/components/schemas/SweepBody'
-        required: true
+              oneOf:
+              - $ref: '#/components/schemas/SweepBody'
+              - type: 'null'
       responses:
         '200':
           description: 'Finished within `wait`: the job with its result'

@@ -199,6 +199,8 @@ fn table() -> Vec<Value> {
         json!({"angle": 90, "model": {"upper_arm_mass_kg": 50, "rod_young_mpa": 1e6}}),
         json!({"angle": 90, "model": {"joint": "cartilage_ties"}}),
         json!({"angle": 90, "model": {"joint": "ball"}}),
+        // The whole body null: absent, as any null in these bodies.
+        Value::Null,
     ]
 }
 
@@ -229,4 +231,25 @@ async fn the_documented_job_bodies_are_exactly_the_accepted_ones() {
         verdicts[0] >= 10 && verdicts[1] >= 10,
         "refused/accepted: {verdicts:?}"
     );
+}
+
+/// Regression (schemathesis ST201 on `POST /sweeps` without a body): a missing body is the
+/// paper's default sweep, so the sweep's body is optional in the spec, and the solve's, which
+/// needs an angle, is required.
+#[tokio::test]
+async fn the_sweep_body_is_optional_and_the_solve_body_required() {
+    let spec = serde_json::to_value(elbow_effort::http::openapi()).unwrap();
+    let app = common::app();
+    for (path, required) in [("/solve", true), ("/sweeps", false)] {
+        let documented = spec["paths"][path]["post"]["requestBody"]["required"] == true;
+        assert_eq!(documented, required, "{path}");
+        let request = Request::post(path).body(Body::empty()).unwrap();
+        let reply = common::send(&app, request).await;
+        let expected = if required {
+            StatusCode::BAD_REQUEST
+        } else {
+            StatusCode::ACCEPTED
+        };
+        assert_eq!(reply.status, expected, "{path}: {}", reply.text());
+    }
 }

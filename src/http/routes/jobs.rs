@@ -183,7 +183,7 @@ pub async fn post_solve(
 /// `{"dataset": "<id>"}`, which `/effort?dataset=<id>` and `/datasets/<id>/…` then serve.
 #[utoipa::path(post, path = "/sweeps", tag = "jobs",
     params(WaitParams, IdempotencyHeader),
-    request_body(content = SweepBody, description = "What to sweep", content_type = "application/json"),
+    request_body(content = Option<SweepBody>, description = "What to sweep; optional (no body, like `{}`, is the paper's default sweep)", content_type = "application/json"),
     responses(
         (status = 200, description = "Finished within `wait`: the job with its result", body = JobWithResult,
             headers(("Location" = String, description = "/jobs/{id}")),
@@ -299,9 +299,11 @@ fn check_json_content_type(headers: &HeaderMap) -> Result<(), ApiError> {
     }
 }
 
-/// The body as a [`SolveRequest`]; a 400 names the field that is wrong (serde's path).
+/// The body as a [`SolveRequest`]; a 400 names the field that is wrong (serde's path). No body
+/// and a JSON `null` are the empty request, as null counts as absent throughout the job bodies
+/// (the sweep's spec says its body is optional, which a generated `Option` may send as null).
 fn parse_body(body: &[u8]) -> Result<SolveRequest, ApiError> {
-    if body.iter().all(u8::is_ascii_whitespace) {
+    if body.iter().all(u8::is_ascii_whitespace) || body.trim_ascii() == b"null" {
         return Ok(SolveRequest::default());
     }
     let mut de = serde_json::Deserializer::from_slice(body);
