@@ -1532,6 +1532,9 @@ components:
             description: Changes to the default model.
           - type: 'null'
       additionalProperties: false
+      examples:
+      - angle: 94.0
+        h: 8.0
       not:
         anyOf:
         - properties:
@@ -1675,6 +1678,12 @@ components:
             description: Changes to the default model.
           - type: 'null'
       additionalProperties: false
+      examples:
+      - angles:
+        - 44.0
+        - 104.0
+        - 164.0
+        h: 8.0
     SweepRow:
       type: object
       description: 'A row of the sweep table: one muscle at one angle in one load case.'

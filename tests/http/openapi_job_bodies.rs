@@ -253,3 +253,24 @@ async fn the_sweep_body_is_optional_and_the_solve_body_required() {
         assert_eq!(reply.status, expected, "{path}: {}", reply.text());
     }
 }
+
+/// Each body's examples are bodies the spec calls valid and the route accepts (they are what a
+/// reader copies, and the first requests schemathesis sends).
+#[tokio::test]
+async fn the_body_examples_are_accepted() {
+    let spec = serde_json::to_value(elbow_effort::http::openapi()).unwrap();
+    let evaluator = Evaluator { spec: spec.clone() };
+    let app = common::app();
+    for (path, name) in [("/solve", "SolveBody"), ("/sweeps", "SweepBody")] {
+        let examples = spec["components"]["schemas"][name]["examples"]
+            .as_array()
+            .unwrap_or_else(|| panic!("{name} has examples"))
+            .clone();
+        assert!(!examples.is_empty(), "{name}");
+        let schema = body_schema(&spec, path);
+        for example in examples {
+            assert!(evaluator.valid(&schema, &example), "{path} {example}");
+            assert!(accepted(&app, path, &example).await, "{path} {example}");
+        }
+    }
+}

@@ -147,6 +147,9 @@ one of the two).",
             "Exactly one of `angle` and `angles` (null counts as absent).",
             vec![given(&[("angle", "number"), ("angles", "array")]), neither],
         );
+        // A coarse mesh (h = 8 mm) solves in about half a second here, so the example also
+        // gives a fuzzer a job that finishes, whose result and field it can then fetch.
+        body.examples = vec![json!({ "angle": 94.0, "h": 8.0 })];
         body.into()
     }
 }
@@ -180,6 +183,8 @@ paper's 44…164° every 10° — and no `angle`."
                 "Not for a sweep (it takes `angles`); only null is accepted.",
             ));
         body.properties.insert("angle".to_string(), no_angle.into());
+        // Three angles on a coarse mesh: a dataset in well under a second (see `SolveBody`).
+        body.examples = vec![json!({ "angles": [44.0, 104.0, 164.0], "h": 8.0 })];
         body.into()
     }
 }
