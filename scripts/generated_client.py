@@ -19,7 +19,7 @@ import httpx
 
 from elbow_effort_client import Client
 from elbow_effort_client.api.effort import get_effort
-from elbow_effort_client.api.jobs import get_job, get_result, get_vtu, post_solve
+from elbow_effort_client.api.jobs import get_job, get_result, get_vtu, post_solve, post_sweeps
 from elbow_effort_client.api.operations import openapi_yaml
 from elbow_effort_client.models import (
     Direction,
@@ -30,9 +30,12 @@ from elbow_effort_client.models import (
     MuscleName,
     Problem,
     SolveBody,
+    SweepBody,
 )
 
 CHECKS = []
+# The paper's worked example (§4): long biceps at 119° holding 235 N at the wrist.
+PAPER_LONG_BICEPS_N = 477.0
 
 
 def check(function):
@@ -82,7 +85,9 @@ def effort_of_one_muscle(client, base_url):
     expect(status == 200, f"plain GET: {status}")
     expect(reply.parsed.effort_n == direct["effort_n"], f"{reply.parsed.effort_n} != {direct['effort_n']}")
     expect(reply.parsed.to_dict() == direct, f"the model does not round-trip:\n{reply.parsed.to_dict()}\n{direct}")
-    return f"effort_n {reply.parsed.effort_n} N"
+    # The paper's §4 gives 477 N; the service's own test holds its fit to that within 3 %.
+    expect(abs(reply.parsed.effort_n - PAPER_LONG_BICEPS_N) / PAPER_LONG_BICEPS_N < 0.03, "far from the paper")
+    return f"effort_n {reply.parsed.effort_n:.1f} N (the paper: {PAPER_LONG_BICEPS_N:.0f} N)"
 
 
 @check
@@ -139,6 +144,25 @@ def solve_and_its_results(client, base_url):
     expect(status == 200 and isinstance(field, str), f"field {type(field).__name__}, plain {status}")
     expect(field.encode() == vtu and "<VTKFile" in field, "the .vtu differs")
     return f"job {job.id}: {len(rows)} rows, {len(vtu)} bytes of VTU"
+
+
+@check
+def sweep_and_effort_on_its_dataset(client, base_url):
+    """A quick sweep (three angles, h = 8 mm) becomes a dataset that /effort then answers from."""
+    body = SweepBody(angles=[44.0, 104.0, 164.0], h=8.0)
+    job = post_sweeps.sync(client=client, body=body, wait=60.0)
+    expect(isinstance(job, JobWithResult), f"parsed as {type(job).__name__}")
+    expect(job.state.value == "succeeded", f"state {job.state}, error {job.error}")
+    dataset = job.result.to_dict()["dataset"]
+    reply = get_effort.sync(
+        client=client, muscle=MuscleName("brachialis"), angle=100.0, load=50.0, dataset=dataset
+    )
+    expect(isinstance(reply, Effort), f"parsed as {type(reply).__name__}")
+    params = {"muscle": "brachialis", "angle": 100, "load": 50, "dataset": dataset}
+    status, direct = plain_json(base_url, "/effort", params)
+    expect(status == 200 and reply.to_dict() == direct, f"plain GET: {status} {direct}")
+    expect(direct["dataset"] == dataset, f"answered from {direct['dataset']}")
+    return f"dataset {dataset}: brachialis {reply.effort_n:.1f} N"
 
 
 @check
