@@ -2,7 +2,8 @@
 //! of bodies goes both through a small JSON Schema evaluator over the generated document and
 //! through `POST /solve` and `POST /sweeps` of the real router, and the two verdicts must agree.
 //! (schemathesis checks the same agreement by random generation in `.ci/run`; this table pins
-//! the edges — both angle forms, nulls, repeats, list lengths, ranges.)
+//! the edges — both angle forms, nulls, repeats, list lengths, ranges, and the two rules each
+//! stated as a `not`.)
 
 use axum::body::Body;
 use axum::http::{Request, StatusCode};
@@ -44,9 +45,11 @@ impl Evaluator {
         let one = schema["oneOf"]
             .as_array()
             .is_none_or(|s| s.iter().filter(|s| self.valid(s, value)).count() == 1);
+        let not = schema.get("not").is_none_or(|n| !self.valid(n, value));
         all("allOf")
             && any("anyOf")
             && one
+            && not
             && self.type_ok(schema, value)
             && self.keywords_ok(schema, value)
     }
@@ -184,6 +187,8 @@ fn table() -> Vec<Value> {
         json!({"angle": 90, "model": {"upper_arm_scale": 1.1, "upper_arm_length_mm": 300}}),
         json!({"angle": 90, "model": {"upper_arm_scale": null, "upper_arm_length_mm": 300}}),
         json!({"angle": 90, "model": {"forearm_scale": 1.2, "forearm_length_mm": null}}),
+        json!({"angle": 90, "model": {"upper_arm_scale": 1.1, "forearm_length_mm": 300}}),
+        json!({"angle": null, "angles": null}),
         json!({"angle": 90, "model": {"upper_arm_length_mm": upper_min}}),
         json!({"angle": 90, "model": {"upper_arm_length_mm": upper_max}}),
         json!({"angle": 90, "model": {"upper_arm_length_mm": upper_min - 0.01}}),
@@ -194,6 +199,8 @@ fn table() -> Vec<Value> {
         json!({"angle": 90, "model": {"upper_arm_mass_kg": 50, "rod_young_mpa": 1e6}}),
         json!({"angle": 90, "model": {"joint": "cartilage_ties"}}),
         json!({"angle": 90, "model": {"joint": "ball"}}),
+        // The whole body null: absent, as any null in these bodies.
+        Value::Null,
     ]
 }
 
@@ -224,4 +231,46 @@ async fn the_documented_job_bodies_are_exactly_the_accepted_ones() {
         verdicts[0] >= 10 && verdicts[1] >= 10,
         "refused/accepted: {verdicts:?}"
     );
+}
+
+/// Regression (schemathesis ST201 on `POST /sweeps` without a body): a missing body is the
+/// paper's default sweep, so the sweep's body is optional in the spec, and the solve's, which
+/// needs an angle, is required.
+#[tokio::test]
+async fn the_sweep_body_is_optional_and_the_solve_body_required() {
+    let spec = serde_json::to_value(elbow_effort::http::openapi()).unwrap();
+    let app = common::app();
+    for (path, required) in [("/solve", true), ("/sweeps", false)] {
+        let documented = spec["paths"][path]["post"]["requestBody"]["required"] == true;
+        assert_eq!(documented, required, "{path}");
+        let request = Request::post(path).body(Body::empty()).unwrap();
+        let reply = common::send(&app, request).await;
+        let expected = if required {
+            StatusCode::BAD_REQUEST
+        } else {
+            StatusCode::ACCEPTED
+        };
+        assert_eq!(reply.status, expected, "{path}: {}", reply.text());
+    }
+}
+
+/// Each body's examples are bodies the spec calls valid and the route accepts (they are what a
+/// reader copies, and the first requests schemathesis sends).
+#[tokio::test]
+async fn the_body_examples_are_accepted() {
+    let spec = serde_json::to_value(elbow_effort::http::openapi()).unwrap();
+    let evaluator = Evaluator { spec: spec.clone() };
+    let app = common::app();
+    for (path, name) in [("/solve", "SolveBody"), ("/sweeps", "SweepBody")] {
+        let examples = spec["components"]["schemas"][name]["examples"]
+            .as_array()
+            .unwrap_or_else(|| panic!("{name} has examples"))
+            .clone();
+        assert!(!examples.is_empty(), "{name}");
+        let schema = body_schema(&spec, path);
+        for example in examples {
+            assert!(evaluator.valid(&schema, &example), "{path} {example}");
+            assert!(accepted(&app, path, &example).await, "{path} {example}");
+        }
+    }
 }

@@ -233,7 +233,7 @@ pub struct BatchPointError {
         )
     ),
     responses(
-        (status = 200, description = "One answer per point, in order. As CSV: one row per point and muscle (a group's point has a row per member), columns point (the point's 0-based index), id, muscle, group, angle_deg, load_n, wrist_equivalent_load_n, effort_n, ci95_low_n, ci95_high_n, pi95_low_n, pi95_high_n, fmax_n, utilization, method, extrapolated, slack, dataset, error; a point without an answer has one row with its muscle as given and the problem's detail in `error`. Forces in N, angles in degrees (aperture), numbers in shortest round-trip form.", content(
+        (status = 200, description = "One answer per point, in order. As CSV: one row per point and muscle (a group's point has a row per member), columns point (the point's 0-based index), id, muscle, group, angle_deg, flexion_deg, load_n, wrist_equivalent_load_n, elbow_moment_nm (empty where the dataset has no geometry), effort_n, ci95_low_n, ci95_high_n, pi95_low_n, pi95_high_n, fmax_n, utilization, method, extrapolated, slack, dataset, error; a point without an answer has one row with its muscle as given and the problem's detail in `error`. Forces in N, angles in degrees (aperture), numbers in shortest round-trip form.", content(
             (BatchResponse = "application/json"),
             (String = "text/csv"),
         )),

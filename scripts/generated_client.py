@@ -1,0 +1,188 @@
+"""Calls the service through the client openapi-python-client generated from its OpenAPI
+document (scripts/generated-client.sh makes the package and runs this), and checks each answer
+against a plain HTTP request for the same thing: the generated functions, arguments and models
+must carry the API exactly, not just run.
+
+    PYTHONPATH=target/generated-client python3 scripts/generated_client.py http://127.0.0.1:PORT
+
+Each check is one function marked @check; to cover another operation, add one. Exits non-zero
+on the first wrong answer.
+"""
+
+import json
+import sys
+import urllib.error
+import urllib.parse
+import urllib.request
+
+import httpx
+
+from elbow_effort_client import Client
+from elbow_effort_client.api.effort import get_effort
+from elbow_effort_client.api.jobs import get_job, get_result, get_vtu, post_solve, post_sweeps
+from elbow_effort_client.api.operations import openapi_yaml
+from elbow_effort_client.models import (
+    Direction,
+    Effort,
+    EffortGroup,
+    JobWithResult,
+    Method,
+    MuscleName,
+    Problem,
+    SolveBody,
+    SweepBody,
+)
+
+CHECKS = []
+# The paper's worked example (§4): long biceps at 119° holding 235 N at the wrist.
+PAPER_LONG_BICEPS_N = 477.0
+
+
+def check(function):
+    """Registers a check: a function of (client, base_url) that raises on a wrong answer."""
+    CHECKS.append(function)
+    return function
+
+
+def plain(base_url, path, params=None, accept=None):
+    """(status, body bytes) of a GET without the generated client."""
+    url = base_url + path
+    if params:
+        url += "?" + urllib.parse.urlencode(params)
+    request = urllib.request.Request(url, headers={"Accept": accept} if accept else {})
+    try:
+        with urllib.request.urlopen(request, timeout=60) as reply:
+            return reply.status, reply.read()
+    except urllib.error.HTTPError as error:
+        return error.code, error.read()
+
+
+def plain_json(base_url, path, params=None):
+    status, body = plain(base_url, path, params)
+    return status, json.loads(body)
+
+
+def expect(condition, message):
+    if not condition:
+        raise AssertionError(message)
+
+
+@check
+def effort_of_one_muscle(client, base_url):
+    """The paper's worked example (long biceps, 119°, 235 N): one argument per parameter."""
+    reply = get_effort.sync_detailed(
+        client=client,
+        muscle=MuscleName("long_biceps"),
+        angle=119.0,
+        load=235.0,
+        dataset="paper",
+    )
+    expect(reply.status_code == 200, f"status {reply.status_code}: {reply.content!r}")
+    expect(isinstance(reply.parsed, Effort), f"parsed as {type(reply.parsed).__name__}")
+    status, direct = plain_json(
+        base_url, "/effort", {"muscle": "long_biceps", "angle": 119, "load": 235, "dataset": "paper"}
+    )
+    expect(status == 200, f"plain GET: {status}")
+    expect(reply.parsed.effort_n == direct["effort_n"], f"{reply.parsed.effort_n} != {direct['effort_n']}")
+    expect(reply.parsed.to_dict() == direct, f"the model does not round-trip:\n{reply.parsed.to_dict()}\n{direct}")
+    # The paper's §4 gives 477 N; the service's own test holds its fit to that within 3 %.
+    expect(abs(reply.parsed.effort_n - PAPER_LONG_BICEPS_N) / PAPER_LONG_BICEPS_N < 0.03, "far from the paper")
+    return f"effort_n {reply.parsed.effort_n:.1f} N (the paper: {PAPER_LONG_BICEPS_N:.0f} N)"
+
+
+@check
+def effort_of_a_group_by_mass(client, base_url):
+    """A group answers one effort per member; `mass_kg` instead of `load`; the surface method."""
+    reply = get_effort.sync_detailed(
+        client=client, muscle=MuscleName("extensors"), angle=90.0, mass_kg=5.0, method=Method("surface")
+    )
+    params = {"muscle": "extensors", "angle": 90, "mass_kg": 5, "method": "surface"}
+    expect(isinstance(reply.parsed, EffortGroup), f"parsed as {type(reply.parsed).__name__}")
+    status, direct = plain_json(base_url, "/effort", params)
+    expect(status == 200, f"plain GET: {status}")
+    expect(reply.parsed.to_dict() == direct, "the group does not round-trip")
+    return f"{len(reply.parsed.results)} extensors"
+
+
+@check
+def effort_refused_as_a_problem(client, base_url):
+    """A server-enforced rule (the dataset's angle range) comes back as a typed problem."""
+    reply = get_effort.sync_detailed(
+        client=client, muscle=MuscleName("long_biceps"), angle=20.0, load=50.0, dataset="paper"
+    )
+    expect(reply.status_code == 422, f"status {reply.status_code}")
+    expect(isinstance(reply.parsed, Problem), f"parsed as {type(reply.parsed).__name__}")
+    expect(reply.parsed.parameter == "angle", f"parameter {reply.parsed.parameter}")
+    status, direct = plain_json(
+        base_url, "/effort", {"muscle": "long_biceps", "angle": 20, "load": 50, "dataset": "paper"}
+    )
+    expect(status == 422 and reply.parsed.to_dict() == direct, f"plain GET: {status} {direct}")
+    return reply.parsed.title
+
+
+@check
+def solve_and_its_results(client, base_url):
+    """A small FE solve (h = 8 mm, one angle, flexors) waited for, then its job, result and field."""
+    body = SolveBody(angle=94.0, h=8.0, direction=Direction.DOWN)
+    reply = post_solve.sync_detailed(client=client, body=body, wait=60.0)
+    expect(reply.status_code == 200, f"status {reply.status_code}: {reply.content!r}")
+    job = reply.parsed
+    expect(isinstance(job, JobWithResult), f"parsed as {type(job).__name__}")
+    expect(job.state.value == "succeeded", f"state {job.state}, error {job.error}")
+    status, direct = plain_json(base_url, f"/jobs/{job.id}/result")
+    expect(status == 200, f"plain GET result: {status}")
+    expect(job.result.to_dict() == direct, "the waited-for result differs from /result")
+    rows = direct["rows"]
+    expect(len(rows) == 4 and {r["load_case"] for r in rows} == {"flexors"}, f"rows {rows}")
+
+    state = get_job.sync(client=client, id=job.id)
+    expect(state.state.value == "succeeded", f"GET /jobs/{{id}}: {state.state}")
+    result = get_result.sync(client=client, id=job.id)
+    expect(result.to_dict() == direct, "GET /jobs/{id}/result differs")
+    field = get_vtu.sync(client=client, id=job.id)
+    status, vtu = plain(base_url, f"/jobs/{job.id}/result.vtu")
+    expect(status == 200 and isinstance(field, str), f"field {type(field).__name__}, plain {status}")
+    expect(field.encode() == vtu and "<VTKFile" in field, "the .vtu differs")
+    return f"job {job.id}: {len(rows)} rows, {len(vtu)} bytes of VTU"
+
+
+@check
+def sweep_and_effort_on_its_dataset(client, base_url):
+    """A quick sweep (three angles, h = 8 mm) becomes a dataset that /effort then answers from."""
+    body = SweepBody(angles=[44.0, 104.0, 164.0], h=8.0)
+    job = post_sweeps.sync(client=client, body=body, wait=60.0)
+    expect(isinstance(job, JobWithResult), f"parsed as {type(job).__name__}")
+    expect(job.state.value == "succeeded", f"state {job.state}, error {job.error}")
+    dataset = job.result.to_dict()["dataset"]
+    reply = get_effort.sync(
+        client=client, muscle=MuscleName("brachialis"), angle=100.0, load=50.0, dataset=dataset
+    )
+    expect(isinstance(reply, Effort), f"parsed as {type(reply).__name__}")
+    params = {"muscle": "brachialis", "angle": 100, "load": 50, "dataset": dataset}
+    status, direct = plain_json(base_url, "/effort", params)
+    expect(status == 200 and reply.to_dict() == direct, f"plain GET: {status} {direct}")
+    expect(direct["dataset"] == dataset, f"answered from {direct['dataset']}")
+    return f"dataset {dataset}: brachialis {reply.effort_n:.1f} N"
+
+
+@check
+def the_document_itself(client, base_url):
+    """The YAML response is generated too (text), and is the document the client was made from."""
+    text = openapi_yaml.sync(client=client)
+    status, direct = plain(base_url, "/openapi.yaml")
+    expect(status == 200 and text.encode() == direct, "the OpenAPI text differs")
+    return f"{len(direct)} bytes"
+
+
+def main():
+    base_url = sys.argv[1].rstrip("/")
+    # `?wait=` may hold a job POST for up to 60 s by contract.
+    client = Client(base_url=base_url, timeout=httpx.Timeout(90.0), raise_on_unexpected_status=True)
+    for function in CHECKS:
+        outcome = function(client, base_url)
+        print(f"ok   {function.__name__}: {outcome}")
+    print(f"generated-client: {len(CHECKS)} passed, 0 failed")
+
+
+if __name__ == "__main__":
+    main()
