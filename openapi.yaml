@@ -420,6 +420,99 @@ paths:
             application/yaml:
               schema:
                 type: string
+  /plots/curves.svg:
+    get:
+      tags:
+      - plots
+      summary: Effort curves of every muscle at one load
+      description: |-
+        Each selected muscle's required force against the aperture angle at this load: the fitted
+        curve, its 95% band and the sweep's points; with `angle`, the `/effort` answer there marked.
+        Bad parameters get the same problems as `/effort`.
+      operationId: get_curves
+      parameters:
+      - name: query
+        in: query
+        description: The query parameters (`load=…&dataset=…`), as the properties of `CurvesQueryParams`.
+        required: true
+        schema:
+          $ref: '#/components/schemas/CurvesQueryParams'
+        style: form
+        explode: true
+      responses:
+        '200':
+          description: The plot (SVG)
+          content:
+            image/svg+xml:
+              schema:
+                type: string
+        '400':
+          description: A parameter is missing, repeated, unknown or malformed
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: Unknown muscle or dataset, or a muscle the dataset has no data for
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Angle outside the dataset's range (without extrapolate), or a load out of range
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: No dataset loaded yet
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /plots/surface.svg:
+    get:
+      tags:
+      - plots
+      summary: A muscle's Eq. 12 surface over angle × load
+      description: |-
+        The heat map of the force one muscle needs over aperture angle × equivalent wrist load W
+        (forearm included), with the contour where it reaches the muscle's Fmax.
+      operationId: get_surface
+      parameters:
+      - name: query
+        in: query
+        description: The query parameters (`muscle=…&dataset=…`).
+        required: true
+        schema:
+          $ref: '#/components/schemas/SurfaceQueryParams'
+        style: form
+        explode: true
+      responses:
+        '200':
+          description: The plot (SVG)
+          content:
+            image/svg+xml:
+              schema:
+                type: string
+        '400':
+          description: A parameter is missing, repeated, unknown or malformed, or a group named
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: Unknown muscle or dataset, or a muscle the dataset has no data for
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: No dataset loaded yet
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /readyz:
     get:
       tags:
@@ -1735,6 +1828,8 @@ tags:
   description: The muscle catalogue
 - name: datasets
   description: Sweeps and their fits
+- name: plots
+  description: The page's plots as SVG
 - name: jobs
   description: Background FE re-solves
 - name: operations

@@ -12,10 +12,11 @@
 //! - [`config`] — the clap types and the service's settings: an edge beside `cli` (which reads
 //!   them), filling in the settings types of `http`.
 //! - [`http`] — the axum service: routes, problem+json errors, OpenAPI, middleware, metrics,
-//!   the serving loop; the only module that imports axum.
+//!   the serving loop, the page for people with its SVG plots (drawn with plotters); the only
+//!   module that imports axum.
 //! - [`app`] — the application: every use case both edges offer (efforts, datasets, FE jobs,
-//!   start-up, the offline sweep, the comparison with the paper, verification), on typed inputs,
-//!   with one error type the edges render.
+//!   start-up, the offline sweep, the comparison with the paper, verification, the numbers
+//!   behind the plots), on typed inputs, with one error type the edges render.
 //! - [`jobs`] and [`dataset`], side by side — background jobs, generic: the persistent queue,
 //!   its store, its workers, where a kind is a name and a request a payload it does not
 //!   interpret; and the paper's and FE datasets, the load model, effort queries.

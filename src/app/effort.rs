@@ -101,16 +101,7 @@ impl EffortInput<'_> {
                 mass * STANDARD_GRAVITY_M_S2
             }
         };
-        let selection = MuscleSelection::parse(self.muscle).map_err(|e| {
-            AppError::not_found(
-                "muscle",
-                e.to_string(),
-                MuscleSelection::accepted_names()
-                    .into_iter()
-                    .map(String::from)
-                    .collect(),
-            )
-        })?;
+        let selection = parse_selection(self.muscle)?;
         let query = EffortQuery {
             angle_deg: self.angle_deg,
             load_n,
@@ -125,6 +116,20 @@ impl EffortInput<'_> {
             query,
         })
     }
+}
+
+/// The muscle, group or alias named `name`; an unknown name lists the accepted ones.
+pub fn parse_selection(name: &str) -> Result<MuscleSelection, AppError> {
+    MuscleSelection::parse(name).map_err(|e| {
+        AppError::not_found(
+            "muscle",
+            e.to_string(),
+            MuscleSelection::accepted_names()
+                .into_iter()
+                .map(String::from)
+                .collect(),
+        )
+    })
 }
 
 /// An empty value is never what anyone means (the HTTP edge refuses it while parsing; the

@@ -5,6 +5,7 @@
 //!
 //! - [`effort`] — an effort question: [`effort::EffortInput`] → validated request → answer.
 //! - [`datasets`] — finding a dataset; its fitted coefficients.
+//! - [`plots`] — the numbers behind the plots: effort curves at a load, a muscle's surface.
 //! - [`jobs`] — the FE jobs: requests and their rules, one type per kind, the runner and hooks.
 //! - [`startup`] — the datasets a process starts with; finished sweeps after a restart.
 //! - [`sweep`], [`compare`], [`verify`] — the offline sweep, the comparison with the paper's
@@ -19,6 +20,7 @@ pub mod datasets;
 pub mod effort;
 pub mod error;
 pub mod jobs;
+pub mod plots;
 pub mod startup;
 pub mod sweep;
 pub mod verify;

@@ -2,7 +2,9 @@
 //!
 //! [`router`] builds the whole `Router` (no listener), so tests drive it with `oneshot`;
 //! [`serve::serve`] runs it with its job workers for `main`. Routes and the OpenAPI document come
-//! from one table ([`api_router`]), so the spec cannot drift from what is served. Handlers read
+//! from one table ([`api_router`]), so the spec cannot drift from what is served; the only
+//! routes outside it are the pages for people (`routes::page`: `/`, `/explorer`, their assets),
+//! which are not API operations. [`plot`] draws the plots as SVG. Handlers read
 //! HTTP into the application's inputs and render its answers and errors: the use cases are
 //! `app`'s. Depends on: `app`, `jobs` (the queue it serves), `dataset`, `model` and `muscles`
 //! (the types it shows and documents); never runs FE work on the async runtime.
@@ -11,6 +13,7 @@ pub mod error;
 pub mod json;
 pub mod middleware;
 pub mod params;
+pub mod plot;
 pub mod routes;
 pub mod serve;
 pub mod state;
@@ -45,6 +48,7 @@ own weight is added by the model unless `include_forearm=false`. Errors are RFC 
         (name = "effort", description = "Muscle efforts"),
         (name = "muscles", description = "The muscle catalogue"),
         (name = "datasets", description = "Sweeps and their fits"),
+        (name = "plots", description = "The page's plots as SVG"),
         (name = "jobs", description = "Background FE re-solves"),
         (name = "operations", description = "Health and documents"),
     ),
@@ -56,6 +60,8 @@ struct ApiDoc;
 fn api_router() -> OpenApiRouter<AppState> {
     OpenApiRouter::with_openapi(ApiDoc::openapi())
         .routes(routes!(routes::effort::get_effort))
+        .routes(routes!(routes::plots::get_curves))
+        .routes(routes!(routes::plots::get_surface))
         .routes(routes!(routes::muscles::list_muscles))
         .routes(routes!(routes::datasets::list_datasets))
         .routes(routes!(routes::datasets::get_dataset))
@@ -99,6 +105,7 @@ pub fn router_with(mut state: AppState, policy: &HttpPolicy) -> Router {
         .into();
     telemetry::handle();
     let routed = router
+        .merge(routes::page::router())
         .fallback(not_found)
         .method_not_allowed_fallback(method_not_allowed)
         .with_state(state)

@@ -520,7 +520,7 @@ fn the_domain_layers_point_down_only() {
 }
 
 #[test]
-fn only_http_imports_axum() {
+fn only_http_imports_axum_and_plotters() {
     let c = &*CRATE;
     let others: Vec<String> = top_level(c)
         .into_iter()
@@ -532,6 +532,13 @@ fn only_http_imports_axum() {
     assert!(
         found.is_empty(),
         "axum outside src/http:\n{}",
+        found.join("\n")
+    );
+    // Drawing is the edge's: the application hands it numbers (`app::plots`).
+    let found = words_in(c, &others, &["plotters"]);
+    assert!(
+        found.is_empty(),
+        "plotters outside src/http:\n{}",
         found.join("\n")
     );
 }

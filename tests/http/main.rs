@@ -13,4 +13,6 @@ mod errors;
 mod middleware;
 mod openapi;
 mod openapi_job_bodies;
+mod page;
+mod plots;
 mod routes;

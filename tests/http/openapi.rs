@@ -170,8 +170,9 @@ fn effort_enums_are_the_names_the_code_accepts() {
     assert_eq!(names("method"), methods);
 }
 
-/// Every documented path is served (the reverse holds by construction: routes are only added
-/// through utoipa-axum's `routes!`, which documents them).
+/// Every documented path is served (the reverse holds by construction: API routes are only
+/// added through utoipa-axum's `routes!`, which documents them; the pages for people, `/`,
+/// `/explorer` and `/assets/…`, are not API operations and stay out of the document).
 #[tokio::test]
 async fn every_documented_path_is_routed() {
     let app = common::app();
@@ -183,10 +184,11 @@ async fn every_documented_path_is_routed() {
             } else {
                 path.replace("{id}", "paper")
             };
-            let uri = if uri == "/effort" {
-                "/effort?muscle=all&angle=90&load=10".to_string()
-            } else {
-                uri
+            let uri = match uri.as_str() {
+                "/effort" => "/effort?muscle=all&angle=90&load=10".to_string(),
+                "/plots/curves.svg" => "/plots/curves.svg?load=10".to_string(),
+                "/plots/surface.svg" => "/plots/surface.svg?muscle=BRD".to_string(),
+                _ => uri,
             };
             let request = axum::http::Request::builder()
                 .method(method.to_uppercase().as_str())

@@ -74,48 +74,62 @@ pub struct EffortQueryParams;
 
 impl PartialSchema for EffortQueryParams {
     fn schema() -> RefOr<Schema> {
-        let [lo, hi] = BUILT_IN_ANGLE_RANGE_DEG;
-        let required = |name: &str| {
-            ObjectBuilder::new()
-                .schema_type(SchemaType::AnyValue)
-                .required(name)
-        };
-        let exactly_one_load = OneOfBuilder::new()
-            .description(Some("Exactly one of `load` and `mass_kg`."))
-            .item(required("load"))
-            .item(required("mass_kg"));
-        let extrapolating = required("extrapolate").property(
-            "extrapolate",
-            ObjectBuilder::new()
-                .schema_type(Type::Boolean)
-                .enum_values(Some([true])),
-        );
-        let in_dataset_range = ObjectBuilder::new()
-            .schema_type(SchemaType::AnyValue)
-            .property(
-                "angle",
-                ObjectBuilder::new()
-                    .schema_type(Type::Number)
-                    .minimum(Some(lo))
-                    .maximum(Some(hi)),
-            );
-        let angle_rule = AnyOfBuilder::new()
-            .description(Some(format!(
-                "Without `extrapolate=true`, `angle` lies in the dataset's range: {lo}–{hi}° for the \
-built-in datasets (`paper`, and `fe` when loaded); another dataset's range is its \
-`angle_range_deg` in `/datasets/{{id}}`, outside which the answer is 422."
-            )))
-            .item(extrapolating)
-            .item(in_dataset_range);
         AllOfBuilder::new()
             .description(Some(
                 "The query string of `/effort`: one parameter per property.",
             ))
             .item(EffortQueryFields::schema())
-            .item(exactly_one_load)
-            .item(angle_rule)
+            .item(exactly_one_load())
+            .item(angle_rule())
             .into()
     }
+}
+
+/// The rule "exactly one of `load` and `mass_kg`", as a schema (also the curves plot's).
+pub fn exactly_one_load() -> RefOr<Schema> {
+    let required = |name: &str| {
+        ObjectBuilder::new()
+            .schema_type(SchemaType::AnyValue)
+            .required(name)
+    };
+    OneOfBuilder::new()
+        .description(Some("Exactly one of `load` and `mass_kg`."))
+        .item(required("load"))
+        .item(required("mass_kg"))
+        .into()
+}
+
+/// The rule "`angle`, when given, lies in the dataset's range unless `extrapolate=true`", as a
+/// schema (also the curves plot's).
+pub fn angle_rule() -> RefOr<Schema> {
+    let [lo, hi] = BUILT_IN_ANGLE_RANGE_DEG;
+    let extrapolating = ObjectBuilder::new()
+        .schema_type(SchemaType::AnyValue)
+        .required("extrapolate")
+        .property(
+            "extrapolate",
+            ObjectBuilder::new()
+                .schema_type(Type::Boolean)
+                .enum_values(Some([true])),
+        );
+    let in_dataset_range = ObjectBuilder::new()
+        .schema_type(SchemaType::AnyValue)
+        .property(
+            "angle",
+            ObjectBuilder::new()
+                .schema_type(Type::Number)
+                .minimum(Some(lo))
+                .maximum(Some(hi)),
+        );
+    AnyOfBuilder::new()
+        .description(Some(format!(
+            "Without `extrapolate=true`, `angle` lies in the dataset's range: {lo}–{hi}° for the \
+built-in datasets (`paper`, and `fe` when loaded); another dataset's range is its \
+`angle_range_deg` in `/datasets/{{id}}`, outside which the answer is 422."
+        )))
+        .item(extrapolating)
+        .item(in_dataset_range)
+        .into()
 }
 
 impl ToSchema for EffortQueryParams {

@@ -8,3 +8,5 @@ pub mod health;
 pub mod job_bodies;
 pub mod jobs;
 pub mod muscles;
+pub mod page;
+pub mod plots;

@@ -1,0 +1,202 @@
+//! `GET /plots/curves.svg` and `GET /plots/surface.svg`: the plots of the page as routes of
+//! their own, for a report or a notebook to embed. The handlers read the query string (400 for
+//! malformed text, as `/effort` does), leave the rules and the numbers to `app::plots` and
+//! draw with `http::plot`; the rest of this file documents the parameters.
+
+use std::borrow::Cow;
+
+use axum::extract::State;
+use axum::http::{header, HeaderValue, Uri};
+use axum::response::{IntoResponse, Response};
+use utoipa::openapi::schema::{AllOfBuilder, ObjectBuilder, Schema, Type};
+use utoipa::openapi::RefOr;
+use utoipa::{PartialSchema, ToSchema};
+
+use crate::app::effort::parse_method;
+use crate::app::plots::{curves, single_muscle_names, surface, CurvesInput, SurfaceInput};
+use crate::dataset::Method;
+use crate::http::error::{ApiError, Problem};
+use crate::http::params::QueryParams;
+use crate::http::plot::{curves_svg, surface_svg};
+use crate::http::routes::effort::{angle_rule, exactly_one_load, MuscleName, EFFORT_PARAMETERS};
+use crate::http::state::AppState;
+
+/// Media type of the plots.
+pub const SVG: &str = "image/svg+xml";
+
+/// The parameters of `/plots/curves.svg`: `/effort`'s, with `muscle` (default `all`) and
+/// `angle` optional.
+//
+// Documentation only, like `EffortQueryFields`; parsing is `parse_curves_query`.
+#[derive(Debug, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[allow(dead_code)]
+pub struct CurvesQueryFields {
+    /// The muscles drawn: a muscle, an alias or a group; default `all`.
+    #[serde(default)]
+    muscle: MuscleName,
+    /// Marks the answer at this aperture angle (deg) on every curve; the same rules as
+    /// `/effort`'s `angle`.
+    #[schema(minimum = 0.0, maximum = 180.0, example = 119.0)]
+    #[serde(default)]
+    angle: f64,
+    /// External vertical wrist load in N; exactly one of `load` and `mass_kg`.
+    #[schema(minimum = 0.0, maximum = 10000.0, example = 150.0)]
+    #[serde(default)]
+    load: f64,
+    /// The load as a mass in kg held at the wrist (g = 9.81 m/s²).
+    #[schema(minimum = 0.0, maximum = 1000.0)]
+    #[serde(default)]
+    mass_kg: f64,
+    /// Dataset id (see `/datasets`); default: the best one loaded.
+    #[schema(min_length = 1, example = "paper")]
+    #[serde(default)]
+    dataset: String,
+    /// `curve` (Eq. 4, Eq. 8) or `surface` (Eq. 12 at this load).
+    #[schema(default = "curve")]
+    #[serde(default)]
+    method: Method,
+    /// Add the forearm's own weight (Eq. 10–11); `false`: `load` already is W.
+    #[schema(default = true)]
+    #[serde(default)]
+    include_forearm: bool,
+    /// Allow a marked `angle` outside the dataset's range (the curves are widened to it).
+    #[schema(default = false)]
+    #[serde(default)]
+    extrapolate: bool,
+}
+
+/// The query string of `/plots/curves.svg`: its fields and `/effort`'s two rules.
+pub struct CurvesQueryParams;
+
+impl PartialSchema for CurvesQueryParams {
+    fn schema() -> RefOr<Schema> {
+        AllOfBuilder::new()
+            .description(Some(
+                "The query string of `/plots/curves.svg`: one parameter per property.",
+            ))
+            .item(CurvesQueryFields::schema())
+            .item(exactly_one_load())
+            .item(angle_rule())
+            .into()
+    }
+}
+
+impl ToSchema for CurvesQueryParams {
+    fn name() -> Cow<'static, str> {
+        Cow::Borrowed("CurvesQueryParams")
+    }
+
+    fn schemas(schemas: &mut Vec<(String, RefOr<Schema>)>) {
+        CurvesQueryFields::schemas(schemas);
+    }
+}
+
+/// The parameters of `/plots/surface.svg`.
+#[derive(Debug, ToSchema)]
+#[serde(deny_unknown_fields)]
+#[allow(dead_code)]
+pub struct SurfaceQueryParams {
+    muscle: SingleMuscleName,
+    /// Dataset id (see `/datasets`); default: the best one loaded.
+    #[schema(min_length = 1, example = "paper")]
+    #[serde(default)]
+    dataset: String,
+}
+
+/// The parameter names [`SurfaceQueryParams`] documents.
+pub const SURFACE_PARAMETERS: [&str; 2] = ["muscle", "dataset"];
+
+/// One muscle's id or alias (no group: a surface is one muscle's).
+#[derive(Debug)]
+pub struct SingleMuscleName;
+
+impl PartialSchema for SingleMuscleName {
+    fn schema() -> RefOr<Schema> {
+        ObjectBuilder::new()
+            .schema_type(Type::String)
+            .description(Some("A muscle's id or alias (not a group)."))
+            .enum_values(Some(single_muscle_names()))
+            .into()
+    }
+}
+
+impl ToSchema for SingleMuscleName {
+    fn name() -> Cow<'static, str> {
+        Cow::Borrowed("SingleMuscleName")
+    }
+}
+
+/// Effort curves of every muscle at one load
+///
+/// Each selected muscle's required force against the aperture angle at this load: the fitted
+/// curve, its 95% band and the sweep's points; with `angle`, the `/effort` answer there marked.
+/// Bad parameters get the same problems as `/effort`.
+#[utoipa::path(
+    get,
+    path = "/plots/curves.svg",
+    tag = "plots",
+    params(("query" = CurvesQueryParams, Query, style = Form, explode,
+        description = "The query parameters (`load=…&dataset=…`), as the properties of `CurvesQueryParams`.")),
+    responses(
+        (status = 200, description = "The plot (SVG)", body = String, content_type = "image/svg+xml"),
+        (status = 400, description = "A parameter is missing, repeated, unknown or malformed", body = Problem, content_type = "application/problem+json"),
+        (status = 404, description = "Unknown muscle or dataset, or a muscle the dataset has no data for", body = Problem, content_type = "application/problem+json"),
+        (status = 422, description = "Angle outside the dataset's range (without extrapolate), or a load out of range", body = Problem, content_type = "application/problem+json"),
+        (status = 503, description = "No dataset loaded yet", body = Problem, content_type = "application/problem+json"),
+    )
+)]
+pub async fn get_curves(State(state): State<AppState>, uri: Uri) -> Result<Response, ApiError> {
+    let params = QueryParams::parse(uri.query(), &EFFORT_PARAMETERS)?;
+    let method = match params.text("method")? {
+        Some(name) => parse_method(name)?,
+        None => Method::default(),
+    };
+    let input = CurvesInput {
+        muscle: params.text("muscle")?,
+        angle_deg: params.number("angle")?,
+        load_n: params.number("load")?,
+        mass_kg: params.number("mass_kg")?,
+        dataset: params.text("dataset")?,
+        method,
+        include_forearm: params.boolean("include_forearm")?.unwrap_or(true),
+        extrapolate: params.boolean("extrapolate")?.unwrap_or(false),
+    };
+    let data = curves(&state.registry, &input)?;
+    Ok(svg_response(curves_svg(&data).map_err(ApiError::internal)?))
+}
+
+/// A muscle's Eq. 12 surface over angle × load
+///
+/// The heat map of the force one muscle needs over aperture angle × equivalent wrist load W
+/// (forearm included), with the contour where it reaches the muscle's Fmax.
+#[utoipa::path(
+    get,
+    path = "/plots/surface.svg",
+    tag = "plots",
+    params(("query" = SurfaceQueryParams, Query, style = Form, explode,
+        description = "The query parameters (`muscle=…&dataset=…`).")),
+    responses(
+        (status = 200, description = "The plot (SVG)", body = String, content_type = "image/svg+xml"),
+        (status = 400, description = "A parameter is missing, repeated, unknown or malformed, or a group named", body = Problem, content_type = "application/problem+json"),
+        (status = 404, description = "Unknown muscle or dataset, or a muscle the dataset has no data for", body = Problem, content_type = "application/problem+json"),
+        (status = 503, description = "No dataset loaded yet", body = Problem, content_type = "application/problem+json"),
+    )
+)]
+pub async fn get_surface(State(state): State<AppState>, uri: Uri) -> Result<Response, ApiError> {
+    let params = QueryParams::parse(uri.query(), &SURFACE_PARAMETERS)?;
+    let input = SurfaceInput {
+        muscle: params.required_text("muscle")?,
+        dataset: params.text("dataset")?,
+    };
+    let data = surface(&state.registry, &input)?;
+    Ok(svg_response(surface_svg(&data).map_err(ApiError::internal)?))
+}
+
+fn svg_response(svg: String) -> Response {
+    let mut response = svg.into_response();
+    response
+        .headers_mut()
+        .insert(header::CONTENT_TYPE, HeaderValue::from_static(SVG));
+    response
+}
