@@ -20,6 +20,8 @@ pub mod state;
 pub mod telemetry;
 pub mod timeout;
 
+use std::sync::Arc;
+
 use axum::extract::Request;
 use axum::http::StatusCode;
 use axum::response::Response;
@@ -103,6 +105,8 @@ pub fn router_with(mut state: AppState, policy: &HttpPolicy) -> Router {
         .to_yaml()
         .expect("the OpenAPI document serialises to YAML")
         .into();
+    state.openapi_json =
+        Arc::new(serde_json::to_value(&api).expect("the OpenAPI document serialises to JSON"));
     telemetry::handle();
     let routed = router
         .merge(routes::page::router())

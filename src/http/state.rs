@@ -1,5 +1,5 @@
 //! What every handler shares: the dataset registry, readiness, the job queue with its limits,
-//! and the rendered OpenAPI text.
+//! and the rendered OpenAPI document (YAML to serve, JSON for the explorer).
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -18,6 +18,8 @@ pub struct AppState {
     pub ready: Arc<AtomicBool>,
     /// Filled by [`super::router`] from the same route table that serves the requests.
     pub(crate) openapi_yaml: Arc<str>,
+    /// The same document as JSON, which the API explorer lists.
+    pub(crate) openapi_json: Arc<serde_json::Value>,
     /// The background job queue (absent in a service built without one).
     pub jobs: Option<JobsState>,
 }
@@ -35,6 +37,7 @@ impl AppState {
             registry,
             ready: Arc::new(AtomicBool::new(false)),
             openapi_yaml: Arc::from(""),
+            openapi_json: Arc::new(serde_json::Value::Null),
             jobs: None,
         }
     }

@@ -1,14 +1,13 @@
 //! The page in a real browser: headless Chromium, driven through chromedriver's WebDriver API
 //! (plain HTTP, with reqwest), against a real `elbow-effort serve`. The form is filled and
 //! submitted as a person would, the answer shown is checked against the API's, the screenshot
-//! is checked not blank, the safe-angle form is asked, a solve job runs from the jobs panel and
-//! its forces table is checked against its result, and the explorer shows `/effort` and sends
-//! it.
+//! is checked not blank, a solve job runs from the jobs panel and its forces table is checked
+//! against its result, and the explorer shows `/effort` and sends it.
 //!
-//! Without Chromium and chromedriver (Debian's `chromium`, `chromium-driver`) the test says so
-//! and passes, except with `ELBOW_EFFORT_REQUIRE_BROWSER=1` (as `.ci/run` sets it), where a
-//! missing browser fails it. With `ELBOW_EFFORT_SCREENSHOT_DIR` set, the screenshots are also
-//! written there (how `docs/page*.png` are made).
+//! Chromium and chromedriver (Debian's `chromium`, `chromium-driver`; `.ci/run` installs them)
+//! must be installed: without them the test fails rather than passing unrun. With
+//! `ELBOW_EFFORT_SCREENSHOT_DIR` set, the screenshots are also written there (how
+//! `docs/page*.png` are made).
 
 use std::io::Cursor;
 use std::net::TcpListener;
@@ -21,7 +20,6 @@ use serde_json::{json, Value};
 
 use crate::common::server::Server;
 
-const REQUIRE_BROWSER: &str = "ELBOW_EFFORT_REQUIRE_BROWSER";
 const SCREENSHOT_DIR: &str = "ELBOW_EFFORT_SCREENSHOT_DIR";
 /// WebDriver's key of an element reference in its answers.
 const ELEMENT: &str = "element-6066-11e4-a52e-4f735466cecf";
@@ -275,15 +273,12 @@ fn keep_screenshot(name: &str, png: &[u8]) {
 async fn the_page_works_in_a_real_browser() {
     let chromedriver = program(&["chromedriver"]);
     let chromium = program(&["/usr/lib/chromium/chromium", "chromium", "chromium-browser"]);
+    // A missing browser fails the test: it never passes without having run.
     let (Some(chromedriver), Some(chromium)) = (chromedriver, chromium) else {
-        let required = std::env::var(REQUIRE_BROWSER).is_ok_and(|v| v == "1");
-        assert!(
-            !required,
-            "{REQUIRE_BROWSER}=1 but chromium or chromedriver is not installed \
-(Debian: apt-get install chromium chromium-driver)"
+        panic!(
+            "the page's browser test needs chromium and chromedriver \
+(Debian: apt-get install chromium chromium-driver, as .ci/run does)"
         );
-        eprintln!("no chromium/chromedriver: the browser test did not run (set {REQUIRE_BROWSER}=1 to require it)");
-        return;
     };
     let data_dir = tempfile::tempdir().unwrap();
     let profile = tempfile::tempdir().unwrap();
@@ -297,10 +292,10 @@ async fn the_page_works_in_a_real_browser() {
     driver
         .wait_for("#effort-form", Duration::from_secs(30))
         .await;
-    driver.click("#muscle option[value='flexors']").await;
-    driver.type_into("#angle", "119").await;
-    driver.type_into("#load", "235").await;
-    driver.click("#dataset option[value='paper']").await;
+    driver.click("#effort-muscle option[value='flexors']").await;
+    driver.type_into("#effort-angle", "119").await;
+    driver.type_into("#effort-load", "235").await;
+    driver.click("#effort-dataset option[value='paper']").await;
     driver.click("#effort-form button[type='submit']").await;
     let shown = driver
         .wait_for("strong.effort", Duration::from_secs(30))
@@ -339,26 +334,9 @@ async fn the_page_works_in_a_real_browser() {
     assert!(colours > 50, "the screenshot has {colours} colours: blank?");
     keep_screenshot("page.png", &png);
 
-    // Safe angles: answered in words, or "not available" on a server without /limits.
-    driver.click("#limits-form button[type='submit']").await;
-    driver
-        .wait_until(
-            "const t = document.getElementById('limits-answer').textContent; \
-             return t.length > 0 && t !== 'Asking…'",
-            Duration::from_secs(30),
-        )
-        .await;
-    let limits_text = driver.text(&driver.elements("#limits-answer").await[0]).await;
-    let limits = client.get(server.url("/limits")).send().await.unwrap();
-    let no_route = limits.status() == 404
-        && limits.json::<Value>().await.unwrap()["parameter"].is_null();
-    if no_route {
-        assert_eq!(limits_text, "Not available on this server.");
-    } else {
-        assert!(limits_text.contains("limit"), "{limits_text}");
-    }
-
-    // The jobs panel: one solve, followed to its forces table.
+    // The jobs panel: one solve on a coarse mesh (h = 8 mm, as the jobs tests use, so it is
+    // quick), followed to its forces table.
+    driver.type_into("#job-h", "8").await;
     driver.click("#job-form button[type='submit']").await;
     driver
         .wait_for("#job-result table", Duration::from_secs(300))

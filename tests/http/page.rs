@@ -28,13 +28,20 @@ async fn the_page_loads_with_its_form_plots_and_assets() {
     assert_eq!(page.status, 200);
     assert_eq!(page.content_type, "text/html; charset=utf-8");
     let html = page.text();
-    assert!(html.contains("<form id=\"effort-form\" method=\"get\" action=\"/\""));
+    assert!(html.contains("<form id=\"effort-form\" class=\"ask grid\" method=\"get\" action=\"/\">"));
     for field in ["muscle", "angle", "load", "dataset", "method", "include_forearm"] {
+        let control = format!("effort-{field}");
         assert!(
-            html.contains(&format!("<label for=\"{field}\">")),
+            html.contains(&format!("<label for=\"{control}\">")),
             "{field} has a label"
         );
+        assert!(
+            html.contains(&format!("id=\"{control}\" name=\"{field}\"")),
+            "{field}'s control is the one labelled, named as /effort's parameter"
+        );
     }
+    // No sharing selector: the service has no `sharing` parameter.
+    assert!(!html.contains("name=\"sharing\""));
     assert!(html.contains("href=\"/explorer\""), "the explorer is linked");
     let images = image_sources(&html);
     assert_eq!(images.len(), 2, "{images:?}");
@@ -59,9 +66,12 @@ async fn the_page_loads_with_its_form_plots_and_assets() {
 async fn the_form_is_answered_without_script_as_effort_answers() {
     let app = common::app();
     let query = "muscle=flexors&angle=119&load=235&dataset=paper&method=curve&include_forearm=true";
-    let page = common::get(&app, &format!("/?{query}")).await;
+    // As the form sends it (with `op`), and as a hand-typed link without it.
+    let page = common::get(&app, &format!("/?op=effort&{query}")).await;
     assert_eq!(page.status, 200);
     let html = page.text();
+    let without_op = common::get(&app, &format!("/?{query}")).await.text();
+    assert_eq!(efforts_shown(&without_op), efforts_shown(&html));
     let api = common::get(&app, &format!("/effort?{query}")).await.json();
     let expected: Vec<String> = api["results"]
         .as_array()
@@ -77,8 +87,27 @@ async fn the_form_is_answered_without_script_as_effort_answers() {
         .unwrap();
     assert!(curves.contains("angle=119"), "{curves}");
     assert!(curves.contains("muscle=flexors"), "{curves}");
-    // The form keeps what was asked.
+    // The form keeps what was asked, and the answer says how it was obtained.
     assert!(html.contains("<option value=\"flexors\" selected>"));
+    assert!(html.contains("From dataset paper, method curve."));
+    // The surface shown is of the group's first muscle answered.
+    let first = api["results"][0]["muscle"].as_str().unwrap();
+    let surface = image_sources(&html)
+        .into_iter()
+        .find(|s| s.starts_with("/plots/surface.svg"))
+        .unwrap();
+    assert_eq!(surface, format!("/plots/surface.svg?muscle={first}&dataset=paper"));
+}
+
+#[tokio::test]
+async fn an_unknown_form_is_a_404_naming_the_forms() {
+    let app = common::app();
+    let page = common::get(&app, "/?op=nope&muscle=all&angle=90&load=10").await;
+    assert_eq!(page.status, 404);
+    let html = page.text();
+    assert!(html.contains("role=\"alert\""));
+    assert!(html.contains("the page has no form &#39;nope&#39;"), "{html}");
+    assert!(efforts_shown(&html).is_empty());
 }
 
 #[tokio::test]

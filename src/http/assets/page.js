@@ -1,96 +1,42 @@
-// elbow-effort's page: what script adds to a page that works without it. The plots follow the
-// form as it changes; the /limits and /capacity forms answer in place (or say the server has no
-// such route); the jobs panel submits a job, follows it and opens its result.
+// elbow-effort's page: what script adds to a page that works without it. The plots follow a
+// form as it changes; the jobs panel submits a job, follows its progress and opens its result.
 "use strict";
 
 (function () {
   const $ = (id) => document.getElementById(id);
   const fmt = (x, digits = 1) => Number(x).toFixed(digits);
 
-  // --- plots follow the effort form -------------------------------------------------------
-  const form = $("effort-form");
+  // --- plots follow the form being filled in ---------------------------------------------
+  // The curves plot at the form's dataset, load, method and forearm choice, of its muscles; the
+  // surface of its muscle when it names one (a group keeps the surface shown).
   const curves = $("curves-plot");
   const surface = $("surface-plot");
-  const singleMuscles = new Set(
-    Array.from(document.querySelectorAll("#muscle option"))
-      .map((o) => o.value)
-      .filter((v) => !["all", "flexors", "extensors"].includes(v))
-  );
-  function refreshPlots() {
-    const data = new FormData(form);
+  const PLOT_FIELDS = ["dataset", "load", "method", "include_forearm", "muscle"];
+  const GROUPS = ["all", "flexors", "extensors"];
+  function refreshPlots(form) {
     const params = new URLSearchParams();
-    for (const name of ["dataset", "load", "method", "include_forearm", "muscle"]) {
-      params.set(name, data.get(name));
+    for (const name of PLOT_FIELDS) {
+      const field = form.elements[name];
+      if (field && field.value !== "") params.set(name, field.value);
     }
-    if (form.load.checkValidity()) {
+    const load = form.elements.load;
+    if (!load || load.checkValidity()) {
       curves.src = "/plots/curves.svg?" + params.toString();
     }
-    const muscle = data.get("muscle");
-    if (singleMuscles.has(muscle)) {
-      surface.src =
-        "/plots/surface.svg?" + new URLSearchParams({ muscle, dataset: data.get("dataset") });
+    const muscle = params.get("muscle");
+    if (muscle && !GROUPS.includes(muscle)) {
+      const of = new URLSearchParams({ muscle });
+      if (params.has("dataset")) of.set("dataset", params.get("dataset"));
+      surface.src = "/plots/surface.svg?" + of.toString();
     }
   }
-  if (form && curves && surface) {
-    for (const name of ["dataset", "load", "method", "include_forearm", "muscle"]) {
-      form.elements[name].addEventListener("change", refreshPlots);
-    }
-  }
-
-  // --- /limits and /capacity --------------------------------------------------------------
-  // A 404 without a parameter is the server's "no route": this server has no such operation.
-  async function ask(url) {
-    const response = await fetch(url, { headers: { accept: "application/json" } });
-    const body = await response.json().catch(() => ({}));
-    return { response, body };
-  }
-  function notAvailable(response, body) {
-    return response.status === 404 && !body.parameter;
-  }
-  function intervals(list) {
-    if (!list || list.length === 0) return "nowhere";
-    return list.map(([lo, hi]) => `${fmt(lo)}–${fmt(hi)}°`).join(", ");
-  }
-  function limitsInWords(a) {
-    return (
-      `Within the limit of ${fmt(a.limit_n)} N over ${intervals(a.within_deg)}; ` +
-      `exceeded over ${intervals(a.exceeded_deg)} ` +
-      `(angles ${fmt(a.angle_range_deg[0])}–${fmt(a.angle_range_deg[1])}°).`
-    );
-  }
-  function capacityInWords(a) {
-    if (a.feasible === false) {
-      return a.reason || a.detail || a.message || "Even no load at all exceeds the limit.";
-    }
-    const limiting = a.limiting_muscle ? `, limited by ${a.limiting_muscle.replace(/_/g, " ")}` : "";
-    return (
-      `At ${fmt(a.angle_deg)}°, at most ${fmt(a.max_load_n)} N at the wrist ` +
-      `(${fmt(a.max_mass_kg, 2)} kg) for a limit of ${fmt(a.limit_n)} N${limiting}.`
-    );
-  }
-  for (const id of ["limits-form", "capacity-form"]) {
-    const f = $(id);
-    if (!f) continue;
-    f.addEventListener("submit", async (event) => {
-      event.preventDefault();
-      const out = f.querySelector("output");
-      const params = new URLSearchParams(new FormData(f));
-      out.textContent = "Asking…";
-      try {
-        const { response, body } = await ask(f.getAttribute("action") + "?" + params);
-        if (notAvailable(response, body)) {
-          out.textContent = "Not available on this server.";
-        } else if (!response.ok) {
-          out.textContent = `${body.title || response.status}: ${body.detail || ""}`;
-        } else {
-          const words = f.dataset.kind === "limits" ? limitsInWords : capacityInWords;
-          const answers = body.by_muscle ? [body, ...body.by_muscle] : [body];
-          out.textContent = answers.map(words).join(" ");
-        }
-      } catch (err) {
-        out.textContent = "The request failed: " + err;
+  if (curves && surface) {
+    for (const form of document.querySelectorAll("form.ask")) {
+      for (const name of PLOT_FIELDS) {
+        const field = form.elements[name];
+        if (field) field.addEventListener("change", () => refreshPlots(form));
       }
-    });
+    }
   }
 
   // --- jobs panel -------------------------------------------------------------------------
@@ -113,20 +59,27 @@
       if (Object.keys(model).length) body.model = model;
       jobResult.textContent = "";
       jobStatus.textContent = "Submitting…";
-      const response = await fetch("/" + kind, {
-        method: "POST",
-        headers: { "content-type": "application/json" },
-        body: JSON.stringify(body),
-      });
-      const job = await response.json().catch(() => ({}));
-      if (!response.ok) {
-        jobStatus.textContent = `${job.title || response.status}: ${job.detail || ""}`;
-        return;
+      try {
+        const response = await fetch("/" + kind, {
+          method: "POST",
+          headers: { "content-type": "application/json" },
+          body: JSON.stringify(body),
+        });
+        const job = await response.json().catch(() => ({}));
+        if (!response.ok) {
+          jobStatus.textContent = `${job.title || response.status}: ${job.detail || ""}`;
+          return;
+        }
+        await follow(job.id);
+      } catch (err) {
+        jobStatus.textContent = "The request failed: " + err;
       }
-      follow(job.id);
     });
   }
+  const jobProgress = $("job-progress");
   function showJob(job) {
+    jobProgress.hidden = false;
+    jobProgress.value = job.progress;
     const stage = job.stage ? `, ${job.stage}` : "";
     jobStatus.textContent =
       `Job ${job.id} (${job.kind}): ${job.state}, ${Math.round(100 * job.progress)}%${stage}` +
