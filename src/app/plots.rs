@@ -79,10 +79,7 @@ pub struct Curves {
 }
 
 /// The muscles of `input`, their curves, and the answer at the marked angle.
-pub fn curves(
-    registry: &DatasetRegistry,
-    input: &CurvesInput<'_>,
-) -> Result<Curves, AppError> {
+pub fn curves(registry: &DatasetRegistry, input: &CurvesInput<'_>) -> Result<Curves, AppError> {
     // Without an angle, the effort rules are checked at a physical angle that marks nothing.
     let probe_angle = input.angle_deg.unwrap_or(90.0);
     let request = EffortInput {
@@ -202,10 +199,7 @@ pub struct Surface {
 }
 
 /// The surface of `input`'s muscle on a grid, and its Fmax contour.
-pub fn surface(
-    registry: &DatasetRegistry,
-    input: &SurfaceInput<'_>,
-) -> Result<Surface, AppError> {
+pub fn surface(registry: &DatasetRegistry, input: &SurfaceInput<'_>) -> Result<Surface, AppError> {
     let muscle = single_muscle(input.muscle)?;
     if let Some(id) = input.dataset {
         if id.is_empty() {

@@ -167,11 +167,15 @@ async fn problem_for_bare_errors(request: Request, next: Next) -> Response {
             );
         }
     }
-    let is_problem = response
+    // A problem, or the page for people stating its problem in words, keeps its body.
+    let has_own_body = response
         .headers()
         .get(header::CONTENT_TYPE)
-        .is_some_and(|v| v.as_bytes().starts_with(PROBLEM_JSON.as_bytes()));
-    if !(status.is_client_error() || status.is_server_error()) || is_problem {
+        .is_some_and(|v| {
+            let v = v.as_bytes();
+            v.starts_with(PROBLEM_JSON.as_bytes()) || v.starts_with(b"text/html")
+        });
+    if !(status.is_client_error() || status.is_server_error()) || has_own_body {
         return response;
     }
     let detail = match status {

@@ -90,7 +90,13 @@ pub fn curves_svg(curves: &Curves) -> Result<String, PlotError> {
                 .samples
                 .iter()
                 .map(|s| (s.angle_deg, s.band_n[1]))
-                .chain(curve.samples.iter().rev().map(|s| (s.angle_deg, s.band_n[0])))
+                .chain(
+                    curve
+                        .samples
+                        .iter()
+                        .rev()
+                        .map(|s| (s.angle_deg, s.band_n[0])),
+                )
                 .collect();
             chart
                 .draw_series(std::iter::once(Polygon::new(band, colour.mix(0.18))))
@@ -341,7 +347,11 @@ fn heat_colour(t: f64) -> RGBColor {
         (0.75, [94.0, 201.0, 98.0]),
         (1.0, [253.0, 231.0, 37.0]),
     ];
-    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 };
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     let k = STOPS
         .windows(2)
         .position(|w| t <= w[1].0)

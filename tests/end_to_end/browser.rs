@@ -257,9 +257,8 @@ fn distinct_colours(png_bytes: &[u8]) -> usize {
     let mut pixels = vec![0; reader.output_buffer_size()];
     let frame = reader.next_frame(&mut pixels).expect("a PNG frame");
     let channels = frame.color_type.samples();
-    let colours: std::collections::BTreeSet<&[u8]> = pixels[..frame.buffer_size()]
-        .chunks(channels)
-        .collect();
+    let colours: std::collections::BTreeSet<&[u8]> =
+        pixels[..frame.buffer_size()].chunks(channels).collect();
     colours.len()
 }
 
@@ -359,7 +358,10 @@ async fn the_page_works_in_a_real_browser() {
     let rows = result["rows"].as_array().unwrap();
     assert_eq!(cells.len(), 4 * rows.len());
     for (row, chunk) in rows.iter().zip(cells.chunks(4)) {
-        assert_eq!(driver.text(&chunk[0]).await, row["muscle"].as_str().unwrap());
+        assert_eq!(
+            driver.text(&chunk[0]).await,
+            row["muscle"].as_str().unwrap()
+        );
         let force = format!("{:.1}", row["force_n"].as_f64().unwrap());
         assert_eq!(driver.text(&chunk[3]).await, force);
     }
@@ -370,7 +372,9 @@ async fn the_page_works_in_a_real_browser() {
 
     if std::env::var_os(SCREENSHOT_DIR).is_some() {
         driver.resize(420, 1400).await;
-        driver.goto(&server.url("/?muscle=long_biceps&angle=119&load=235&dataset=paper")).await;
+        driver
+            .goto(&server.url("/?muscle=long_biceps&angle=119&load=235&dataset=paper"))
+            .await;
         driver
             .wait_until(
                 "return Array.from(document.images).every(i => i.complete && i.naturalWidth > 0)",
@@ -389,7 +393,10 @@ async fn the_page_works_in_a_real_browser() {
     let heading = driver.text(&operation[0]).await;
     assert!(heading.contains("GET /effort"), "{heading}");
     driver
-        .type_into("#op-get-effort-query", "muscle=long_biceps&angle=119&load=235&dataset=paper")
+        .type_into(
+            "#op-get-effort-query",
+            "muscle=long_biceps&angle=119&load=235&dataset=paper",
+        )
         .await;
     driver.click("#op-get-effort form button").await;
     driver

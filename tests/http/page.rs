@@ -28,8 +28,17 @@ async fn the_page_loads_with_its_form_plots_and_assets() {
     assert_eq!(page.status, 200);
     assert_eq!(page.content_type, "text/html; charset=utf-8");
     let html = page.text();
-    assert!(html.contains("<form id=\"effort-form\" class=\"ask grid\" method=\"get\" action=\"/\">"));
-    for field in ["muscle", "angle", "load", "dataset", "method", "include_forearm"] {
+    assert!(
+        html.contains("<form id=\"effort-form\" class=\"ask grid\" method=\"get\" action=\"/\">")
+    );
+    for field in [
+        "muscle",
+        "angle",
+        "load",
+        "dataset",
+        "method",
+        "include_forearm",
+    ] {
         let control = format!("effort-{field}");
         assert!(
             html.contains(&format!("<label for=\"{control}\">")),
@@ -42,7 +51,10 @@ async fn the_page_loads_with_its_form_plots_and_assets() {
     }
     // No sharing selector: the service has no `sharing` parameter.
     assert!(!html.contains("name=\"sharing\""));
-    assert!(html.contains("href=\"/explorer\""), "the explorer is linked");
+    assert!(
+        html.contains("href=\"/explorer\""),
+        "the explorer is linked"
+    );
     let images = image_sources(&html);
     assert_eq!(images.len(), 2, "{images:?}");
     for src in images {
@@ -96,7 +108,10 @@ async fn the_form_is_answered_without_script_as_effort_answers() {
         .into_iter()
         .find(|s| s.starts_with("/plots/surface.svg"))
         .unwrap();
-    assert_eq!(surface, format!("/plots/surface.svg?muscle={first}&dataset=paper"));
+    assert_eq!(
+        surface,
+        format!("/plots/surface.svg?muscle={first}&dataset=paper")
+    );
 }
 
 #[tokio::test]
@@ -106,7 +121,10 @@ async fn an_unknown_form_is_a_404_naming_the_forms() {
     assert_eq!(page.status, 404);
     let html = page.text();
     assert!(html.contains("role=\"alert\""));
-    assert!(html.contains("the page has no form &#39;nope&#39;"), "{html}");
+    assert!(
+        html.contains("the page has no form &#39;nope&#39;"),
+        "{html}"
+    );
     assert!(efforts_shown(&html).is_empty());
 }
 
@@ -114,7 +132,11 @@ async fn an_unknown_form_is_a_404_naming_the_forms() {
 async fn a_bad_question_is_answered_with_the_problem_in_words() {
     let app = common::app();
     let page = common::get(&app, "/?muscle=long_biceps&angle=20&load=100&dataset=paper").await;
-    let api = common::get(&app, "/effort?muscle=long_biceps&angle=20&load=100&dataset=paper").await;
+    let api = common::get(
+        &app,
+        "/effort?muscle=long_biceps&angle=20&load=100&dataset=paper",
+    )
+    .await;
     assert_eq!(page.status, api.status);
     let detail = api.json()["detail"].as_str().unwrap().to_string();
     let html = page.text();

@@ -29,7 +29,13 @@ fn texts(doc: &roxmltree::Document<'_>) -> Vec<String> {
 fn long_polylines(doc: &roxmltree::Document<'_>, points: usize) -> Vec<String> {
     doc.descendants()
         .filter(|n| n.has_tag_name("polyline"))
-        .filter(|n| n.attribute("points").unwrap_or("").split_whitespace().count() >= points)
+        .filter(|n| {
+            n.attribute("points")
+                .unwrap_or("")
+                .split_whitespace()
+                .count()
+                >= points
+        })
         .map(|n| n.attribute("stroke").unwrap_or("").to_string())
         .collect()
 }
@@ -37,11 +43,7 @@ fn long_polylines(doc: &roxmltree::Document<'_>, points: usize) -> Vec<String> {
 #[tokio::test]
 async fn curves_svg_has_one_curve_per_muscle_and_labelled_axes() {
     let app = common::app();
-    let reply = common::get(
-        &app,
-        "/plots/curves.svg?load=150&include_forearm=false",
-    )
-    .await;
+    let reply = common::get(&app, "/plots/curves.svg?load=150&include_forearm=false").await;
     // The default dataset (`fe`) has all seven muscles.
     assert_eq!(reply.status, 200, "{}", reply.text());
     assert_eq!(reply.content_type, "image/svg+xml");
@@ -78,7 +80,11 @@ async fn a_group_draws_its_members_only_and_an_angle_marks_the_answer() {
     assert_eq!(reply.status, 200, "{}", reply.text());
     let text = reply.text();
     let doc = parse(&text);
-    assert_eq!(long_polylines(&doc, CURVE_SAMPLES).len(), 4, "the four flexors");
+    assert_eq!(
+        long_polylines(&doc, CURVE_SAMPLES).len(),
+        4,
+        "the four flexors"
+    );
     // Each marked answer is a ring of radius 7 (the sweep's points have radius 3).
     let rings = doc
         .descendants()
@@ -90,11 +96,7 @@ async fn a_group_draws_its_members_only_and_an_angle_marks_the_answer() {
 #[tokio::test]
 async fn surface_svg_is_a_labelled_heat_map() {
     let app = common::app();
-    let reply = common::get(
-        &app,
-        "/plots/surface.svg?muscle=long_biceps&dataset=paper",
-    )
-    .await;
+    let reply = common::get(&app, "/plots/surface.svg?muscle=long_biceps&dataset=paper").await;
     assert_eq!(reply.status, 200, "{}", reply.text());
     assert_eq!(reply.content_type, "image/svg+xml");
     let text = reply.text();
@@ -106,7 +108,10 @@ async fn surface_svg_is_a_labelled_heat_map() {
     assert!(has("Elbow aperture α (deg)"));
     assert!(has("Equivalent wrist load W, forearm included (N)"));
     assert!(has("Force (N)"), "the colour scale's unit");
-    assert!(has("effort = Fmax = 624.3 N"), "the contour's legend: {texts:?}");
+    assert!(
+        has("effort = Fmax = 624.3 N"),
+        "the contour's legend: {texts:?}"
+    );
 }
 
 /// Table 2's forces were solved at W = 150 N with the forearm included: at `load=150` with
@@ -138,7 +143,11 @@ fn curves_points_at_150_n_are_the_papers_table_2() {
         .map(|a| a.as_f64().unwrap())
         .collect();
     let muscles = table["muscles"].as_object().unwrap();
-    assert_eq!(data.curves.len(), muscles.len(), "one curve per muscle of the table");
+    assert_eq!(
+        data.curves.len(),
+        muscles.len(),
+        "one curve per muscle of the table"
+    );
     for curve in &data.curves {
         let forces = &table["muscles"][curve.muscle.id()]["force_n"];
         for (i, &angle) in angles.iter().enumerate() {
@@ -282,7 +291,10 @@ async fn bad_parameters_get_the_problems_of_effort() {
     for (query, effort_query) in [
         ("muscle=biceps", "muscle=biceps&angle=90&load=1"),
         ("muscle=", "muscle=&angle=90&load=1"),
-        ("muscle=BRD&dataset=nope", "muscle=BRD&dataset=nope&angle=90&load=1"),
+        (
+            "muscle=BRD&dataset=nope",
+            "muscle=BRD&dataset=nope&angle=90&load=1",
+        ),
         ("dataset=paper", "dataset=paper&angle=90&load=1"),
     ] {
         let plot = common::get(&app, &format!("/plots/surface.svg?{query}")).await;

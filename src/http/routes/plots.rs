@@ -190,7 +190,9 @@ pub async fn get_surface(State(state): State<AppState>, uri: Uri) -> Result<Resp
         dataset: params.text("dataset")?,
     };
     let data = surface(&state.registry, &input)?;
-    Ok(svg_response(surface_svg(&data).map_err(ApiError::internal)?))
+    Ok(svg_response(
+        surface_svg(&data).map_err(ApiError::internal)?,
+    ))
 }
 
 fn svg_response(svg: String) -> Response {

@@ -108,7 +108,10 @@ fn parameters_of(spec: &Value, op: &Value) -> (Vec<String>, String) {
             Some(properties) if parameter["explode"] == Value::Bool(true) => {
                 let required = fields["required"].as_array().cloned().unwrap_or_default();
                 for (name, property) in properties {
-                    names.push(format!("{name} ({})", parameter["in"].as_str().unwrap_or("")));
+                    names.push(format!(
+                        "{name} ({})",
+                        parameter["in"].as_str().unwrap_or("")
+                    ));
                     // The document's example, else a required choice's first value.
                     let first_choice = || {
                         let is_required = required.iter().any(|r| r == name);
@@ -124,7 +127,10 @@ fn parameters_of(spec: &Value, op: &Value) -> (Vec<String>, String) {
             }
             _ => {
                 let name = parameter["name"].as_str().unwrap_or("").to_string();
-                names.push(format!("{name} ({})", parameter["in"].as_str().unwrap_or("")));
+                names.push(format!(
+                    "{name} ({})",
+                    parameter["in"].as_str().unwrap_or("")
+                ));
             }
         }
     }

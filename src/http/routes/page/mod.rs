@@ -95,7 +95,11 @@ async fn index(State(state): State<AppState>, uri: Uri) -> Response {
 }
 
 fn ask(state: &AppState, values: &FormValues) -> Outcome {
-    let named = values.0.iter().find(|(n, _)| n == OP).map(|(_, v)| v.as_str());
+    let named = values
+        .0
+        .iter()
+        .find(|(n, _)| n == OP)
+        .map(|(_, v)| v.as_str());
     let Some(op) = operation(named) else {
         let answer = Err(ApiError::NotFound {
             parameter: Some(OP.into()),
@@ -132,8 +136,10 @@ explorer</a> · <a href=\"/openapi.yaml\">openapi.yaml</a> · <a href=\"/dataset
     let answered = outcome.and_then(|o| o.answer.as_ref().ok());
     html.push_str(&plots_section(state, values, answered));
     html.push_str(JOBS_SECTION);
-    html.push_str("</main>\n<footer><p>Plots are SVG routes of their own: <code>/plots/curves.svg</code>, \
-<code>/plots/surface.svg</code>. Everything on this page works offline.</p></footer>\n");
+    html.push_str(
+        "</main>\n<footer><p>Plots are SVG routes of their own: <code>/plots/curves.svg</code>, \
+<code>/plots/surface.svg</code>. Everything on this page works offline.</p></footer>\n",
+    );
     html.push_str("<script src=\"/assets/page.js\"></script>\n</body>\n</html>\n");
     html
 }
@@ -160,7 +166,12 @@ fn dataset_choices(state: &AppState) -> Vec<(String, String)> {
         .registry
         .all()
         .iter()
-        .map(|d| (d.info.id.clone(), format!("{} — {}", d.info.id, d.info.title)))
+        .map(|d| {
+            (
+                d.info.id.clone(),
+                format!("{} — {}", d.info.id, d.info.title),
+            )
+        })
         .collect()
 }
 
@@ -221,7 +232,11 @@ step=\"any\" required value=\"{}\"{described}>\n",
             ),
         });
         if let Some(help) = field.help {
-            let _ = writeln!(fields, "<small id=\"{control}-help\">{}</small>", escape(help));
+            let _ = writeln!(
+                fields,
+                "<small id=\"{control}-help\">{}</small>",
+                escape(help)
+            );
         }
     }
     format!(
@@ -295,10 +310,10 @@ fn curves_query(state: &AppState, answered: Option<&Answered>) -> String {
         .iter()
         .map(|&name| (name, field_default(state, name)))
         .collect();
-    for (name, value) in answered.map_or(&[][..], |a| &a.curves_marks) {
+    for (name, value) in answered.map_or(&[][..], |a| a.curves_marks.as_slice()) {
         match pairs.iter_mut().find(|(n, _)| n == name) {
             Some(pair) => pair.1 = value.clone(),
-            None => pairs.push((name, value.clone())),
+            None => pairs.push((*name, value.clone())),
         }
     }
     form_urlencoded::Serializer::new(String::new())
@@ -400,4 +415,3 @@ async fn asset(Path(name): Path<String>) -> Response {
         .insert(header::CONTENT_TYPE, HeaderValue::from_static(media));
     response
 }
-
