@@ -64,7 +64,12 @@ impl Driver {
                 .expect("chromedriver starts")
         };
         let base = format!("http://127.0.0.1:{port}");
-        let client = reqwest::Client::new();
+        // A browser that stops answering fails the test instead of hanging it: no single
+        // command here (a page load of this server included) takes a minute.
+        let client = reqwest::Client::builder()
+            .timeout(Duration::from_secs(60))
+            .build()
+            .expect("an HTTP client");
         let deadline = Instant::now() + Duration::from_secs(30);
         loop {
             let ready = client.get(format!("{base}/status")).send().await;
@@ -244,7 +249,7 @@ impl Drop for Driver {
     fn drop(&mut self) {
         // The whole group: chromedriver and the browser it started.
         let _ = Command::new("kill")
-            .args(["-KILL", &format!("-{}", self.child.id())])
+            .args(["-KILL", "--", &format!("-{}", self.child.id())])
             .status();
         let _ = self.child.wait();
     }
@@ -286,6 +291,7 @@ async fn the_page_works_in_a_real_browser() {
     server.ready(&client).await;
     let driver = Driver::start(&chromedriver, &chromium, profile.path()).await;
 
+    eprintln!("browser: the form");
     // Fill and submit the form.
     driver.goto(&server.url("/")).await;
     driver
@@ -321,6 +327,7 @@ async fn the_page_works_in_a_real_browser() {
         .collect();
     assert_eq!(shown_text, expected, "the answer shown is the API's");
 
+    eprintln!("browser: the plots");
     // The plots load, and the picture is not blank.
     driver
         .wait_until(
@@ -331,8 +338,8 @@ async fn the_page_works_in_a_real_browser() {
     let png = driver.screenshot().await;
     let colours = distinct_colours(&png);
     assert!(colours > 50, "the screenshot has {colours} colours: blank?");
-    keep_screenshot("page.png", &png);
 
+    eprintln!("browser: the jobs panel");
     // The jobs panel: one solve on a coarse mesh (h = 8 mm, as the jobs tests use, so it is
     // quick), followed to its forces table.
     driver.type_into("#job-h", "8").await;
@@ -371,6 +378,18 @@ async fn the_page_works_in_a_real_browser() {
     assert_eq!(vtu_links.len(), 1, "the .vtu download is offered");
 
     if std::env::var_os(SCREENSHOT_DIR).is_some() {
+        // For the README: the answered page down to its curves plot, then a narrow window.
+        driver.resize(1280, 1500).await;
+        driver
+            .goto(&server.url("/?muscle=flexors&angle=119&load=235&dataset=fe"))
+            .await;
+        driver
+            .wait_until(
+                "return Array.from(document.images).every(i => i.complete && i.naturalWidth > 0)",
+                Duration::from_secs(30),
+            )
+            .await;
+        keep_screenshot("page.png", &driver.screenshot().await);
         driver.resize(420, 1400).await;
         driver
             .goto(&server.url("/?muscle=long_biceps&angle=119&load=235&dataset=paper"))
@@ -385,6 +404,7 @@ async fn the_page_works_in_a_real_browser() {
         driver.resize(1280, 1000).await;
     }
 
+    eprintln!("browser: the explorer");
     // The explorer shows /effort and sends it.
     driver.goto(&server.url("/explorer")).await;
     let operation = driver
