@@ -291,7 +291,6 @@ paths:
         schema:
           type: number
           format: double
-          example: 61.0
           maximum: 180
           minimum: 0
       - name: load
@@ -869,6 +868,173 @@ paths:
             text/plain:
               schema:
                 type: string
+  /plots/curves.svg:
+    get:
+      tags:
+      - plots
+      summary: Effort curves of every muscle at one load
+      description: |-
+        Each selected muscle's required force against the aperture angle at this load: the fitted
+        curve, its 95% band and the sweep's points; with `angle`, the `/effort` answer there marked.
+        Bad parameters get the same problems as `/effort`.
+      operationId: get_curves
+      parameters:
+      - name: muscle
+        in: query
+        description: 'The muscles drawn: a muscle, an alias or a group; default `all`.'
+        required: false
+        schema:
+          $ref: '#/components/schemas/MuscleName'
+      - name: angle
+        in: query
+        description: |-
+          Marks the answer at this aperture angle (deg) on every curve; the same rules as
+          `/effort`'s `angle`.
+        required: false
+        schema:
+          type: number
+          format: double
+          example: 119.0
+          maximum: 180
+          minimum: 0
+      - name: flexion_deg
+        in: query
+        description: |-
+          The marked angle as OpenSim's flexion in degrees (0 = extended): 180 − aperture; at most
+          one of `angle` and `flexion_deg`.
+        required: false
+        schema:
+          type: number
+          format: double
+          maximum: 180
+          minimum: 0
+      - name: load
+        in: query
+        description: External vertical wrist load in N; exactly one of `load` and `mass_kg`.
+        required: false
+        schema:
+          type: number
+          format: double
+          example: 150.0
+          maximum: 10000
+          minimum: 0
+      - name: mass_kg
+        in: query
+        description: The load as a mass in kg held at the wrist (g = 9.81 m/s²).
+        required: false
+        schema:
+          type: number
+          format: double
+          maximum: 1000
+          minimum: 0
+      - name: dataset
+        in: query
+        description: 'Dataset id (see `/datasets`); default: the best one loaded.'
+        required: false
+        schema:
+          type: string
+          example: paper
+          minLength: 1
+      - name: method
+        in: query
+        description: '`curve` (Eq. 4, Eq. 8) or `surface` (Eq. 12 at this load).'
+        required: false
+        schema:
+          $ref: '#/components/schemas/Method'
+          default: curve
+      - name: include_forearm
+        in: query
+        description: 'Add the forearm''s own weight (Eq. 10–11); `false`: `load` already is W.'
+        required: false
+        schema:
+          type: boolean
+          default: true
+      - name: extrapolate
+        in: query
+        description: Allow a marked `angle` outside the dataset's range (the curves are widened to it).
+        required: false
+        schema:
+          type: boolean
+          default: false
+      responses:
+        '200':
+          description: The plot (SVG)
+          content:
+            image/svg+xml:
+              schema:
+                type: string
+        '400':
+          description: A parameter is missing, repeated, unknown or malformed
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: Unknown muscle or dataset, or a muscle the dataset has no data for
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Angle outside the dataset's range (without extrapolate), or a load out of range
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: No dataset loaded yet
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /plots/surface.svg:
+    get:
+      tags:
+      - plots
+      summary: A muscle's Eq. 12 surface over angle × load
+      description: |-
+        The heat map of the force one muscle needs over aperture angle × equivalent wrist load W
+        (forearm included), with the contour where it reaches the muscle's Fmax.
+      operationId: get_surface
+      parameters:
+      - name: muscle
+        in: query
+        required: true
+        schema:
+          $ref: '#/components/schemas/SingleMuscleName'
+      - name: dataset
+        in: query
+        description: 'Dataset id (see `/datasets`); default: the best one loaded.'
+        required: false
+        schema:
+          type: string
+          example: paper
+          minLength: 1
+      responses:
+        '200':
+          description: The plot (SVG)
+          content:
+            image/svg+xml:
+              schema:
+                type: string
+        '400':
+          description: A parameter is missing, repeated, unknown or malformed, or a group named
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: Unknown muscle or dataset, or a muscle the dataset has no data for
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: No dataset loaded yet
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /readyz:
     get:
       tags:
@@ -2528,6 +2694,8 @@ tags:
   description: The muscle catalogue
 - name: datasets
   description: Sweeps and their fits
+- name: plots
+  description: The page's plots as SVG
 - name: jobs
   description: Background FE re-solves
 - name: operations

@@ -9,6 +9,7 @@
 //! - [`limits`], [`capacity`] — the safe angle ranges at a load, and the largest load at an
 //!   angle, within an effort limit: solved exactly on the fitted function.
 //! - [`datasets`] — finding a dataset; its fitted coefficients.
+//! - [`plots`] — the numbers behind the plots: effort curves at a load, a muscle's surface.
 //! - [`jobs`] — the FE jobs: requests and their rules, one type per kind, the runner and hooks.
 //! - [`startup`] — the datasets a process starts with; finished sweeps after a restart.
 //! - [`sweep`], [`compare`], [`verify`] — the offline sweep, the comparison with the paper's
@@ -26,6 +27,7 @@ pub mod effort;
 pub mod error;
 pub mod jobs;
 pub mod limits;
+pub mod plots;
 pub mod startup;
 pub mod sweep;
 pub mod verify;

@@ -15,4 +15,6 @@ mod limits;
 mod middleware;
 mod openapi;
 mod openapi_job_bodies;
+mod page;
+mod plots;
 mod routes;

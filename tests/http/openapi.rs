@@ -267,8 +267,9 @@ fn job_answers_link_to_the_job_they_created() {
     assert!(job["required"].as_array().unwrap().contains(&"id".into()));
 }
 
-/// Every documented path is served (the reverse holds by construction: routes are only added
-/// through utoipa-axum's `routes!`, which documents them).
+/// Every documented path is served (the reverse holds by construction: API routes are only
+/// added through utoipa-axum's `routes!`, which documents them; the pages for people, `/`,
+/// `/explorer` and `/assets/…`, are not API operations and stay out of the document).
 #[tokio::test]
 async fn every_documented_path_is_routed() {
     let app = common::app();
@@ -284,6 +285,8 @@ async fn every_documented_path_is_routed() {
                 "/effort" => "/effort?muscle=all&angle=90&load=10".to_string(),
                 "/limits" => "/limits?muscle=all&load=10&max_utilization=0.5".to_string(),
                 "/capacity" => "/capacity?muscle=all&angle=90".to_string(),
+                "/plots/curves.svg" => "/plots/curves.svg?load=10".to_string(),
+                "/plots/surface.svg" => "/plots/surface.svg?muscle=BRD".to_string(),
                 _ => uri,
             };
             let request = axum::http::Request::builder()

@@ -36,7 +36,7 @@ pub struct EffortQueryFields {
     angle: f64,
     /// The angle as OpenSim's flexion `r_elbow_flex` in degrees (0 = fully extended):
     /// 180 − aperture.
-    #[schema(minimum = 0.0, maximum = 180.0, example = 61.0)]
+    #[schema(minimum = 0.0, maximum = 180.0)]
     #[serde(default)]
     flexion_deg: f64,
     /// External vertical load at the wrist in N (down for flexors, up for extensors). Exactly one
@@ -80,37 +80,44 @@ pub struct EffortQueryParams;
 
 impl IntoParams for EffortQueryParams {
     fn into_params(_: impl Fn() -> Option<ParameterIn>) -> Vec<Parameter> {
-        let RefOr::T(Schema::Object(fields)) = EffortQueryFields::schema() else {
-            unreachable!("EffortQueryFields derives an object schema")
-        };
-        let mut parameters: Vec<Parameter> = fields
-            .properties
-            .into_iter()
-            .map(|(name, schema)| {
-                let (description, schema) = take_description(schema);
-                // `in` before `required`: the builder forces `required` for a path parameter,
-                // its default.
-                ParameterBuilder::new()
-                    .parameter_in(ParameterIn::Query)
-                    .required(if fields.required.contains(&name) {
-                        Required::True
-                    } else {
-                        Required::False
-                    })
-                    .name(name)
-                    .description(description)
-                    .schema(Some(schema))
-                    .build()
-            })
-            .collect();
-        parameters.sort_by_key(|p| {
-            EFFORT_PARAMETERS
-                .iter()
-                .position(|n| *n == p.name)
-                .unwrap_or(usize::MAX)
-        });
-        parameters
+        query_parameters(EffortQueryFields::schema(), &EFFORT_PARAMETERS)
     }
+}
+
+/// The properties of a documentation-only query struct's object schema as one OpenAPI query
+/// parameter each, in the order of `order` (the parameter names the handler accepts); shared
+/// with the plot routes, whose query strings are `/effort`'s.
+pub fn query_parameters(fields: RefOr<Schema>, order: &[&str]) -> Vec<Parameter> {
+    let RefOr::T(Schema::Object(fields)) = fields else {
+        unreachable!("a query struct derives an object schema")
+    };
+    let mut parameters: Vec<Parameter> = fields
+        .properties
+        .into_iter()
+        .map(|(name, schema)| {
+            let (description, schema) = take_description(schema);
+            // `in` before `required`: the builder forces `required` for a path parameter,
+            // its default.
+            ParameterBuilder::new()
+                .parameter_in(ParameterIn::Query)
+                .required(if fields.required.contains(&name) {
+                    Required::True
+                } else {
+                    Required::False
+                })
+                .name(name)
+                .description(description)
+                .schema(Some(schema))
+                .build()
+        })
+        .collect();
+    parameters.sort_by_key(|p| {
+        order
+            .iter()
+            .position(|n| *n == p.name)
+            .unwrap_or(usize::MAX)
+    });
+    parameters
 }
 
 /// Moves a property's description out of its schema, to be the parameter's.

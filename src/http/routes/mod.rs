@@ -11,3 +11,5 @@ pub mod job_bodies;
 pub mod jobs;
 pub mod limits;
 pub mod muscles;
+pub mod page;
+pub mod plots;
