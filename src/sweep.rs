@@ -18,14 +18,17 @@ use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 use crate::fem;
-use crate::model::fe::{CondensedPose, ElbowFe, PoseSolution, REFERENCE_LOAD_N};
+use crate::model::fe::{CondensedPose, ElbowFe, LoadRange, PoseSolution, REFERENCE_LOAD_N};
 use crate::model::file::JointModel;
 use crate::model::{ModelError, ModelFile, MuscleGroup};
 use crate::muscles::Muscle;
 
-/// Bumped whenever the engine's results for the same inputs would change, so cached sweeps
-/// keyed by [`SweepSettings::cache_key`] are recomputed.
-pub const ENGINE_VERSION: u32 = 2;
+/// SHA-256 of the engine's sources — `src/fem/`, `src/model/`, `src/sweep.rs`,
+/// `src/muscles.rs` — computed by `build.rs` at build time (docs/MODEL.md, "Cached sweeps and
+/// the engine hash", says which files and why). Part of [`SweepSettings::cache_key`], so a
+/// change to the code that computes a sweep invalidates every cached sweep and the shipped
+/// fixture, without anyone remembering to bump a number.
+pub const ENGINE_SOURCE_HASH: &str = env!("ELBOW_EFFORT_ENGINE_SOURCE_HASH");
 
 /// What to sweep.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -54,11 +57,11 @@ impl SweepSettings {
         }
     }
 
-    /// A hash of the model and these settings (and the engine version): the key of cached
+    /// A hash of the model, these settings and the engine's sources: the key of cached
     /// results.
     pub fn cache_key(&self, file: &ModelFile) -> String {
         let mut hasher = Sha256::new();
-        hasher.update(format!("engine {ENGINE_VERSION}\n"));
+        hasher.update(format!("engine {ENGINE_SOURCE_HASH}\n"));
         hasher.update(file.canonical_json());
         hasher.update(serde_json::to_string(self).expect("settings serialize"));
         hasher
@@ -141,6 +144,16 @@ pub struct SolveRecord {
     /// Largest nodal von Mises stress per body, MPa.
     pub max_von_mises_mpa: BTreeMap<String, f64>,
     pub relative_residual: f64,
+    /// The slack set in force: the muscles switched off by the tension-only search.
+    #[serde(default)]
+    pub slack: Vec<Muscle>,
+    /// Slack sets the tension-only search solved to find it.
+    #[serde(default)]
+    pub tension_sets_solved: usize,
+    /// The wrist loads, N, over which that slack set — hence the rows' split
+    /// F = F_g + w·F_u — is the FE's answer (`None` only in results of older engines).
+    #[serde(default)]
+    pub split_valid_loads_n: Option<LoadRange>,
 }
 
 /// Size and quality of the mesh a sweep ran on.
@@ -377,6 +390,9 @@ fn tabulate(
             wrist_displacement_mm: s.wrist_displacement_mm,
             max_von_mises_mpa,
             relative_residual: s.relative_residual,
+            slack: s.tension_only.slack.clone(),
+            tension_sets_solved: s.tension_only.sets_solved,
+            split_valid_loads_n: Some(s.tension_only.valid_loads),
         });
     }
     (rows, solves)

@@ -164,4 +164,9 @@ pub enum ModelError {
     /// The requested computation needs another joint model.
     #[error("{0}")]
     JointModel(String),
+
+    /// No slack set of a pose's tension-only rods meets the exit conditions (every active rod
+    /// in tension, every slack one compressed): the pose has no tension-only equilibrium.
+    #[error("tension-only solve of the elbow failed: {0}")]
+    TensionOnly(String),
 }

@@ -2,8 +2,9 @@
 //! procedural bones, the tet10 mesher, node sets, segment masses — and, on the FE engine, the
 //! elbow as an FE model with its two ways of solving a pose ([`fe`]).
 //!
-//! Depends on: `fem` (the mesher's element quality, the FE model, the FE errors it wraps) and
-//! `crate::muscles` (the muscle ids). It must never reach `sweep`, `http`, `jobs` or `dataset`
+//! Depends on: `fem` (the mesher's element quality, the FE model, the FE errors it wraps),
+//! `crate::muscles` (the muscle ids) and `verification` (the case type of the elbow's own
+//! checks, [`fe::linearity`]). It must never reach `sweep`, `http`, `jobs` or `dataset`
 //! (the crate map in `src/lib.rs`: `sweep → model → fem`).
 //!
 //! Map, from the bottom up (no file uses one listed after it):

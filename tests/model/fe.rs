@@ -4,9 +4,12 @@
 //! - support reactions balance the applied loads, forces and moments;
 //! - with near-rigid bones the hinge model reproduces the closed form of a rigid forearm on a
 //!   pin: F_i = k_i·r_i·M / Σ_j k_j·r_j², k_i = EA/L_path,i;
-//! - a muscle that would push is switched off and the statics still close.
+//! - a muscle that would push is switched off and the statics still close;
+//! - direct solves at other loads equal the split F_g + w·F_u of the 150 N solve, and the slack
+//!   set a solve records holds over the loads it says.
 
 use elbow_effort::fem::{self, SolverOptions};
+use elbow_effort::model::fe::linearity::{load_linearity, LINEARITY_TOLERANCE};
 use elbow_effort::model::fe::{load_direction, ElbowFe};
 use elbow_effort::model::file::JointModel;
 use elbow_effort::model::{ModelFile, MuscleGroup};
@@ -200,4 +203,64 @@ fn a_load_case_with_every_muscle_slack_is_a_clear_error() {
         .solve(94.0, MuscleGroup::Extensors, 5.0)
         .unwrap_err();
     assert!(err.to_string().contains("mechanism"), "{err}");
+}
+
+#[test]
+fn direct_solves_at_other_loads_equal_the_linear_split() {
+    // The full model solved from scratch with gravity and w together (40 and 400 N) against
+    // F_g + w·F_u of the condensed 150 N solve, for every muscle.
+    let file = ModelFile::default_model();
+    let elbow = elbow(&file);
+    let condensed = elbow.condense(SolverOptions::default()).unwrap();
+    for group in MuscleGroup::ALL {
+        for angle in [44.0, 144.0] {
+            let worst = load_linearity(&condensed, angle, group).unwrap();
+            assert!(
+                worst < LINEARITY_TOLERANCE,
+                "{angle}° {group}: worst relative difference {worst:e}"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_recorded_slack_set_holds_over_its_loads_and_changes_outside() {
+    // The triceps hold the load against the forearm's weight: below about 13 N every one of
+    // them would push (effort 0, a mechanism for the FE); from there up all pull. The solve at
+    // 150 N records that range, and a solve just above its lower end finds the same set.
+    let file = ModelFile::default_model();
+    let elbow = elbow(&file);
+    let condensed = elbow.condense(SolverOptions::default()).unwrap();
+    let (s, _) = condensed
+        .solve(94.0, MuscleGroup::Extensors, 150.0)
+        .unwrap();
+    let range = s.tension_only.valid_loads;
+    assert!(s.tension_only.slack.is_empty(), "{:?}", s.tension_only);
+    assert_eq!(range.to_n, None);
+    // Where the split force of every triceps head crosses zero, −F_g/F_u.
+    for m in &s.muscles {
+        let zero = -m.gravity_n / m.per_newton;
+        assert!(
+            (zero - range.from_n).abs() < 1e-9 * range.from_n,
+            "{}: zero at {zero} N, range from {} N",
+            m.muscle,
+            range.from_n
+        );
+    }
+    assert!(range.from_n > 5.0 && range.from_n < 20.0, "{range:?}");
+    let (above, _) = condensed
+        .solve(94.0, MuscleGroup::Extensors, range.from_n * 1.01)
+        .unwrap();
+    assert!(above.tension_only.slack.is_empty());
+    assert!(condensed
+        .solve(94.0, MuscleGroup::Extensors, range.from_n * 0.99)
+        .is_err());
+    // The flexors pull from no load up: the forearm's weight alone needs them.
+    let (f, _) = condensed.solve(94.0, MuscleGroup::Flexors, 150.0).unwrap();
+    assert_eq!(
+        f.tension_only.valid_loads.from_n, 0.0,
+        "{:?}",
+        f.tension_only
+    );
+    assert_eq!(f.tension_only.sets_solved, 1);
 }

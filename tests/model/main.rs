@@ -7,3 +7,4 @@ mod file;
 mod mesh;
 mod muscle;
 mod pose;
+mod tension;

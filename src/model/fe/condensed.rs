@@ -16,7 +16,7 @@ use nalgebra::{DMatrix, Rotation3, Vector3};
 
 use super::elbow_fe::{arr, ElbowFe};
 use super::segment::SegmentFe;
-use super::solution::{load_direction, muscle_forces, PoseSolution};
+use super::solution::{load_direction, muscle_forces, tension_record, PoseSolution};
 use super::tension::{solve_tension_only, RodSolve, TensionOnly};
 use super::vtu::vtu_bytes;
 use crate::fem;
@@ -103,6 +103,7 @@ impl RodSolve for DensePose<'_> {
     type Solved = DenseSolve;
 
     fn solve(&mut self, off: &[bool]) -> Result<DenseSolve, ModelError> {
+        // Built afresh from the segments' matrix and the rods now on, so a rod can come back.
         let (k, f, n) = (self.k, self.f, self.k.nrows());
         let mut kk = k.clone();
         for ((c, s), off) in self.rods.iter().zip(off) {
@@ -231,11 +232,14 @@ impl CondensedElbow<'_> {
             aperture_deg,
             group,
         };
+        let tension = solve_tension_only(&mut dense, paths.len(), load_n)?;
+        let record = tension_record(&paths, &tension);
         let TensionOnly {
             solved: DenseSolve { u, residual },
             slack,
             forces,
-        } = solve_tension_only(&mut dense, paths.len(), load_n)?;
+            ..
+        } = tension;
         let muscles = muscle_forces(&paths, &slack, |i| forces[i], load_n);
         let uc: Vec<f64> = (0..n).map(|i| u[(i, 0)] + load_n * u[(i, 1)]).collect();
         let joint = self.hinge_reaction(&uc, &rotation);
@@ -252,6 +256,7 @@ impl CondensedElbow<'_> {
             joint,
             wrist_u,
             residual,
+            record,
         );
         let forearm_retained: Vec<f64> = (0..n_f)
             .flat_map(|a| {

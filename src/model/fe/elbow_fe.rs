@@ -11,7 +11,7 @@
 use nalgebra::{Point3, Vector3};
 
 use super::segment::{segment_fe, SegmentFe};
-use super::solution::{load_direction, Balance, MuscleForce, PoseSolution};
+use super::solution::{load_direction, Balance, MuscleForce, PoseSolution, TensionRecord};
 use super::spiders::Spiders;
 use crate::fem::{self, RodSection};
 use crate::model::elbow::ElbowMeshes;
@@ -123,6 +123,7 @@ impl ElbowFe {
         joint: fem::recover::Wrench,
         wrist_displacement_mm: [f64; 3],
         relative_residual: f64,
+        tension_only: TensionRecord,
     ) -> PoseSolution {
         let a = self.kin.axis.into_inner();
         let balance = Balance {
@@ -139,6 +140,7 @@ impl ElbowFe {
             joint_reaction_n: joint.force,
             wrist_displacement_mm,
             relative_residual,
+            tension_only,
         }
     }
 }

@@ -8,7 +8,7 @@
 //! `model` (file, errors, posing), the muscle ids (`muscles`) and `fem`.
 
 use super::elbow_fe::{arr, ElbowFe};
-use super::solution::{load_direction, muscle_forces, PoseSolution};
+use super::solution::{load_direction, muscle_forces, tension_record, PoseSolution};
 use super::tension::{solve_tension_only, RodSolve, TensionOnly};
 use super::vtu::vtu_bytes;
 use crate::fem::{self, Rbe2Dofs};
@@ -39,11 +39,14 @@ impl ElbowFe {
             system: &mut system,
             cases: &cases,
         };
+        let tension = solve_tension_only(&mut assembled, paths.len(), load_n)?;
+        let record = tension_record(&paths, &tension);
         let TensionOnly {
             solved: AssembledSolve { sols, .. },
             slack,
             forces,
-        } = solve_tension_only(&mut assembled, paths.len(), load_n)?;
+            ..
+        } = tension;
         let residual = sols.iter().map(|s| s.relative_residual).fold(0.0, f64::max);
         let combined_u: Vec<f64> = sols[0]
             .u
@@ -66,6 +69,7 @@ impl ElbowFe {
             joint,
             wrist_u,
             residual,
+            record,
         );
         let combined_solution = fem::Solution {
             load_case: format!("{group}_{load_n}N_and_gravity"),
@@ -219,19 +223,20 @@ impl ElbowFe {
     }
 }
 
-/// The assembled pose as the tension-only loop solves it: a rod switched off is disabled in the
-/// model and the system updated before the next solve.
+/// The assembled pose as the tension-only search solves it: each rod is enabled or disabled
+/// in the model as the slack set asks, and the system refactorized when that changed.
 struct AssembledRods<'a> {
     model: &'a mut fem::Model,
     system: &'a mut fem::System,
     cases: &'a [fem::LoadCase; 2],
 }
 
-/// One solve of the assembled pose: both load cases and their rod forces.
+/// One solve of the assembled pose: both load cases and every rod's axial force as
+/// EA/L·elongation (would-be for the disabled ones).
 struct AssembledSolve {
     sols: Vec<fem::Solution>,
-    gravity: Vec<fem::recover::RodForce>,
-    unit: Vec<fem::recover::RodForce>,
+    gravity: Vec<f64>,
+    unit: Vec<f64>,
 }
 
 impl RodSolve for AssembledRods<'_> {
@@ -239,9 +244,9 @@ impl RodSolve for AssembledRods<'_> {
 
     fn solve(&mut self, off: &[bool]) -> Result<AssembledSolve, ModelError> {
         let mut switched = false;
-        for (rod, _) in off.iter().enumerate().filter(|(_, &off)| off) {
-            if self.model.rods[rod].enabled {
-                self.model.rods[rod].enabled = false;
+        for (rod, &off) in off.iter().enumerate() {
+            if self.model.rods[rod].enabled == off {
+                self.model.rods[rod].enabled = !off;
                 switched = true;
             }
         }
@@ -249,15 +254,26 @@ impl RodSolve for AssembledRods<'_> {
             self.system.update(self.model)?;
         }
         let sols = self.system.solve(self.model, self.cases)?;
+        let model = &*self.model;
+        let axial = |sol: &fem::Solution| -> Vec<f64> {
+            fem::recover::rod_forces(model, sol)
+                .iter()
+                .zip(&model.rods)
+                .map(|(f, r)| {
+                    let (a, b) = (model.nodes[r.nodes[0]], model.nodes[r.nodes[1]]);
+                    fem::element::rod::axial_stiffness(a, b, &r.section) * f.elongation
+                })
+                .collect()
+        };
         Ok(AssembledSolve {
-            gravity: fem::recover::rod_forces(self.model, &sols[0]),
-            unit: fem::recover::rod_forces(self.model, &sols[1]),
+            gravity: axial(&sols[0]),
+            unit: axial(&sols[1]),
             sols,
         })
     }
 
     fn rod_force(&self, solved: &AssembledSolve, rod: usize) -> (f64, f64) {
-        (solved.gravity[rod].force, solved.unit[rod].force)
+        (solved.gravity[rod], solved.unit[rod])
     }
 }
 

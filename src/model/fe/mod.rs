@@ -22,21 +22,26 @@
 //! whole path length, EA/L_path.
 //!
 //! Map, from the bottom up (each file uses only those above it in this list):
-//! - [`solution`] — what a solved pose reports ([`PoseSolution`]), the reference load and the
-//!   load directions; [`tension`] — the tension-only loop both strategies run.
+//! - [`tension`] — the tension-only active-set search both strategies run; [`solution`] — what
+//!   a solved pose reports ([`PoseSolution`], with its [`TensionRecord`]), the reference load
+//!   and the load directions.
 //! - [`segment`] — one meshed segment as an `fem::Model`; [`spiders`] — the spiders built from
 //!   the segments' interfaces ([`crate::model::elbow::SegmentInterfaces`]); [`vtu`] — ParaView
 //!   bytes.
 //! - [`elbow_fe`] — [`ElbowFe`], the equipped elbow both strategies start from.
 //! - [`full`] — the full strategy; [`condensed`] — the condensed strategy (hinge joint), which
 //!   writes its ParaView file from the full strategy's assembled model.
+//! - [`linearity`] — the elbow's own verification cases (`elbow-effort verify`): direct solves
+//!   at other loads against the split F = F_g + w·F_u.
 //!
-//! Depends on: the rest of `model`, `fem` and `crate::muscles` (the files of this folder
-//! together); never on HTTP, jobs, datasets or the sweep.
+//! Depends on: the rest of `model`, `fem`, `crate::muscles` and, for the elbow's own
+//! verification cases, `verification` (the files of this folder together); never on HTTP,
+//! jobs, datasets or the sweep.
 
 pub mod condensed;
 pub mod elbow_fe;
 pub mod full;
+pub mod linearity;
 pub mod segment;
 pub mod solution;
 pub mod spiders;
@@ -48,4 +53,7 @@ pub use condensed::{CondensedElbow, CondensedPose};
 pub use elbow_fe::ElbowFe;
 pub use full::{FullModel, FullPose};
 pub use segment::SegmentFe;
-pub use solution::{load_direction, Balance, MuscleForce, PoseSolution, REFERENCE_LOAD_N};
+pub use solution::{
+    load_direction, Balance, MuscleForce, PoseSolution, TensionRecord, REFERENCE_LOAD_N,
+};
+pub use tension::{solve_tension_only, LoadRange, RodSolve, TensionOnly, TENSION_TOLERANCE};

@@ -3,11 +3,12 @@
 //! the load direction of the paper's two load cases.
 //!
 //! Plain results shared by both solve strategies. Depends on: the muscle ids and paths
-//! (`muscles`, `model::muscle`) only.
+//! (`muscles`, `model::muscle`) and the tension-only search's result (`super::tension`).
 
 use nalgebra::Vector3;
 use serde::Serialize;
 
+use super::tension::{LoadRange, TensionOnly};
 use crate::model::muscle::{Muscle, MuscleGroup, MusclePath};
 
 /// Reference external load of the paper's design of experiment, N.
@@ -37,6 +38,35 @@ pub struct PoseSolution {
     pub wrist_displacement_mm: [f64; 3],
     /// Largest relative residual of the solves behind this result.
     pub relative_residual: f64,
+    /// How the tension-only search ended.
+    pub tension_only: TensionRecord,
+}
+
+/// The tension-only search of one pose: the slack set in force, how many sets it solved to
+/// find it, and the wrist loads over which that set — hence the split F = F_g + w·F_u of
+/// [`MuscleForce`] — is the FE's answer.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TensionRecord {
+    /// The muscles switched off (slack) in the answer.
+    pub slack: Vec<Muscle>,
+    /// Slack sets solved, the answer's included (1: every rod in tension at the first solve).
+    pub sets_solved: usize,
+    /// Where the slack set stays right, N of wrist load.
+    pub valid_loads: LoadRange,
+}
+
+/// The record of a tension-only search whose rod i is `paths[i]`.
+pub(super) fn tension_record<S>(paths: &[MusclePath], t: &TensionOnly<S>) -> TensionRecord {
+    TensionRecord {
+        slack: paths
+            .iter()
+            .zip(&t.slack)
+            .filter(|(_, &off)| off)
+            .map(|(p, _)| p.id)
+            .collect(),
+        sets_solved: t.tried.len(),
+        valid_loads: t.valid_loads,
+    }
 }
 
 /// One muscle's result in a pose.
@@ -53,7 +83,8 @@ pub struct MuscleForce {
     pub length_mm: f64,
     /// dL/dα, mm per rad (positive for flexors).
     pub moment_arm_mm: f64,
-    /// The muscle came out in compression and was switched off (force 0) and the pose re-solved.
+    /// Switched off (force 0): in compression with it on, and compressed — not stretched — by
+    /// the displacements of the answer (tension only).
     pub slack: bool,
 }
 
