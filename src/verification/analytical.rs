@@ -134,3 +134,91 @@ pub fn log_log_slope(x: &[f64], y: &[f64]) -> f64 {
     let sxx: f64 = lx.iter().map(|a| (a - mx).powi(2)).sum();
     sxy / sxx
 }
+
+/// The isotropic elasticity matrix D(E, ν) in Voigt order `[xx, yy, zz, xy, yz, zx]` with
+/// engineering shear strains, written out in E and ν as Timoshenko & Goodier, *Theory of
+/// Elasticity*, §3 (Hooke's law solved for the stresses) give it:
+///
+/// ```text
+///              E           ┌ 1−ν   ν    ν                        ┐
+/// D = ─────────────────── ·│  ν   1−ν   ν                        │
+///     (1 + ν)(1 − 2ν)      │  ν    ν   1−ν                       │
+///                          │               (1−2ν)/2              │
+///                          │                       (1−2ν)/2      │
+///                          └                              (1−2ν)/2┘
+/// ```
+///
+/// Deliberately not built from Lamé constants, so that it checks the engine's λ and μ.
+pub fn isotropic_elasticity(e: f64, nu: f64) -> [[f64; 6]; 6] {
+    let c = e / ((1.0 + nu) * (1.0 - 2.0 * nu));
+    let mut d = [[0.0; 6]; 6];
+    for (i, row) in d.iter_mut().enumerate().take(3) {
+        for (j, v) in row.iter_mut().enumerate().take(3) {
+            *v = c * if i == j { 1.0 - nu } else { nu };
+        }
+    }
+    for (k, row) in d.iter_mut().enumerate().skip(3) {
+        row[k] = c * (1.0 - 2.0 * nu) / 2.0;
+    }
+    d
+}
+
+/// The strain of a stress under Hooke's law (Voigt, engineering shear):
+/// ε_xx = (σ_xx − ν(σ_yy + σ_zz))/E, …, γ_xy = τ_xy/G with G = E/(2(1 + ν)).
+pub fn isotropic_strain(e: f64, nu: f64, s: &[f64; 6]) -> [f64; 6] {
+    let g = e / (2.0 * (1.0 + nu));
+    [
+        (s[0] - nu * (s[1] + s[2])) / e,
+        (s[1] - nu * (s[2] + s[0])) / e,
+        (s[2] - nu * (s[0] + s[1])) / e,
+        s[3] / g,
+        s[4] / g,
+        s[5] / g,
+    ]
+}
+
+/// Lamé's thick-walled cylinder (inner radius a, outer b) under internal pressure p, in plane
+/// strain (ε_zz = 0: the ends held axially) — Timoshenko & Goodier, *Theory of Elasticity*,
+/// §28. With A = p a²/(b² − a²) and B = p a² b²/(b² − a²):
+/// σ_rr = A − B/r², σ_θθ = A + B/r², σ_zz = 2νA, and
+/// u_r = (1 + ν)/E · ((1 − 2ν) A r + B/r).
+/// The radial displacement carries ν through (1 + ν)(1 − 2ν): a wrong λ or ν moves it; the
+/// stresses do not depend on the material.
+#[derive(Clone, Copy, Debug)]
+pub struct LameCylinder {
+    /// Inner radius, mm.
+    pub a: f64,
+    /// Outer radius, mm.
+    pub b: f64,
+    /// Internal pressure, MPa.
+    pub p: f64,
+    /// Young's modulus, MPa.
+    pub e: f64,
+    /// Poisson's ratio.
+    pub nu: f64,
+}
+
+impl LameCylinder {
+    fn coefficients(&self) -> (f64, f64) {
+        let d = self.b * self.b - self.a * self.a;
+        (
+            self.p * self.a * self.a / d,
+            self.p * self.a * self.a * self.b * self.b / d,
+        )
+    }
+    /// Radial displacement at radius r, mm.
+    pub fn radial_displacement(&self, r: f64) -> f64 {
+        let (a, b) = self.coefficients();
+        (1.0 + self.nu) / self.e * ((1.0 - 2.0 * self.nu) * a * r + b / r)
+    }
+    /// Hoop stress at radius r, MPa.
+    pub fn hoop_stress(&self, r: f64) -> f64 {
+        let (a, b) = self.coefficients();
+        a + b / (r * r)
+    }
+    /// Radial stress at radius r, MPa.
+    pub fn radial_stress(&self, r: f64) -> f64 {
+        let (a, b) = self.coefficients();
+        a - b / (r * r)
+    }
+}

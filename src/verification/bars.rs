@@ -1,5 +1,6 @@
-//! Bars and trusses: a solid Tet10 bar in uniaxial tension against PL/(EA), and the statically
-//! indeterminate 3-bar ROD truss (deflection and bar forces) against its closed form.
+//! Bars and trusses: a solid Tet10 bar in uniaxial tension against PL/(EA) and against
+//! ε_lat = −ν ε_axial, and the statically indeterminate 3-bar ROD truss (deflection and bar
+//! forces) against its closed form.
 //!
 //! Depends on: [`crate::fem`], [`crate::verification::analytical`] and the report and support
 //! files of this module (`super::report`, `super::support`).
@@ -15,16 +16,19 @@ use crate::verification::analytical::{self, ThreeBarTruss};
 use crate::verification::report::Case;
 use crate::verification::support::{model_of, nodes_where, opts, steel};
 
+/// The solid bar of [`bar_axial`] and [`bar_lateral_contraction`]: length, width (square
+/// section), end force.
+const BAR: (f64, f64, f64) = (100.0, 10.0, 1000.0);
+
 /// Solid bar (Tet10, 100 × 10 × 10 mm) on symmetry supports (x = 0: ux, y = 0: uy, z = 0: uz)
-/// pulled by a uniform traction P/A on its far end: uniaxial stress, tip displacement PL/(EA).
-pub fn bar_axial() -> Case {
-    let what = "Tet10 bar 100×10×10, end traction, symmetry supports: tip displacement vs PL/(EA)";
-    let (l, w, p) = (100.0, 10.0, 1000.0);
-    let mat = steel();
+/// pulled by a uniform traction P/A on its far end: a uniaxial stress state, which Tet10
+/// reproduces exactly (its displacement field is linear).
+fn solve_bar() -> Result<(Model, crate::fem::solve::Solution), FemError> {
+    let (l, w, p) = BAR;
     let mut m = model_of(
         generate::box_mesh(SolidKind::Tet10, [l, w, w], [8, 2, 2]),
         "bar",
-        mat,
+        steel(),
     );
     for n in 0..m.nodes.len() {
         let x = m.nodes[n];
@@ -53,18 +57,54 @@ pub fn bar_axial() -> Case {
         nodal: face::traction_loads(&m, &faces, &|_| [t, 0.0, 0.0]),
         ..LoadCase::default()
     };
-    let expected = analytical::bar_elongation(p, l, mat.youngs_modulus, w * w);
-    match System::new(&m, opts()).and_then(|mut s| s.solve(&m, &[lc])) {
-        Ok(sol) => {
+    let sol = System::new(&m, opts())?.solve(&m, &[lc])?.remove(0);
+    Ok((m, sol))
+}
+
+/// The bar's tip displacement against PL/(EA): pins E (with the right ν, which a uniaxial
+/// stress does not involve).
+pub fn bar_axial() -> Case {
+    let what = "Tet10 bar 100×10×10, end traction, symmetry supports: tip displacement vs PL/(EA)";
+    let (l, w, p) = BAR;
+    let expected = analytical::bar_elongation(p, l, steel().youngs_modulus, w * w);
+    match solve_bar() {
+        Ok((m, sol)) => {
             let tip = nodes_where(&m, |x| (x[0] - l).abs() < 1e-9);
             let worst = tip
                 .iter()
-                .map(|&n| sol[0].displacement(n)[0])
+                .map(|&n| sol.displacement(n)[0])
                 .max_by(|a, b| (a - expected).abs().total_cmp(&(b - expected).abs()))
                 .unwrap_or(f64::NAN);
             Case::new("bar_axial", what, worst, expected, 1e-9)
         }
         Err(e) => Case::failed("bar_axial", what, expected, 1e-9, e),
+    }
+}
+
+/// The same bar's lateral contraction: ε_lat = −ν ε_axial under uniaxial stress, so
+/// −ε_lat/ε_axial must be ν. `computed` is the worst ratio over the nodes of the two free
+/// lateral faces (y = w: ε_yy = u_y/w; z = w: ε_zz = u_z/w), with ε_axial = u_x(tip)/L. This is
+/// the case that pins Poisson's ratio: a λ that kept E but not ν passes `bar_axial`, not this.
+pub fn bar_lateral_contraction() -> Case {
+    let what = "Tet10 bar 100×10×10 in tension: −ε_lateral/ε_axial on both free faces vs ν";
+    let (l, w, _) = BAR;
+    let nu = steel().poisson_ratio;
+    match solve_bar() {
+        Ok((m, sol)) => {
+            let tip = nodes_where(&m, |x| (x[0] - l).abs() < 1e-9);
+            let axial = sol.displacement(tip[0])[0] / l;
+            let ratios = [1, 2].into_iter().flat_map(|c| {
+                nodes_where(&m, |x| (x[c] - w).abs() < 1e-9)
+                    .into_iter()
+                    .map(move |n| (n, c))
+            });
+            let worst = ratios
+                .map(|(n, c)| -(sol.displacement(n)[c] / w) / axial)
+                .max_by(|a, b| (a - nu).abs().total_cmp(&(b - nu).abs()))
+                .unwrap_or(f64::NAN);
+            Case::new("bar_lateral_contraction", what, worst, nu, 1e-9)
+        }
+        Err(e) => Case::failed("bar_lateral_contraction", what, nu, 1e-9, e),
     }
 }
 

@@ -1,15 +1,20 @@
-//! Element-level cases: patch tests (a linear field reproduced exactly on an irregular mesh) and
-//! the rigid-body null space of one distorted element's stiffness, for Tet4 and Tet10.
+//! Element-level cases: patch tests (a linear field reproduced exactly on an irregular mesh —
+//! prescribed on the boundary, or the response to the tractions of a uniform stress, checked
+//! against an independent D(E, ν)) and the rigid-body null space of one distorted element's
+//! stiffness, for Tet4 and Tet10.
 //!
-//! Depends on: [`crate::fem`] and the report and support files of this module
-//! (`super::report`, `super::support`).
+//! Depends on: [`crate::fem`], [`crate::verification::analytical`] and the report and support
+//! files of this module (`super::report`, `super::support`).
 
-use crate::fem::element::solid;
+use crate::fem::element::{face, solid};
+use crate::fem::error::FemError;
 use crate::fem::generate;
 use crate::fem::mesh::{Dof, DofSet, LoadCase, Point};
 use crate::fem::recover;
 use crate::fem::reference::{SolidKind, TET10_EDGES};
 use crate::fem::solve::System;
+use crate::fem::Material;
+use crate::verification::analytical;
 use crate::verification::report::Case;
 use crate::verification::support::{model_of, opts, steel};
 
@@ -176,4 +181,112 @@ pub fn rigid_modes_tet4() -> Case {
 /// Tet10 rigid modes.
 pub fn rigid_modes_tet10() -> Case {
     rigid_modes(SolidKind::Tet10, "rigid_modes_tet10")
+}
+
+/// What the traction-loaded patch test computed: the uniform stress whose tractions loaded the
+/// boundary, the material, and per Gauss point (all elements) the FE's strain and the engine's
+/// stress from it.
+#[derive(Clone, Debug)]
+pub struct TractionPatch {
+    /// The applied uniform stress (Voigt), MPa.
+    pub applied: [f64; 6],
+    /// The block's material.
+    pub material: Material,
+    /// FE strains at every Gauss point (Voigt, engineering shear).
+    pub strains: Vec<[f64; 6]>,
+    /// The engine's stresses at the same points, MPa.
+    pub stresses: Vec<[f64; 6]>,
+}
+
+/// The traction-loaded patch: the irregular box of the displacement patch test, loaded on all
+/// six faces by the tractions t = σ₀·n of one uniform stress σ₀ (normal and shear parts) and
+/// held only against rigid motion (3-2-1: the corner at the origin in x, y, z; the corner on
+/// the x axis in y, z; the corner on the y axis in z). The exact solution is the uniform strain
+/// ε₀ = D⁻¹σ₀, which Tet4 and Tet10 reproduce exactly — so here the material law decides the
+/// displacements, unlike the prescribed-displacement patch test.
+pub fn traction_patch_run(kind: SolidKind) -> Result<TractionPatch, FemError> {
+    let size = [2.0, 1.5, 1.0];
+    let mut m = model_of(
+        generate::perturbed_box(kind, size, [3, 3, 3], 0.25),
+        "patch",
+        steel(),
+    );
+    let applied = [100.0, -40.0, 60.0, 25.0, -15.0, 30.0];
+    let s = [
+        [applied[0], applied[3], applied[5]],
+        [applied[3], applied[1], applied[4]],
+        [applied[5], applied[4], applied[2]],
+    ];
+    let all: Vec<usize> = (0..m.nodes.len()).collect();
+    let corner = |m: &crate::fem::mesh::Model, p: Point| m.nearest_node(&all, p).expect("nodes");
+    let (o, ox, oy) = (
+        corner(&m, [0.0; 3]),
+        corner(&m, [size[0], 0.0, 0.0]),
+        corner(&m, [0.0, size[1], 0.0]),
+    );
+    m.fix(o, DofSet::TRANSLATIONS);
+    m.fix(ox, DofSet(0b110));
+    m.fix(oy, DofSet::single(Dof::Uz));
+    let boundary = m.boundary_faces(0);
+    let mut lc = LoadCase::named("uniform stress");
+    for axis in 0..3 {
+        for (side, sign) in [(0.0, -1.0), (size[axis], 1.0)] {
+            let faces: Vec<_> = boundary
+                .iter()
+                .filter(|f| {
+                    f.nodes
+                        .iter()
+                        .all(|&n| (m.nodes[n][axis] - side).abs() < 1e-9)
+                })
+                .cloned()
+                .collect();
+            // t_i = σ_ij n_j with the outward normal ±e_axis
+            let t = [sign * s[0][axis], sign * s[1][axis], sign * s[2][axis]];
+            lc.nodal.extend(face::traction_loads(&m, &faces, &|_| t));
+        }
+    }
+    let sol = System::new(&m, opts())?.solve(&m, &[lc])?.remove(0);
+    let field = recover::stresses(&m, &sol);
+    Ok(TractionPatch {
+        applied,
+        material: m.solids[0].material,
+        strains: field.gauss_strain[0].iter().flatten().copied().collect(),
+        stresses: field.gauss[0].iter().flatten().copied().collect(),
+    })
+}
+
+/// Traction-loaded patch test: at every Gauss point, D(E, ν)·ε_h with D written out in E and ν
+/// ([`analytical::isotropic_elasticity`], not the engine's λ, μ or `stress`) must give back the
+/// applied σ₀, and so must the engine's own stress. `computed` = worst |·− σ₀| / max|σ₀|.
+fn traction_patch(kind: SolidKind, name: &str) -> Case {
+    let what = format!(
+        "{kind:?} irregular box, uniform-stress tractions on all faces, 3-2-1 supports: independent D·ε and engine σ vs σ₀"
+    );
+    let run = match traction_patch_run(kind) {
+        Ok(r) => r,
+        Err(e) => return Case::failed(name, &what, 0.0, 1e-9, e),
+    };
+    let d =
+        analytical::isotropic_elasticity(run.material.youngs_modulus, run.material.poisson_ratio);
+    let scale = run.applied.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let mut worst: f64 = 0.0;
+    for (eps, engine) in run.strains.iter().zip(&run.stresses) {
+        for i in 0..6 {
+            let independent: f64 = (0..6).map(|j| d[i][j] * eps[j]).sum();
+            worst = worst.max((independent - run.applied[i]).abs() / scale);
+            worst = worst.max((engine[i] - run.applied[i]).abs() / scale);
+        }
+    }
+    let what = format!("{what} ({} Gauss points)", run.strains.len());
+    Case::new(name, &what, worst, 0.0, 1e-9)
+}
+
+/// Tet4 traction-loaded patch test.
+pub fn patch_traction_tet4() -> Case {
+    traction_patch(SolidKind::Tet4, "patch_traction_tet4")
+}
+
+/// Tet10 traction-loaded patch test.
+pub fn patch_traction_tet10() -> Case {
+    traction_patch(SolidKind::Tet10, "patch_traction_tet10")
 }

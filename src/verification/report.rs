@@ -1,11 +1,11 @@
 //! The report of the verification cases: one [`Case`] per check, the whole
 //! [`VerificationReport`] (what `verify --json` prints) and its human-readable table.
 //!
-//! Depends on: [`crate::fem::error`] (a case that could not run carries the engine's error).
+//! Depends on: nothing in the crate. A case that could not run carries its error as text, so the
+//! layers above (the elbow's own cases, in the model) make cases too.
 //! `rel_error` is |computed − expected| / |expected|, or the absolute difference when the expected
 //! value is 0 (cases that measure an error directly report it as `computed` with `expected` = 0).
 
-use crate::fem::FemError;
 use serde::Serialize;
 
 /// One verification case.
@@ -29,13 +29,8 @@ pub struct Case {
 }
 
 impl Case {
-    pub(super) fn new(
-        name: &str,
-        what: &str,
-        computed: f64,
-        expected: f64,
-        tolerance: f64,
-    ) -> Case {
+    /// A case from its values: `rel_error` and `passed` follow from them.
+    pub fn new(name: &str, what: &str, computed: f64, expected: f64, tolerance: f64) -> Case {
         let rel_error = if expected != 0.0 {
             (computed - expected).abs() / expected.abs()
         } else {
@@ -51,12 +46,13 @@ impl Case {
             what: what.to_string(),
         }
     }
-    pub(super) fn failed(
+    /// A case that could not be computed (it fails, carrying the reason).
+    pub fn failed(
         name: &str,
         what: &str,
         expected: f64,
         tolerance: f64,
-        err: FemError,
+        err: impl std::fmt::Display,
     ) -> Case {
         let mut c = Case::new(name, what, f64::NAN, expected, tolerance);
         c.what = format!("{what} — error: {err}");

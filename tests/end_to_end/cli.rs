@@ -20,6 +20,18 @@ fn verify_passes_and_prints_the_report_shape() {
     let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let cases = report["cases"].as_array().unwrap();
     assert!(cases.len() >= 10);
+    // The cases that can fail on physics (ν, λ, the load split) are part of the report.
+    let names: Vec<&str> = cases.iter().filter_map(|c| c["name"].as_str()).collect();
+    for name in [
+        "bar_lateral_contraction",
+        "patch_traction_tet10",
+        "lame_cylinder_displacement",
+        "lame_cylinder_hoop_stress",
+        "elbow_load_linearity_flexors",
+        "elbow_load_linearity_extensors",
+    ] {
+        assert!(names.contains(&name), "{name} missing from {names:?}");
+    }
     for case in cases {
         for key in [
             "name",

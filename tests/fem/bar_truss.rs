@@ -1,6 +1,6 @@
 //! Axial members: a solid bar and ROD trusses.
 //!
-//! Reference: PL/(EA); Timoshenko, *Strength of Materials* I, §2.8 (the statically
+//! Reference: PL/(EA) and ε_lat = −ν ε_axial (uniaxial stress); Timoshenko, *Strength of Materials* I, §2.8 (the statically
 //! indeterminate 3-bar truss; closed form in `verification::analytical::ThreeBarTruss`).
 //!
 //! ```text
@@ -24,6 +24,12 @@ use crate::support::check;
 #[test]
 fn solid_bar_stretches_by_pl_over_ea() {
     check(verification::bar_axial());
+}
+
+#[test]
+fn solid_bar_contracts_laterally_by_poissons_ratio() {
+    // ε_lat = −ν ε_axial: the case that pins ν (bar_axial pins E only).
+    check(verification::bar_lateral_contraction());
 }
 
 #[test]

@@ -2,8 +2,10 @@
 //!
 //! Reference: Zienkiewicz & Taylor, *The Finite Element Method* vol. 1, §9 (the patch test);
 //! Stroud (1971) for the exact integrals of monomials over the tetrahedron.
-//! Goal: a uniform strain field is reproduced exactly on an irregular mesh; rigid-body motions
-//! give zero strain energy; shape functions and quadrature are what they claim.
+//! Goal: a uniform strain field is reproduced exactly on an irregular mesh — prescribed on the
+//! boundary, and as the response to the tractions of a uniform stress (then the strain must be
+//! Hooke's, which pins E and ν); rigid-body motions give zero strain energy; shape functions and
+//! quadrature are what they claim.
 //!
 //! ```text
 //!   irregular box 2 × 1.5 × 1, 3×3×3 cells, 6 tets per cell, interior corners moved ±25 %:
@@ -25,6 +27,55 @@ fn tet4_reproduces_a_uniform_strain_on_an_irregular_mesh() {
 #[test]
 fn tet10_reproduces_a_uniform_strain_on_an_irregular_mesh() {
     check(verification::patch_tet10());
+}
+
+#[test]
+fn tet4_under_uniform_stress_tractions_recovers_that_stress() {
+    check(verification::patch_traction_tet4());
+}
+
+#[test]
+fn tet10_under_uniform_stress_tractions_recovers_that_stress() {
+    check(verification::patch_traction_tet10());
+}
+
+/// Hooke's law for an isotropic solid written out here, in E and ν (Timoshenko & Goodier §3),
+/// independently of the engine and of `verification::analytical`: σ = D ε, Voigt order
+/// xx, yy, zz, xy, yz, zx with engineering shears.
+fn hooke(e: f64, nu: f64, eps: &[f64; 6]) -> [f64; 6] {
+    let c = e / ((1.0 + nu) * (1.0 - 2.0 * nu));
+    let normal = |i: usize| c * ((1.0 - nu) * eps[i] + nu * (eps[(i + 1) % 3] + eps[(i + 2) % 3]));
+    let shear = |i: usize| c * (1.0 - 2.0 * nu) / 2.0 * eps[i];
+    [
+        normal(0),
+        normal(1),
+        normal(2),
+        shear(3),
+        shear(4),
+        shear(5),
+    ]
+}
+
+#[test]
+fn uniform_stress_tractions_give_the_strain_of_hookes_law_written_here() {
+    for kind in [SolidKind::Tet4, SolidKind::Tet10] {
+        let run = verification::traction_patch_run(kind).unwrap();
+        let (e, nu) = (run.material.youngs_modulus, run.material.poisson_ratio);
+        let scale = run.applied.iter().fold(0.0_f64, |m, s| m.max(s.abs()));
+        assert!(!run.strains.is_empty());
+        for eps in &run.strains {
+            let sigma = hooke(e, nu, eps);
+            for c in 0..6 {
+                // Exact up to round-off: the uniform strain is in both elements' spaces.
+                assert!(
+                    (sigma[c] - run.applied[c]).abs() < 1e-9 * scale,
+                    "{kind:?} component {c}: D·ε = {} vs applied {}",
+                    sigma[c],
+                    run.applied[c]
+                );
+            }
+        }
+    }
 }
 
 #[test]
