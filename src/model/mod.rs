@@ -3,8 +3,8 @@
 //! elbow as an FE model with its two ways of solving a pose ([`fe`]).
 //!
 //! Depends on: `fem` (the mesher's element quality, the FE model, the FE errors it wraps),
-//! `crate::muscles` (the muscle ids) and `verification` (the case type of the elbow's own
-//! checks, [`fe::linearity`]). It must never reach `sweep`, `http`, `jobs` or `dataset`
+//! `crate::muscles` (the muscle ids) and `verification` (the case type the elbow's own
+//! checks of linearity in the load report in). It must never reach `sweep`, `http`, `jobs` or `dataset`
 //! (the crate map in `src/lib.rs`: `sweep → model → fem`).
 //!
 //! Map, from the bottom up (no file uses one listed after it):

@@ -1,7 +1,7 @@
 //! Lamé's thick-walled cylinder under internal pressure, in plane strain, against its closed
 //! form: the radial displacement of the bore, which carries ν through (1 + ν)(1 − 2ν) — a wrong
-//! λ shows here even when E is right — and the hoop stress through the wall, which does not
-//! depend on the material at all (it checks equilibrium and the stress recovery).
+//! λ shows here even when E is right — and the hoop stress through the wall, which is independent
+//! of the material (it checks equilibrium and the stress recovery).
 //!
 //! Mesh study (quarter section, curved Tet10, one slice; cells through the wall × around):
 //! bore displacement error 6.9e-3, 2.8e-3, 1.6e-3, 6.5e-4, 3.2e-4 and worst Gauss-point hoop

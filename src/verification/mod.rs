@@ -16,8 +16,8 @@
 //! Which cases pin which constant: `bar_axial` pins E; `bar_lateral_contraction`,
 //! `patch_traction_*` and `lame_cylinder_displacement` pin ν (equivalently λ given μ); the
 //! displacement patch tests check the interpolation only (their displacements are prescribed),
-//! and `lame_cylinder_hoop_stress` equilibrium and stress recovery (Lamé's stresses do not
-//! depend on the material).
+//! and `lame_cylinder_hoop_stress` equilibrium and stress recovery (Lamé's stresses are
+//! independent of the material).
 //! - this file — the registry [`CASES`] and [`run_all`].
 
 pub mod analytical;

@@ -7,10 +7,11 @@
 //! w (the direct solve checks it: every active rod in tension, every slack one compressed), or
 //! if the condensed and full strategies disagree.
 //!
-//! Depends on: the equipped elbow and both strategies (`super::elbow_fe`, `super::condensed`,
-//! `super::full`), the load directions (`super::solution`), the tension-only tolerance
-//! (`super::tension`), the rest of `model` (file, errors, muscle groups), `fem` and the case
-//! type of `verification`.
+//! Depends on: the equipped elbow and the condensed strategy (`super::elbow_fe`,
+//! `super::condensed`; the full model is built through the elbow), the load directions
+//! (`super::solution`), the tension-only tolerance (`super::tension`), the rest of `model`
+//! (file, errors), `crate::muscles` (the muscle groups), `fem` and the case type of
+//! `verification`.
 
 use super::condensed::CondensedElbow;
 use super::elbow_fe::{arr, ElbowFe};
