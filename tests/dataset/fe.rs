@@ -13,7 +13,7 @@ fn fixture() -> FeFixture {
 /// How to bring the fixture back in step after a change to the engine's sources.
 const REGENERATE: &str =
     "regenerate it with `cargo run --release -- sweep --out fixtures/fe_sweep.json` \
-     (about 15 s) and commit it: its key embeds the hash of the engine's sources (src/fem, \
+     (about 20 s on 2 cores) and commit it: its key embeds the hash of the engine's sources (src/fem, \
      src/model, src/sweep.rs, src/muscles.rs — build.rs), so any edit there, even a comment, \
      makes the shipped sweep stale and the service would recompute it at start-up";
 
