@@ -65,13 +65,11 @@ fn uniform_stress_tractions_give_the_strain_of_hookes_law_written_here() {
         assert!(!run.strains.is_empty());
         for eps in &run.strains {
             let sigma = hooke(e, nu, eps);
-            for c in 0..6 {
+            for (c, (computed, applied)) in sigma.iter().zip(&run.applied).enumerate() {
                 // Exact up to round-off: the uniform strain is in both elements' spaces.
                 assert!(
-                    (sigma[c] - run.applied[c]).abs() < 1e-9 * scale,
-                    "{kind:?} component {c}: D·ε = {} vs applied {}",
-                    sigma[c],
-                    run.applied[c]
+                    (computed - applied).abs() < 1e-9 * scale,
+                    "{kind:?} component {c}: D·ε = {computed} vs applied {applied}"
                 );
             }
         }
