@@ -958,9 +958,12 @@ paths:
           default: false
       responses:
         '200':
-          description: The plot (SVG)
+          description: 'The plot (SVG); the same text as `text/xml` with `Accept: text/xml`'
           content:
             image/svg+xml:
+              schema:
+                type: string
+            text/xml:
               schema:
                 type: string
         '400':
@@ -1012,9 +1015,12 @@ paths:
           minLength: 1
       responses:
         '200':
-          description: The plot (SVG)
+          description: 'The plot (SVG); the same text as `text/xml` with `Accept: text/xml`'
           content:
             image/svg+xml:
+              schema:
+                type: string
+            text/xml:
               schema:
                 type: string
         '400':
@@ -2422,6 +2428,29 @@ components:
           items:
             type: string
           description: The values that would have been accepted, when they are a short list.
+    SingleMuscleName:
+      type: string
+      description: A muscle's id or alias (not a group).
+      enum:
+      - long_biceps
+      - BIClong
+      - biceps_long
+      - short_biceps
+      - BICshort
+      - brachialis
+      - BRA
+      - brachioradialis
+      - BRD
+      - long_supinator
+      - long_triceps
+      - TRIlong
+      - lateral_triceps
+      - TRIlat
+      - side_triceps
+      - medial_triceps
+      - TRImed
+      - medium_triceps
+      - middle_triceps
     SolveBody:
       type: object
       description: 'What to solve: one configuration at `angle`, or one per entry of `angles` (exactly one of the two).'

@@ -18,10 +18,15 @@ import urllib.request
 import httpx
 
 from elbow_effort_client import Client
-from elbow_effort_client.api.effort import get_effort
+from elbow_effort_client.api.effort import get_capacity, get_effort, get_limits, post_effort_batch
 from elbow_effort_client.api.jobs import get_job, get_result, get_vtu, post_solve, post_sweeps
 from elbow_effort_client.api.operations import openapi_yaml
 from elbow_effort_client.models import (
+    BatchBody,
+    BatchEffort,
+    BatchGroupEfforts,
+    BatchPoint,
+    BatchPointError,
     Direction,
     Effort,
     EffortGroup,
@@ -118,6 +123,73 @@ def effort_refused_as_a_problem(client, base_url):
     )
     expect(status == 422 and reply.parsed.to_dict() == direct, f"plain GET: {status} {direct}")
     return reply.parsed.title
+
+
+@check
+def batch_answers_each_point_as_effort_does(client, base_url):
+    """A whole task in one call: one muscle, a group by flexion and mass, and a bad point, each
+    answered as the single /effort question would be; the bad point alone gets a problem."""
+    body = BatchBody(
+        dataset="paper",
+        points=[
+            BatchPoint(muscle=MuscleName("long_biceps"), angle=119.0, load=235.0, id="f1"),
+            BatchPoint(muscle=MuscleName("extensors"), flexion_deg=61.0, mass_kg=24.0, id="f2"),
+            BatchPoint(muscle=MuscleName("long_biceps"), angle=20.0, load=50.0, id="f3"),
+        ],
+    )
+    reply = post_effort_batch.sync_detailed(client=client, body=body)
+    expect(reply.status_code == 200, f"status {reply.status_code}: {reply.content!r}")
+    one, group, bad = reply.parsed.results
+    expect(isinstance(one, BatchEffort), f"first parsed as {type(one).__name__}")
+    expect(isinstance(group, BatchGroupEfforts), f"second parsed as {type(group).__name__}")
+    expect(isinstance(bad, BatchPointError), f"third parsed as {type(bad).__name__}")
+
+    status, direct = plain_json(
+        base_url, "/effort", {"muscle": "long_biceps", "angle": 119, "load": 235, "dataset": "paper"}
+    )
+    answered = one.to_dict()
+    expect(status == 200 and answered.pop("id") == "f1", f"plain GET: {status}; id")
+    expect(answered == direct, f"point 1 differs from /effort:\n{answered}\n{direct}")
+    params = {"muscle": "extensors", "flexion_deg": 61, "mass_kg": 24, "dataset": "paper"}
+    status, direct = plain_json(base_url, "/effort", params)
+    expect(status == 200, f"plain GET: {status}")
+    expect([e.to_dict() for e in group.results] == direct["results"], "point 2 differs from /effort")
+    status, direct = plain_json(
+        base_url, "/effort", {"muscle": "long_biceps", "angle": 20, "load": 50, "dataset": "paper"}
+    )
+    expect(status == 422 and bad.error.status == 422, f"point 3: {bad.error.status}, plain {status}")
+    expect(bad.error.detail == direct["detail"], f"{bad.error.detail} != {direct['detail']}")
+    return f"3 points: {one.effort_n:.1f} N, {len(group.results)} extensors, one {bad.error.status}"
+
+
+@check
+def limits_and_capacity_as_plain_answers(client, base_url):
+    """The paper's lateral-triceps example (150 N, forearm excluded, 200 N limit) and the
+    flexors' capacity at 86° of flexion: the generated functions carry the same answers."""
+    limits = get_limits.sync(
+        client=client,
+        muscle=MuscleName("lateral_triceps"),
+        load=150.0,
+        include_forearm=False,
+        max_effort=200.0,
+        dataset="paper",
+    )
+    params = {
+        "muscle": "lateral_triceps",
+        "load": 150,
+        "include_forearm": "false",
+        "max_effort": 200,
+        "dataset": "paper",
+    }
+    status, direct = plain_json(base_url, "/limits", params)
+    expect(status == 200 and limits.to_dict() == direct, f"/limits differs: {status} {direct}")
+    (lo, hi), = direct["exceeded_deg"]
+    # The paper: exceeded over roughly 65°–130°.
+    expect(abs(lo - 65) <= 5 and abs(hi - 130) <= 5, f"exceeded {lo:.1f}–{hi:.1f}°")
+    capacity = get_capacity.sync(client=client, muscle=MuscleName("flexors"), flexion_deg=86.0)
+    status, direct = plain_json(base_url, "/capacity", {"muscle": "flexors", "flexion_deg": 86})
+    expect(status == 200 and capacity.to_dict() == direct, f"/capacity differs: {status}")
+    return f"exceeded {lo:.1f}–{hi:.1f}°; flexors hold {direct['max_load_n']:.1f} N at 86° flexion"
 
 
 @check

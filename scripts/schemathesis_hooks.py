@@ -1,5 +1,13 @@
-"""schemathesis hooks (loaded by scripts/schemathesis.toml): the one client rule of this API that
-no OpenAPI document can state, applied to the requests the fuzzer means to be valid.
+"""schemathesis hooks (loaded by scripts/schemathesis.toml): the client rules of this API that no
+OpenAPI document can state, applied to the requests the fuzzer means to be valid.
+
+Alternative query parameters: `angle` or `flexion_deg`, `load` or `mass_kg`, `max_effort` or
+`max_utilization` — exactly one of each pair where the operation needs one (400 otherwise). Each
+is its own optional parameter in the document, so that generated clients get one argument per
+parameter, and the fuzzer draws each independently: most "valid" requests broke a pair and were
+refused, which says nothing about the values. Here a valid request keeps the first of a pair
+drawn together, and gets a documented example for a pair it left out. Requests meant to be
+invalid are left as drawn, and tests/http/{contract,limits}.rs check the pairs' refusals.
 
 An `Idempotency-Key` names one request: the same key with the same body replays the job, and
 the same key with another body is refused with 422 (the IETF idempotency-key draft). The fuzzer
@@ -34,8 +42,30 @@ def is_positive(case):
     return meta is not None and meta.generation.mode == GenerationMode.POSITIVE
 
 
+# Per operation: its alternative pairs, and for a pair it needs, the value given when neither is.
+ALTERNATIVES = {
+    "GET /effort": [("angle", "flexion_deg", 119.0), ("load", "mass_kg", 235.0)],
+    "GET /plots/curves.svg": [("angle", "flexion_deg", None), ("load", "mass_kg", 150.0)],
+    "GET /limits": [("load", "mass_kg", 150.0), ("max_effort", "max_utilization", 200.0)],
+    "GET /capacity": [("angle", "flexion_deg", 94.0), ("max_effort", "max_utilization", None)],
+}
+
+
+def one_of_each_pair(case):
+    pairs = ALTERNATIVES.get(case.operation.label)
+    if not pairs or not isinstance(case.query, dict):
+        return
+    for first, second, default in pairs:
+        if first in case.query and second in case.query:
+            del case.query[second]
+        elif first not in case.query and second not in case.query and default is not None:
+            case.query[first] = default
+
+
 @schemathesis.hook
 def before_call(context, case, kwargs):
+    if is_positive(case):
+        one_of_each_pair(case)
     headers = case.headers
     key = headers.get(HEADER) if headers else None
     if not isinstance(key, str) or not is_positive(case):

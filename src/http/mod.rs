@@ -55,7 +55,12 @@ own weight is added by the model unless `include_forearm=false`. Errors are RFC 
         (name = "jobs", description = "Background FE re-solves"),
         (name = "operations", description = "Health and documents"),
     ),
-    components(schemas(Problem, routes::effort::MuscleName, crate::dataset::Method))
+    components(schemas(
+        Problem,
+        routes::effort::MuscleName,
+        routes::plots::SingleMuscleName,
+        crate::dataset::Method
+    ))
 )]
 struct ApiDoc;
 

@@ -319,3 +319,38 @@ async fn every_documented_path_is_routed() {
         }
     }
 }
+
+/// Every `$ref` in the document names a schema it has: a type documented only through a
+/// parameter list (`IntoParams`) is not collected on its own, and a generator refuses the whole
+/// operation over a dangling reference (openapi-python-client did, for `/plots/surface.svg`).
+#[test]
+fn every_reference_resolves_to_a_component() {
+    fn walk(value: &Value, found: &mut BTreeSet<String>) {
+        match value {
+            Value::Object(map) => {
+                if let Some(Value::String(reference)) = map.get("$ref") {
+                    found.insert(reference.clone());
+                }
+                map.values().for_each(|v| walk(v, found));
+            }
+            Value::Array(items) => items.iter().for_each(|v| walk(v, found)),
+            _ => {}
+        }
+    }
+    let spec = spec();
+    let mut references = BTreeSet::new();
+    walk(&spec, &mut references);
+    assert!(references.len() > 10, "{references:?}");
+    let schemas = spec["components"]["schemas"].as_object().unwrap();
+    let dangling: Vec<_> = references
+        .iter()
+        .filter(|r| {
+            r.strip_prefix("#/components/schemas/")
+                .is_none_or(|name| !schemas.contains_key(name))
+        })
+        .collect();
+    assert!(
+        dangling.is_empty(),
+        "references without a schema: {dangling:?}"
+    );
+}

@@ -6,7 +6,7 @@
 use std::borrow::Cow;
 
 use axum::extract::State;
-use axum::http::{header, HeaderValue, Uri};
+use axum::http::{HeaderMap, Uri};
 use axum::response::{IntoResponse, Response};
 use utoipa::openapi::path::{Parameter, ParameterIn};
 use utoipa::openapi::schema::{ObjectBuilder, Schema, Type};
@@ -17,6 +17,7 @@ use crate::app::effort::parse_method;
 use crate::app::plots::{curves, single_muscle_names, surface, CurvesInput, SurfaceInput};
 use crate::dataset::Method;
 use crate::http::error::{ApiError, Problem};
+use crate::http::negotiate;
 use crate::http::params::QueryParams;
 use crate::http::plot::{curves_svg, surface_svg};
 use crate::http::routes::effort::{query_parameters, MuscleName, EFFORT_PARAMETERS};
@@ -138,14 +139,21 @@ impl ToSchema for SingleMuscleName {
     tag = "plots",
     params(CurvesQueryParams),
     responses(
-        (status = 200, description = "The plot (SVG)", body = String, content_type = "image/svg+xml"),
+        (status = 200, description = "The plot (SVG); the same text as `text/xml` with `Accept: text/xml`", content(
+            (String = "image/svg+xml"),
+            (String = "text/xml"),
+        )),
         (status = 400, description = "A parameter is missing, repeated, unknown or malformed", body = Problem, content_type = "application/problem+json"),
         (status = 404, description = "Unknown muscle or dataset, or a muscle the dataset has no data for", body = Problem, content_type = "application/problem+json"),
         (status = 422, description = "Angle outside the dataset's range (without extrapolate), or a load out of range", body = Problem, content_type = "application/problem+json"),
         (status = 503, description = "No dataset loaded yet", body = Problem, content_type = "application/problem+json"),
     )
 )]
-pub async fn get_curves(State(state): State<AppState>, uri: Uri) -> Result<Response, ApiError> {
+pub async fn get_curves(
+    State(state): State<AppState>,
+    uri: Uri,
+    headers: HeaderMap,
+) -> Result<Response, ApiError> {
     let params = QueryParams::parse(uri.query(), &EFFORT_PARAMETERS)?;
     let method = match params.text("method")? {
         Some(name) => parse_method(name)?,
@@ -163,7 +171,10 @@ pub async fn get_curves(State(state): State<AppState>, uri: Uri) -> Result<Respo
         extrapolate: params.boolean("extrapolate")?.unwrap_or(false),
     };
     let data = curves(&state.registry, &input)?;
-    Ok(svg_response(curves_svg(&data).map_err(ApiError::internal)?))
+    Ok(svg_response(
+        curves_svg(&data).map_err(ApiError::internal)?,
+        &headers,
+    ))
 }
 
 /// A muscle's Eq. 12 surface over angle × load
@@ -176,13 +187,20 @@ pub async fn get_curves(State(state): State<AppState>, uri: Uri) -> Result<Respo
     tag = "plots",
     params(SurfaceQueryParams),
     responses(
-        (status = 200, description = "The plot (SVG)", body = String, content_type = "image/svg+xml"),
+        (status = 200, description = "The plot (SVG); the same text as `text/xml` with `Accept: text/xml`", content(
+            (String = "image/svg+xml"),
+            (String = "text/xml"),
+        )),
         (status = 400, description = "A parameter is missing, repeated, unknown or malformed, or a group named", body = Problem, content_type = "application/problem+json"),
         (status = 404, description = "Unknown muscle or dataset, or a muscle the dataset has no data for", body = Problem, content_type = "application/problem+json"),
         (status = 503, description = "No dataset loaded yet", body = Problem, content_type = "application/problem+json"),
     )
 )]
-pub async fn get_surface(State(state): State<AppState>, uri: Uri) -> Result<Response, ApiError> {
+pub async fn get_surface(
+    State(state): State<AppState>,
+    uri: Uri,
+    headers: HeaderMap,
+) -> Result<Response, ApiError> {
     let params = QueryParams::parse(uri.query(), &SURFACE_PARAMETERS)?;
     let input = SurfaceInput {
         muscle: params.required_text("muscle")?,
@@ -191,13 +209,14 @@ pub async fn get_surface(State(state): State<AppState>, uri: Uri) -> Result<Resp
     let data = surface(&state.registry, &input)?;
     Ok(svg_response(
         surface_svg(&data).map_err(ApiError::internal)?,
+        &headers,
     ))
 }
 
-fn svg_response(svg: String) -> Response {
+/// The plot as `image/svg+xml`; the same text as `text/xml` (SVG is XML) with
+/// `Accept: text/xml`, for clients (and generated ones) that read only text types.
+fn svg_response(svg: String, headers: &HeaderMap) -> Response {
     let mut response = svg.into_response();
-    response
-        .headers_mut()
-        .insert(header::CONTENT_TYPE, HeaderValue::from_static(SVG));
+    negotiate::set_content_type(&mut response, headers, SVG, "text/xml");
     response
 }
