@@ -17,6 +17,7 @@ pub mod params;
 pub mod plot;
 pub mod routes;
 pub mod serve;
+pub mod signals;
 pub mod state;
 pub mod telemetry;
 pub mod timeout;

@@ -1,6 +1,7 @@
 //! Running the service: open the job store, bind the socket, load the start-up datasets off the
 //! async runtime while `/healthz` already answers, start the job workers, serve until SIGTERM or
-//! Ctrl-C, then drain — in-flight requests within a grace period, running jobs back to the queue.
+//! Ctrl-C (taken by [`StopSignals`](crate::http::signals::StopSignals)), then drain — in-flight
+//! requests within a grace period, running jobs back to the queue.
 //!
 //! Depends on: `app` (start-up datasets, the FE runner and hooks), `jobs` (queue, workers),
 //! `dataset` (the registry) and the rest of `http`.
@@ -17,6 +18,7 @@ use crate::app::jobs::{FeHooks, FeRunner, JobLimits};
 use crate::app::startup::{jobs_dir, load_startup_datasets, register_finished_sweeps};
 use crate::app::AppError;
 use crate::dataset::DatasetRegistry;
+use crate::http::signals::StopSignals;
 use crate::http::{router_with, AppState, HttpPolicy};
 use crate::jobs::{default_workers, JobError, JobQueue, PoolConfig, QueueConfig, WorkerPool};
 
@@ -58,6 +60,8 @@ pub enum ServeError {
     },
     #[error("cannot start the job workers: {0}")]
     Workers(#[source] JobError),
+    #[error("cannot take over the stop signals (SIGTERM, SIGINT): {0}")]
+    Signals(#[source] std::io::Error),
     #[error("dataset loader crashed: {0}")]
     LoaderCrashed(#[source] tokio::task::JoinError),
     #[error("cannot load the start-up datasets: {0}")]
@@ -76,11 +80,13 @@ pub fn serve(settings: ServiceSettings) -> Result<(), ServeError> {
         path: settings.data_dir.clone(),
         source,
     })?;
+    // Before any thread starts, so that every thread inherits the blocked stop signals.
+    let signals = StopSignals::take_over().map_err(ServeError::Signals)?;
     let runtime = tokio::runtime::Runtime::new()?;
-    runtime.block_on(run_service(settings))
+    runtime.block_on(run_service(settings, signals))
 }
 
-async fn run_service(settings: ServiceSettings) -> Result<(), ServeError> {
+async fn run_service(settings: ServiceSettings, signals: StopSignals) -> Result<(), ServeError> {
     let registry = Arc::new(DatasetRegistry::new());
     let limits = JobLimits {
         memory_bytes: (settings.job_memory_gib.max(0.1) * (1u64 << 30) as f64) as u64,
@@ -138,7 +144,8 @@ async fn run_service(settings: ServiceSettings) -> Result<(), ServeError> {
     // in-flight requests may still take.
     let (stop_tx, stop_rx) = tokio::sync::watch::channel(false);
     tokio::spawn(async move {
-        shutdown_signal().await;
+        let signal = signals.received().await;
+        tracing::info!(signal, "shutdown signal received");
         let _ = stop_tx.send(true);
     });
     let app = router_with(state, &settings.policy);
@@ -175,27 +182,4 @@ async fn run_service(settings: ServiceSettings) -> Result<(), ServeError> {
     tracing::info!(requeued = ?report.requeued, still_running = ?report.still_running, "job workers stopped");
     tracing::info!("stopped");
     Ok(())
-}
-
-/// Resolves on Ctrl-C or SIGTERM (PID 1 in a container gets SIGTERM).
-async fn shutdown_signal() {
-    let ctrl_c = async {
-        let _ = tokio::signal::ctrl_c().await;
-    };
-    #[cfg(unix)]
-    let terminate = async {
-        match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
-            Ok(mut signal) => {
-                signal.recv().await;
-            }
-            Err(_) => std::future::pending::<()>().await,
-        }
-    };
-    #[cfg(not(unix))]
-    let terminate = std::future::pending::<()>();
-    tokio::select! {
-        _ = ctrl_c => {},
-        _ = terminate => {},
-    }
-    tracing::info!("shutdown signal received");
 }
