@@ -875,8 +875,9 @@ paths:
       summary: Effort curves of every muscle at one load
       description: |-
         Each selected muscle's required force against the aperture angle at this load: the fitted
-        curve, its 95% band and the sweep's points; with `angle`, the `/effort` answer there marked.
-        Bad parameters get the same problems as `/effort`.
+        curve, its 95% band and the sweep's points; with `angle`, the `/effort` answer there marked;
+        with `shade_max_effort`, the angles over that limit tinted (`/limits`' `exceeded_deg`). Bad
+        parameters get the same problems as `/effort`.
       operationId: get_curves
       parameters:
       - name: muscle
@@ -956,6 +957,19 @@ paths:
         schema:
           type: boolean
           default: false
+      - name: shade_max_effort
+        in: query
+        description: |-
+          An effort limit in N: the angles where a drawn muscle's effort exceeds it are tinted,
+          the intervals `/limits` answers (`exceeded_deg`) for the same muscle, load and method
+          with `max_effort` = this limit.
+        required: false
+        schema:
+          type: number
+          format: double
+          example: 200.0
+          maximum: 100000
+          exclusiveMinimum: 0
       responses:
         '200':
           description: 'The plot (SVG); the same text as `text/xml` with `Accept: text/xml`'

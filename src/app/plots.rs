@@ -5,13 +5,17 @@
 //! a plot and an `/effort` answer for the same input cannot differ, and a bad input gets the
 //! same refusal. Drawing is the edge's (`http` renders SVG from these values).
 //!
+//! With a limit to shade, the curves also carry the angle intervals where the effort exceeds it,
+//! found by `app::limits` itself, so the shading and a `/limits` answer cannot differ.
+//!
 //! Depends on: `dataset` (its fits and sweep rows, effort queries), `muscles`, `app::effort`
-//! (the input, its validation, the muscle names), `app::datasets` (finding the dataset) and
-//! `app::error`.
+//! (the input, its validation, the muscle names), `app::limits` (the intervals shaded),
+//! `app::datasets` (finding the dataset) and `app::error`.
 
 use crate::app::datasets::dataset;
-use crate::app::effort::{aperture_of, parse_selection, EffortInput};
+use crate::app::effort::{aperture_of, parse_selection, EffortInput, EffortRequest};
 use crate::app::error::AppError;
+use crate::app::limits::{limits, Limit, LimitsRequest, MAX_EFFORT_LIMIT_N};
 use crate::dataset::{Dataset, DatasetRegistry, Effort, EffortQuery, Method};
 use crate::muscles::{Muscle, MuscleSelection};
 
@@ -37,6 +41,16 @@ pub struct CurvesInput<'a> {
     pub method: Method,
     pub include_forearm: bool,
     pub extrapolate: bool,
+    /// An effort limit in N: the angles where it is exceeded (by any drawn muscle) are shaded.
+    pub shade_max_effort_n: Option<f64>,
+}
+
+/// The angles where the drawn muscles' effort exceeds a limit, as `/limits` answers them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Shading {
+    pub limit_n: f64,
+    /// `/limits`' `exceeded_deg` for the drawn selection at the plot's load.
+    pub exceeded_deg: Vec<[f64; 2]>,
 }
 
 /// One point of a fitted curve.
@@ -78,6 +92,8 @@ pub struct Curves {
     pub curves: Vec<MuscleCurve>,
     /// The `/effort` answer at the marked angle, one per muscle, when an angle was given.
     pub answer: Option<Vec<Effort>>,
+    /// The intervals over the limit, when a limit to shade was given.
+    pub shading: Option<Shading>,
 }
 
 /// The muscles of `input`, their curves, and the answer at the marked angle.
@@ -126,6 +142,10 @@ pub fn curves(registry: &DatasetRegistry, input: &CurvesInput<'_>) -> Result<Cur
         .into_iter()
         .map(|muscle| muscle_curve(&dataset, muscle, &request.query, range))
         .collect::<Result<_, _>>()?;
+    let shading = match input.shade_max_effort_n {
+        Some(limit_n) => Some(shading(registry, &request, &dataset.info.id, limit_n)?),
+        None => None,
+    };
     Ok(Curves {
         dataset: dataset.info.id.clone(),
         load_n: request.query.load_n,
@@ -134,6 +154,39 @@ pub fn curves(registry: &DatasetRegistry, input: &CurvesInput<'_>) -> Result<Cur
         angle_range_deg: range,
         curves,
         answer,
+        shading,
+    })
+}
+
+/// `/limits`' answer for the plot's selection, load and method held to `limit_n`.
+fn shading(
+    registry: &DatasetRegistry,
+    request: &EffortRequest,
+    dataset_id: &str,
+    limit_n: f64,
+) -> Result<Shading, AppError> {
+    if !(limit_n.is_finite() && limit_n > 0.0 && limit_n <= MAX_EFFORT_LIMIT_N) {
+        return Err(AppError::out_of_range(
+            "shade_max_effort",
+            format!(
+                "shade_max_effort must be a finite number of newtons above 0 and at most \
+{MAX_EFFORT_LIMIT_N}, got {limit_n}"
+            ),
+        ));
+    }
+    let question = LimitsRequest {
+        selection: request.selection,
+        dataset: Some(dataset_id.to_string()),
+        load_n: request.query.load_n,
+        limit: Limit::Effort(limit_n),
+        method: request.query.method,
+        include_forearm: request.query.include_forearm,
+        extrapolate: request.query.extrapolate,
+    };
+    let answer = limits(registry, &question)?;
+    Ok(Shading {
+        limit_n,
+        exceeded_deg: answer.exceeded_deg,
     })
 }
 

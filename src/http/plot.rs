@@ -16,6 +16,8 @@ const HEIGHT: u32 = 520;
 const FONT: &str = "sans-serif";
 /// The angle axis' title: the convention stated where the numbers are read.
 const ANGLE_AXIS: &str = "Elbow aperture α (deg) — 180° = fully extended, 44° = strongly flexed";
+/// The tint of the angles where the effort exceeds the shaded limit (a red no muscle uses).
+const EXCEEDED: RGBColor = RGBColor(200, 30, 30);
 
 /// A drawing error: plotters writes into a `String`, so only a bug of ours could cause one.
 #[derive(Debug, thiserror::Error)]
@@ -84,6 +86,31 @@ pub fn curves_svg(curves: &Curves) -> Result<String, PlotError> {
             .light_line_style(RGBColor(238, 238, 238))
             .draw()
             .map_err(plot_error)?;
+        if let Some(shading) = &curves.shading {
+            // One rectangle per interval over the limit, under the curves (and nothing else
+            // drawn as a rectangle, so they can be counted); the limit as a line across, when
+            // it falls inside the plot.
+            chart
+                .draw_series(shading.exceeded_deg.iter().map(|&[from, to]| {
+                    Rectangle::new(
+                        [(from.max(lo), 0.0), (to.min(hi), top)],
+                        EXCEEDED.mix(0.14).filled(),
+                    )
+                }))
+                .map_err(plot_error)?;
+            if shading.limit_n < top {
+                chart
+                    .draw_series(std::iter::once(PathElement::new(
+                        vec![(lo, shading.limit_n), (hi, shading.limit_n)],
+                        EXCEEDED.stroke_width(2),
+                    )))
+                    .map_err(plot_error)?
+                    .label(format!("limit {:.1} N (tinted: exceeded)", shading.limit_n))
+                    .legend(|(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 18, y)], EXCEEDED.stroke_width(2))
+                    });
+            }
+        }
         for curve in &curves.curves {
             let colour = muscle_colour(curve.muscle);
             let band: Vec<(f64, f64)> = curve
@@ -167,6 +194,25 @@ shaded: 95% band; dots: the sweep's points.",
         curves.load_n,
         names.join(", ")
     );
+    if let Some(shading) = &curves.shading {
+        let intervals: Vec<String> = shading
+            .exceeded_deg
+            .iter()
+            .map(|[from, to]| format!("{from:.1}–{to:.1}°"))
+            .collect();
+        if intervals.is_empty() {
+            title.push_str(&format!(
+                " Every curve stays within {:.1} N over the whole range.",
+                shading.limit_n
+            ));
+        } else {
+            title.push_str(&format!(
+                " Tinted: where some muscle exceeds {:.1} N ({}).",
+                shading.limit_n,
+                intervals.join(", ")
+            ));
+        }
+    }
     if let Some(answer) = &curves.answer {
         for e in answer {
             title.push_str(&format!(

@@ -134,6 +134,7 @@ fn curves_points_at_150_n_are_the_papers_table_2() {
             method: Method::Curve,
             include_forearm: false,
             extrapolate: false,
+            shade_max_effort_n: None,
         },
     )
     .unwrap();
@@ -187,6 +188,7 @@ async fn curve_samples_are_the_effort_answers() {
             method: Method::Surface,
             include_forearm: true,
             extrapolate: false,
+            shade_max_effort_n: None,
         },
     )
     .unwrap();

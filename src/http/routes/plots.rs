@@ -20,7 +20,7 @@ use crate::http::error::{ApiError, Problem};
 use crate::http::negotiate;
 use crate::http::params::QueryParams;
 use crate::http::plot::{curves_svg, surface_svg};
-use crate::http::routes::effort::{query_parameters, MuscleName, EFFORT_PARAMETERS};
+use crate::http::routes::effort::{query_parameters, MuscleName};
 use crate::http::state::AppState;
 
 /// Media type of the plots.
@@ -71,7 +71,27 @@ pub struct CurvesQueryFields {
     #[schema(default = false)]
     #[serde(default)]
     extrapolate: bool,
+    /// An effort limit in N: the angles where a drawn muscle's effort exceeds it are tinted,
+    /// the intervals `/limits` answers (`exceeded_deg`) for the same muscle, load and method
+    /// with `max_effort` = this limit.
+    #[schema(exclusive_minimum = 0.0, maximum = 100000.0, example = 200.0)]
+    #[serde(default)]
+    shade_max_effort: f64,
 }
+
+/// The parameter names [`CurvesQueryFields`] documents: `/effort`'s, and the limit shaded.
+pub const CURVES_PARAMETERS: [&str; 10] = [
+    "muscle",
+    "angle",
+    "flexion_deg",
+    "load",
+    "mass_kg",
+    "dataset",
+    "method",
+    "include_forearm",
+    "extrapolate",
+    "shade_max_effort",
+];
 
 /// The query string of `/plots/curves.svg` as one OpenAPI parameter per property of
 /// [`CurvesQueryFields`]; `/effort`'s cross-parameter rules hold and are the server's to enforce.
@@ -79,7 +99,7 @@ pub struct CurvesQueryParams;
 
 impl IntoParams for CurvesQueryParams {
     fn into_params(_: impl Fn() -> Option<ParameterIn>) -> Vec<Parameter> {
-        query_parameters(CurvesQueryFields::schema(), &EFFORT_PARAMETERS)
+        query_parameters(CurvesQueryFields::schema(), &CURVES_PARAMETERS)
     }
 }
 
@@ -131,8 +151,9 @@ impl ToSchema for SingleMuscleName {
 /// Effort curves of every muscle at one load
 ///
 /// Each selected muscle's required force against the aperture angle at this load: the fitted
-/// curve, its 95% band and the sweep's points; with `angle`, the `/effort` answer there marked.
-/// Bad parameters get the same problems as `/effort`.
+/// curve, its 95% band and the sweep's points; with `angle`, the `/effort` answer there marked;
+/// with `shade_max_effort`, the angles over that limit tinted (`/limits`' `exceeded_deg`). Bad
+/// parameters get the same problems as `/effort`.
 #[utoipa::path(
     get,
     path = "/plots/curves.svg",
@@ -154,7 +175,7 @@ pub async fn get_curves(
     uri: Uri,
     headers: HeaderMap,
 ) -> Result<Response, ApiError> {
-    let params = QueryParams::parse(uri.query(), &EFFORT_PARAMETERS)?;
+    let params = QueryParams::parse(uri.query(), &CURVES_PARAMETERS)?;
     let method = match params.text("method")? {
         Some(name) => parse_method(name)?,
         None => Method::default(),
@@ -169,6 +190,7 @@ pub async fn get_curves(
         method,
         include_forearm: params.boolean("include_forearm")?.unwrap_or(true),
         extrapolate: params.boolean("extrapolate")?.unwrap_or(false),
+        shade_max_effort_n: params.number("shade_max_effort")?,
     };
     let data = curves(&state.registry, &input)?;
     Ok(svg_response(

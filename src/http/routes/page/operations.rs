@@ -4,17 +4,20 @@
 //! (`GET /?op=<id>&…`, no script needed) through the route's own parser and use case, so the
 //! words state exactly what the API answers.
 //!
-//! Adding an operation (say `/limits`) is one more entry: its fields, and an `answer` function
-//! that calls the route's parser and application function and returns the sentences and the
-//! plot marks (for the safe intervals, a `/plots/curves.svg` parameter that shades them, once
-//! that plot draws it).
+//! Adding an operation is one more entry: its fields, and an `answer` function that calls the
+//! route's parser and application function and returns the sentences and the plot marks (a
+//! `/limits` answer tints the angles over its limit with `/plots/curves.svg`'s
+//! `shade_max_effort`).
 
+use crate::app::capacity::{capacity, CapacityAnswer};
 use crate::app::effort::{evaluate, EffortResponse};
+use crate::app::limits::{limits, LimitsAnswer};
 use crate::dataset::Effort;
 use crate::http::error::ApiError;
 use crate::http::routes::effort::parse_query;
+use crate::http::routes::{capacity as capacity_route, limits as limits_route};
 use crate::http::state::AppState;
-use crate::muscles::Muscle;
+use crate::muscles::{Muscle, MuscleSelection};
 
 use super::html::escape;
 
@@ -69,7 +72,7 @@ pub struct Answered {
 }
 
 /// The page's forms, in the order shown; the first answers a query without `op`.
-pub const OPERATIONS: &[PageOperation] = &[EFFORT];
+pub const OPERATIONS: &[PageOperation] = &[EFFORT, LIMITS, CAPACITY];
 
 /// The operation named `id`; without one, the first.
 pub fn operation(id: Option<&str>) -> Option<&'static PageOperation> {
@@ -204,6 +207,243 @@ fn effort_in_words(e: &Effort) -> String {
     }
     if e.extrapolated {
         s.push_str(" This lies outside the data the fit was made on.");
+    }
+    s
+}
+
+/// The fields every form shares after its own: dataset, method and the forearm's weight.
+const DATASET_FIELD: Field = Field {
+    name: "dataset",
+    label: "Dataset",
+    input: Input::Dataset,
+    default: "",
+    help: None,
+};
+const METHOD_FIELD: Field = Field {
+    name: "method",
+    label: "Method",
+    input: Input::Choice(&[
+        ("curve", "curve (Eq. 4 scaled by the load, Eq. 8)"),
+        ("surface", "surface (Eq. 12)"),
+    ]),
+    default: "curve",
+    help: None,
+};
+const FOREARM_FIELD: Field = Field {
+    name: "include_forearm",
+    label: "Forearm's own weight",
+    input: Input::Choice(&[
+        ("true", "yes: add the forearm's weight"),
+        ("false", "no: the load already includes it"),
+    ]),
+    default: "true",
+    help: None,
+};
+
+const LIMITS: PageOperation = PageOperation {
+    id: "limits",
+    route: "/limits",
+    heading: "Find the safe angles",
+    button: "Find the safe angles",
+    fields: &[
+        Field {
+            name: "muscle",
+            label: "Muscle or group",
+            input: Input::Muscle,
+            default: "lateral_triceps",
+            help: None,
+        },
+        Field {
+            name: "load",
+            label: "Load at the wrist (N)",
+            input: Input::Number {
+                min: 0.0,
+                max: 10_000.0,
+            },
+            default: "150",
+            help: None,
+        },
+        Field {
+            name: "max_effort",
+            label: "Effort limit (N)",
+            input: Input::Number {
+                min: 0.0,
+                max: 100_000.0,
+            },
+            default: "200",
+            help: Some("The same limit for every muscle of a group."),
+        },
+        DATASET_FIELD,
+        METHOD_FIELD,
+        FOREARM_FIELD,
+    ],
+    answer: limits_answer,
+};
+
+const CAPACITY: PageOperation = PageOperation {
+    id: "capacity",
+    route: "/capacity",
+    heading: "Find the largest load",
+    button: "Find the largest load",
+    fields: &[
+        Field {
+            name: "muscle",
+            label: "Muscle or group",
+            input: Input::Muscle,
+            default: "flexors",
+            help: None,
+        },
+        Field {
+            name: "angle",
+            label: "Aperture angle (deg)",
+            input: Input::Number {
+                min: 0.0,
+                max: 180.0,
+            },
+            default: "94",
+            help: Some("180 = fully extended; the built-in datasets span 44–164."),
+        },
+        Field {
+            name: "max_utilization",
+            label: "Limit as a fraction of Fmax",
+            input: Input::Number { min: 0.0, max: 1.0 },
+            default: "1",
+            help: Some("1 = each muscle's maximum isometric force."),
+        },
+        DATASET_FIELD,
+        METHOD_FIELD,
+        FOREARM_FIELD,
+    ],
+    answer: capacity_answer,
+};
+
+/// Degree intervals in words, ends to 0.1°: "44–67.6° and 127.9–164°".
+fn intervals_in_words(intervals: &[[f64; 2]]) -> String {
+    let words: Vec<String> = intervals
+        .iter()
+        .map(|[lo, hi]| format!("{}–{}°", round1(*lo), round1(*hi)))
+        .collect();
+    match words.as_slice() {
+        [] => String::new(),
+        [one] => one.clone(),
+        [init @ .., last] => format!("{} and {last}", init.join(", ")),
+    }
+}
+
+/// `x` to 0.1, without a trailing ".0" (164°, 67.6°).
+fn round1(x: f64) -> String {
+    let rounded = (x * 10.0).round() / 10.0;
+    format!("{rounded}")
+}
+
+fn provenance_of(dataset: &str, method: &str) -> String {
+    format!("From dataset {}, method {method}.", escape(dataset))
+}
+
+/// `/limits`' answer: where the effort stays within the limit and where not; the curves plot
+/// tints the angles over it.
+fn limits_answer(state: &AppState, query: Option<&str>) -> Result<Answered, ApiError> {
+    let request = limits_route::parse_query(query)?;
+    let answer = limits(&state.registry, &request)?;
+    let mut sentences = vec![limits_in_words(&answer)];
+    if let Some(members) = &answer.by_muscle {
+        sentences.extend(members.iter().map(limits_in_words));
+    }
+    let mut curves_marks = vec![
+        ("muscle", request.selection.to_string()),
+        ("load", request.load_n.to_string()),
+        ("method", request.method.name().to_string()),
+        ("include_forearm", request.include_forearm.to_string()),
+        ("dataset", answer.dataset.clone()),
+    ];
+    // A limit shared by the muscles drawn is shaded; a fraction of each one's Fmax is not one
+    // line on the plot.
+    if let Some(limit_n) = answer.limit_n {
+        curves_marks.push(("shade_max_effort", limit_n.to_string()));
+    }
+    if request.extrapolate {
+        curves_marks.push(("extrapolate", "true".into()));
+    }
+    Ok(Answered {
+        sentences,
+        provenance: provenance_of(&answer.dataset, request.method.name()),
+        curves_marks,
+        surface_muscle: match request.selection {
+            MuscleSelection::One(m) => Some(m),
+            _ => None,
+        },
+    })
+}
+
+/// One `/limits` answer as a sentence.
+fn limits_in_words(a: &LimitsAnswer) -> String {
+    let limit = match a.limit_n {
+        Some(n) => format!("{} N", round1(n)),
+        None => "each member's own limit".to_string(),
+    };
+    let name = escape(&a.muscle);
+    let load = round1(a.load_n);
+    match (a.within_deg.is_empty(), a.exceeded_deg.is_empty()) {
+        (false, true) => format!(
+            "<strong>{name}</strong> at {load} N stays within {limit} over the whole range <strong class=\"within\">{}</strong>.",
+            intervals_in_words(&a.within_deg)
+        ),
+        (true, _) => format!(
+            "<strong>{name}</strong> at {load} N exceeds {limit} over the whole range <strong class=\"exceeded\">{}</strong>.",
+            intervals_in_words(&a.exceeded_deg)
+        ),
+        (false, false) => format!(
+            "<strong>{name}</strong> at {load} N stays within {limit} over <strong class=\"within\">{}</strong>; exceeds it over <strong class=\"exceeded\">{}</strong>.",
+            intervals_in_words(&a.within_deg),
+            intervals_in_words(&a.exceeded_deg)
+        ),
+    }
+}
+
+/// `/capacity`'s answer: the largest load and the muscle that sets it; the curves plot rings
+/// the efforts at that load and angle.
+fn capacity_answer(state: &AppState, query: Option<&str>) -> Result<Answered, ApiError> {
+    let request = capacity_route::parse_query(query)?;
+    let answer = capacity(&state.registry, &request)?;
+    let mut sentences = vec![capacity_in_words(&answer)];
+    if let Some(members) = &answer.by_muscle {
+        sentences.extend(members.iter().map(capacity_in_words));
+    }
+    let mut curves_marks = vec![
+        ("muscle", request.selection.to_string()),
+        ("angle", request.angle_deg.to_string()),
+        ("load", answer.max_load_n.to_string()),
+        ("method", request.method.name().to_string()),
+        ("include_forearm", request.include_forearm.to_string()),
+        ("dataset", answer.dataset.clone()),
+    ];
+    if request.extrapolate {
+        curves_marks.push(("extrapolate", "true".into()));
+    }
+    Ok(Answered {
+        sentences,
+        provenance: provenance_of(&answer.dataset, request.method.name()),
+        curves_marks,
+        surface_muscle: Some(answer.limiting_muscle),
+    })
+}
+
+/// One `/capacity` answer as a sentence; the load to 0.1 N, the mass to 0.01 kg.
+fn capacity_in_words(a: &CapacityAnswer) -> String {
+    let mut s = format!(
+        "<strong>{name}</strong> can hold at most <strong class=\"capacity\">{load:.1} N</strong> (<strong class=\"capacity-mass\">{mass:.2} kg</strong>) at {angle}° aperture, limited by {by}",
+        name = escape(&a.muscle),
+        load = a.max_load_n,
+        mass = a.max_mass_kg,
+        angle = round1(a.angle_deg),
+        by = a.limiting_muscle.display_name(),
+    );
+    match a.limit_n {
+        Some(n) => s.push_str(&format!(" (limit {} N).", round1(n))),
+        None => s.push('.'),
+    }
+    if let Some(reason) = &a.reason {
+        s.push_str(&format!(" {}", escape(reason)));
     }
     s
 }
