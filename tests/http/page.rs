@@ -166,3 +166,165 @@ async fn the_explorer_lists_every_operation_of_the_document() {
     // /effort's try-it form starts from the document's examples.
     assert!(html.contains("muscle") && html.contains("angle=119"));
 }
+
+/// The text of every `<strong class="{class}">` of the page.
+fn strong_shown(html: &str, class: &str) -> Vec<String> {
+    html.split(&format!("<strong class=\"{class}\">"))
+        .skip(1)
+        .map(|rest| rest.split("</strong>").next().unwrap().to_string())
+        .collect()
+}
+
+/// Intervals as the page prints them, from the API's numbers: each end to 0.1° (no trailing
+/// ".0"), joined by ", " and a last " and ".
+fn intervals_printed(intervals: &serde_json::Value) -> String {
+    let end = |x: f64| format!("{}", (x * 10.0).round() / 10.0);
+    let words: Vec<String> = intervals
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|i| {
+            let [lo, hi] = [i[0].as_f64().unwrap(), i[1].as_f64().unwrap()];
+            format!("{}–{}°", end(lo), end(hi))
+        })
+        .collect();
+    match words.split_last() {
+        None => String::new(),
+        Some((last, [])) => last.clone(),
+        Some((last, init)) => format!("{} and {last}", init.join(", ")),
+    }
+}
+
+/// The answers of a `/limits` reply, the group's first and then each member's.
+fn limits_answers(api: &serde_json::Value) -> Vec<serde_json::Value> {
+    let mut all = vec![api.clone()];
+    if let Some(members) = api["by_muscle"].as_array() {
+        all.extend(members.iter().cloned());
+    }
+    all
+}
+
+#[tokio::test]
+async fn the_limits_form_states_the_intervals_limits_answers() {
+    let app = common::app();
+    for query in [
+        "muscle=lateral_triceps&load=150&max_effort=200&dataset=paper&method=curve&include_forearm=true",
+        "muscle=flexors&load=235&max_effort=300&dataset=fe&method=surface&include_forearm=false",
+    ] {
+        let page = common::get(&app, &format!("/?op=limits&{query}")).await;
+        assert_eq!(page.status, 200, "{query}");
+        let html = page.text();
+        let api = common::get(&app, &format!("/limits?{query}")).await;
+        assert_eq!(api.status, 200, "{query}");
+        let api = api.json();
+        let answers = limits_answers(&api);
+        let nonempty = |key: &str| -> Vec<String> {
+            answers
+                .iter()
+                .filter(|a| !a[key].as_array().unwrap().is_empty())
+                .map(|a| intervals_printed(&a[key]))
+                .collect()
+        };
+        assert_eq!(strong_shown(&html, "within"), nonempty("within_deg"), "{query}");
+        assert_eq!(
+            strong_shown(&html, "exceeded"),
+            nonempty("exceeded_deg"),
+            "{query}"
+        );
+        // The curves plot tints the angles over the limit, for the muscles asked.
+        let curves = image_sources(&html)
+            .into_iter()
+            .find(|s| s.starts_with("/plots/curves.svg"))
+            .unwrap();
+        let limit = api["limit_n"].as_f64().unwrap();
+        assert!(
+            curves.contains(&format!("shade_max_effort={limit}")),
+            "{curves}"
+        );
+        assert!(
+            curves.contains(&format!("muscle={}", api["muscle"].as_str().unwrap())),
+            "{curves}"
+        );
+        assert_eq!(common::get(&app, &curves).await.status, 200, "{curves}");
+    }
+}
+
+#[tokio::test]
+async fn the_capacity_form_states_the_load_capacity_answers() {
+    let app = common::app();
+    for query in [
+        "muscle=flexors&angle=94&max_utilization=1&dataset=paper&method=curve&include_forearm=true",
+        "muscle=long_triceps&angle=60&max_utilization=0.5&dataset=fe&method=surface&include_forearm=true",
+    ] {
+        let page = common::get(&app, &format!("/?op=capacity&{query}")).await;
+        assert_eq!(page.status, 200, "{query}");
+        let html = page.text();
+        let api = common::get(&app, &format!("/capacity?{query}")).await;
+        assert_eq!(api.status, 200, "{query}");
+        let api = api.json();
+        let answers = limits_answers(&api);
+        let printed = |key: &str, decimals: usize, unit: &str| -> Vec<String> {
+            answers
+                .iter()
+                .map(|a| format!("{:.*} {unit}", decimals, a[key].as_f64().unwrap()))
+                .collect()
+        };
+        assert_eq!(
+            strong_shown(&html, "capacity"),
+            printed("max_load_n", 1, "N"),
+            "{query}"
+        );
+        assert_eq!(
+            strong_shown(&html, "capacity-mass"),
+            printed("max_mass_kg", 2, "kg"),
+            "{query}"
+        );
+        let limiting: elbow_effort::muscles::Muscle =
+            serde_json::from_value(api["limiting_muscle"].clone()).unwrap();
+        assert!(
+            html.contains(&format!("limited by {}", limiting.display_name())),
+            "{query}"
+        );
+        // The surface shown is the limiting muscle's.
+        let surface = image_sources(&html)
+            .into_iter()
+            .find(|s| s.starts_with("/plots/surface.svg"))
+            .unwrap();
+        assert!(
+            surface.contains(&format!("muscle={}", limiting.id())),
+            "{surface}"
+        );
+    }
+}
+
+#[tokio::test]
+async fn a_bad_limits_or_capacity_question_gets_the_routes_problem_in_words() {
+    let app = common::app();
+    for (op, query) in [
+        // Both limits: 400.
+        (
+            "limits",
+            "muscle=lateral_triceps&load=150&max_effort=200&max_utilization=0.5",
+        ),
+        // No load: 400.
+        ("limits", "muscle=flexors&max_effort=200"),
+        // A limit out of range: 422.
+        ("limits", "muscle=flexors&load=100&max_effort=-3"),
+        // An angle outside the dataset's range: 422.
+        ("capacity", "muscle=flexors&angle=20&dataset=paper"),
+        // An unknown muscle: 404.
+        ("capacity", "muscle=nope&angle=90"),
+    ] {
+        let page = common::get(&app, &format!("/?op={op}&{query}")).await;
+        let api = common::get(&app, &format!("/{op}?{query}")).await;
+        assert!(api.status.is_client_error(), "{op}?{query}: {}", api.status);
+        assert_eq!(page.status, api.status, "{op}?{query}");
+        let detail = api.json()["detail"].as_str().unwrap().to_string();
+        let html = page.text();
+        assert!(html.contains("role=\"alert\""));
+        let shown = detail.replace('\'', "&#39;");
+        assert!(html.contains(&shown), "{detail} in the page");
+        assert!(strong_shown(&html, "capacity").is_empty());
+        assert!(strong_shown(&html, "within").is_empty());
+    }
+}

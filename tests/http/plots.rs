@@ -290,7 +290,16 @@ async fn bad_parameters_get_the_problems_of_effort() {
         assert!(effort.status.is_client_error(), "{effort_query}");
         assert_eq!(plot.status, effort.status, "{query}");
         assert_eq!(plot.content_type, "application/problem+json", "{query}");
-        assert_eq!(plot.json(), effort.json(), "{query}");
+        let mut expected = effort.json();
+        if query.starts_with("angel=") {
+            // An unknown parameter is refused naming the plot's own: `/effort`'s and the
+            // limit it shades.
+            expected["valid"]
+                .as_array_mut()
+                .unwrap()
+                .push("shade_max_effort".into());
+        }
+        assert_eq!(plot.json(), expected, "{query}");
     }
     for (query, effort_query) in [
         ("muscle=biceps", "muscle=biceps&angle=90&load=1"),
@@ -313,4 +322,82 @@ async fn bad_parameters_get_the_problems_of_effort() {
     let problem = group.json();
     assert_eq!(problem["parameter"], "muscle");
     assert_eq!(problem["valid"].as_array().unwrap().len(), 4);
+}
+
+/// The number of `<rect>` elements: the tint adds one per interval over the limit and the plot
+/// draws no other rectangle for it (its legend entry is a line).
+fn rects(doc: &roxmltree::Document<'_>) -> usize {
+    doc.descendants().filter(|n| n.has_tag_name("rect")).count()
+}
+
+#[tokio::test]
+async fn shading_tints_exactly_the_intervals_limits_finds_over_the_limit() {
+    let app = common::app();
+    let mut counts = Vec::new();
+    for (question, limit) in [
+        ("muscle=lateral_triceps&load=150&dataset=paper", "200"),
+        ("muscle=flexors&load=235&dataset=fe&method=surface", "300"),
+        (
+            "muscle=all&load=100&dataset=paper&include_forearm=false",
+            "250",
+        ),
+        (
+            "muscle=short_biceps&load=150&dataset=fe&method=surface",
+            "100",
+        ),
+        // Never reached: no tint.
+        ("muscle=extensors&load=10&dataset=paper", "5000"),
+        // Always exceeded: one tint over the whole range.
+        ("muscle=long_biceps&load=500&dataset=paper", "1"),
+    ] {
+        let plain = common::get(&app, &format!("/plots/curves.svg?{question}")).await;
+        let shaded = common::get(
+            &app,
+            &format!("/plots/curves.svg?{question}&shade_max_effort={limit}"),
+        )
+        .await;
+        assert_eq!(shaded.status, 200, "{question}: {}", shaded.text());
+        let limits = common::get(&app, &format!("/limits?{question}&max_effort={limit}")).await;
+        assert_eq!(limits.status, 200, "{question}: {}", limits.text());
+        let exceeded = limits.json()["exceeded_deg"].as_array().unwrap().len();
+        counts.push(exceeded);
+        let (plain, shaded) = (plain.text(), shaded.text());
+        let (plain_doc, shaded_doc) = (parse(&plain), parse(&shaded));
+        assert!(shaded_doc.root_element().has_tag_name("svg"));
+        assert_eq!(
+            rects(&shaded_doc) - rects(&plain_doc),
+            exceeded,
+            "{question} at {limit} N"
+        );
+        // The curves themselves are the same.
+        assert_eq!(
+            long_polylines(&shaded_doc, CURVE_SAMPLES),
+            long_polylines(&plain_doc, CURVE_SAMPLES)
+        );
+    }
+    // The questions cover no tint, one, and more than one.
+    assert!(counts.contains(&0) && counts.contains(&1), "{counts:?}");
+    assert!(counts.iter().any(|&n| n >= 2), "{counts:?}");
+}
+
+#[tokio::test]
+async fn a_bad_shading_limit_is_refused_like_a_bad_max_effort() {
+    let app = common::app();
+    for limit in ["0", "-5", "1e9"] {
+        let plot = common::get(
+            &app,
+            &format!("/plots/curves.svg?load=150&dataset=paper&shade_max_effort={limit}"),
+        )
+        .await;
+        let limits = common::get(
+            &app,
+            &format!("/limits?muscle=all&load=150&dataset=paper&max_effort={limit}"),
+        )
+        .await;
+        assert_eq!(plot.status, limits.status, "{limit}");
+        assert_eq!(plot.status, 422, "{limit}");
+        assert!(plot.text().contains("shade_max_effort"), "{}", plot.text());
+    }
+    let malformed = common::get(&app, "/plots/curves.svg?load=150&shade_max_effort=lots").await;
+    assert_eq!(malformed.status, 400);
 }
