@@ -3,9 +3,8 @@
 //! (400 for malformed text) and leaves every rule and the answer to `app::capacity`; the
 //! parameters are documented one by one ([`CapacityParams`]).
 //!
-//! Depends on: `app` (the use case and the readers it shares with the effort route), `dataset` (the
-//! methods), `http::error`, `http::params`, `http::state` and `super::effort` (the muscle
-//! names).
+//! Depends on: `app` (the use case), `dataset` (the methods), `http::error`, `http::params`,
+//! `http::state` and `super::effort` (the muscle names, how an effort is evaluated).
 
 use axum::extract::State;
 use axum::http::Uri;
@@ -14,10 +13,10 @@ use utoipa::IntoParams;
 
 use super::effort::MuscleName;
 use crate::app::capacity::{capacity, CapacityAnswer, CapacityInput, CapacityRequest};
-use crate::app::effort::parse_method;
 use crate::dataset::Method;
 use crate::http::error::{ApiError, Problem};
 use crate::http::params::QueryParams;
+use crate::http::routes::effort::EvaluationParams;
 use crate::http::state::AppState;
 
 /// The query parameters of `/capacity`. Rules the list cannot state, enforced by the server:
@@ -100,10 +99,7 @@ pub async fn get_capacity(
 /// application's rules.
 pub fn parse_query(raw: Option<&str>) -> Result<CapacityRequest, ApiError> {
     let params = QueryParams::parse(raw, &CAPACITY_PARAMETERS)?;
-    let method = match params.text("method")? {
-        Some(name) => parse_method(name)?,
-        None => Method::default(),
-    };
+    let settings = EvaluationParams::read(&params)?;
     let input = CapacityInput {
         muscle: params.required_text("muscle")?,
         angle_deg: params.number("angle")?,
@@ -111,9 +107,9 @@ pub fn parse_query(raw: Option<&str>) -> Result<CapacityRequest, ApiError> {
         max_effort_n: params.number("max_effort")?,
         max_utilization: params.number("max_utilization")?,
         dataset: params.text("dataset")?,
-        method,
-        include_forearm: params.boolean("include_forearm")?.unwrap_or(true),
-        extrapolate: params.boolean("extrapolate")?.unwrap_or(false),
+        method: settings.method,
+        include_forearm: settings.include_forearm,
+        extrapolate: settings.extrapolate,
     };
     Ok(input.validate()?)
 }

@@ -223,12 +223,11 @@ pub fn parse_query(raw: Option<&str>) -> Result<EffortRequest, ApiError> {
     let flexion_deg = params.number("flexion_deg")?;
     let load_n = params.number("load")?;
     let mass_kg = params.number("mass_kg")?;
-    let method = match params.text("method")? {
-        Some(name) => parse_method(name)?,
-        None => Method::default(),
-    };
-    let include_forearm = params.boolean("include_forearm")?.unwrap_or(true);
-    let extrapolate = params.boolean("extrapolate")?.unwrap_or(false);
+    let EvaluationParams {
+        method,
+        include_forearm,
+        extrapolate,
+    } = EvaluationParams::read(&params)?;
     let dataset = params.text("dataset")?;
     let input = EffortInput {
         muscle,
@@ -242,4 +241,31 @@ pub fn parse_query(raw: Option<&str>) -> Result<EffortRequest, ApiError> {
         extrapolate,
     };
     Ok(input.validate()?)
+}
+
+/// How an effort is evaluated, as `/effort` and the routes that share its parameters (`/limits`,
+/// `/capacity`, `/plots/curves.svg`) read it from the query string, with `/effort`'s defaults.
+#[derive(Debug, Clone, Copy)]
+pub struct EvaluationParams {
+    /// `method`; default `curve`.
+    pub method: Method,
+    /// `include_forearm`; default true.
+    pub include_forearm: bool,
+    /// `extrapolate`; default false.
+    pub extrapolate: bool,
+}
+
+impl EvaluationParams {
+    /// Reads `method`, `include_forearm` and `extrapolate` (400 for malformed text, naming it).
+    pub fn read(params: &QueryParams<'_>) -> Result<Self, ApiError> {
+        let method = match params.text("method")? {
+            Some(name) => parse_method(name)?,
+            None => Method::default(),
+        };
+        Ok(Self {
+            method,
+            include_forearm: params.boolean("include_forearm")?.unwrap_or(true),
+            extrapolate: params.boolean("extrapolate")?.unwrap_or(false),
+        })
+    }
 }

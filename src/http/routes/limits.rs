@@ -3,9 +3,8 @@
 //! malformed text) and leaves every rule and the answer to `app::limits`; the parameters are
 //! documented one by one ([`LimitsParams`]), as generated clients need them.
 //!
-//! Depends on: `app` (the use case and the readers it shares with the effort route), `dataset` (the
-//! methods), `http::error`, `http::params`, `http::state` and `super::effort` (the muscle
-//! names).
+//! Depends on: `app` (the use case), `dataset` (the methods), `http::error`, `http::params`,
+//! `http::state` and `super::effort` (the muscle names, how an effort is evaluated).
 
 use axum::extract::State;
 use axum::http::Uri;
@@ -13,11 +12,11 @@ use axum::Json;
 use utoipa::IntoParams;
 
 use super::effort::MuscleName;
-use crate::app::effort::parse_method;
 use crate::app::limits::{limits, LimitsAnswer, LimitsInput, LimitsRequest};
 use crate::dataset::Method;
 use crate::http::error::{ApiError, Problem};
 use crate::http::params::QueryParams;
+use crate::http::routes::effort::EvaluationParams;
 use crate::http::state::AppState;
 
 /// The query parameters of `/limits`. Rules the list cannot state, enforced by the server: exactly
@@ -102,10 +101,7 @@ pub async fn get_limits(
 /// application's rules.
 pub fn parse_query(raw: Option<&str>) -> Result<LimitsRequest, ApiError> {
     let params = QueryParams::parse(raw, &LIMITS_PARAMETERS)?;
-    let method = match params.text("method")? {
-        Some(name) => parse_method(name)?,
-        None => Method::default(),
-    };
+    let settings = EvaluationParams::read(&params)?;
     let input = LimitsInput {
         muscle: params.required_text("muscle")?,
         load_n: params.number("load")?,
@@ -113,9 +109,9 @@ pub fn parse_query(raw: Option<&str>) -> Result<LimitsRequest, ApiError> {
         max_effort_n: params.number("max_effort")?,
         max_utilization: params.number("max_utilization")?,
         dataset: params.text("dataset")?,
-        method,
-        include_forearm: params.boolean("include_forearm")?.unwrap_or(true),
-        extrapolate: params.boolean("extrapolate")?.unwrap_or(false),
+        method: settings.method,
+        include_forearm: settings.include_forearm,
+        extrapolate: settings.extrapolate,
     };
     Ok(input.validate()?)
 }

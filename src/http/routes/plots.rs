@@ -13,14 +13,13 @@ use utoipa::openapi::schema::{ObjectBuilder, Schema, Type};
 use utoipa::openapi::RefOr;
 use utoipa::{IntoParams, PartialSchema, ToSchema};
 
-use crate::app::effort::parse_method;
 use crate::app::plots::{curves, single_muscle_names, surface, CurvesInput, SurfaceInput};
 use crate::dataset::Method;
 use crate::http::error::{ApiError, Problem};
 use crate::http::negotiate;
 use crate::http::params::QueryParams;
 use crate::http::plot::{curves_svg, surface_svg};
-use crate::http::routes::effort::{query_parameters, MuscleName};
+use crate::http::routes::effort::{query_parameters, EvaluationParams, MuscleName};
 use crate::http::state::AppState;
 
 /// Media type of the plots.
@@ -176,10 +175,7 @@ pub async fn get_curves(
     headers: HeaderMap,
 ) -> Result<Response, ApiError> {
     let params = QueryParams::parse(uri.query(), &CURVES_PARAMETERS)?;
-    let method = match params.text("method")? {
-        Some(name) => parse_method(name)?,
-        None => Method::default(),
-    };
+    let settings = EvaluationParams::read(&params)?;
     let input = CurvesInput {
         muscle: params.text("muscle")?,
         angle_deg: params.number("angle")?,
@@ -187,9 +183,9 @@ pub async fn get_curves(
         load_n: params.number("load")?,
         mass_kg: params.number("mass_kg")?,
         dataset: params.text("dataset")?,
-        method,
-        include_forearm: params.boolean("include_forearm")?.unwrap_or(true),
-        extrapolate: params.boolean("extrapolate")?.unwrap_or(false),
+        method: settings.method,
+        include_forearm: settings.include_forearm,
+        extrapolate: settings.extrapolate,
         shade_max_effort_n: params.number("shade_max_effort")?,
     };
     let data = curves(&state.registry, &input)?;
