@@ -99,6 +99,33 @@ paths:
         required: false
         schema:
           type: boolean
+      - name: sharing
+        in: query
+        description: |-
+          How the moment is shared among the group's muscles: `fe` (the FE rod forces of the
+          dataset's sweep, the paper's method), `rigid` (the paper's rods on rigid bones: F_i =
+          k_i·r_i·M / Σ k_j·r_j²) or `static_optimization` (OpenSim's criterion: minimise Σ
+          (F_i/Fmax_i)² with 0 ≤ F_i ≤ Fmax_i, solved exactly). `rigid` and `static_optimization` are
+          computed from the dataset's model geometry at the angle itself (422 on `paper`, which has
+          none).
+        required: false
+        schema:
+          type: string
+          description: How a group's muscles share the moment.
+          enum:
+          - fe
+          - rigid
+          - static_optimization
+      - name: without
+        in: query
+        description: |-
+          Muscles left out of the sharing: comma-separated ids or aliases (`without=brachioradialis`
+          is OpenSim's arm26 muscle set). They are omitted from a group's answers; asking for one of
+          them alone is a 422. Only with `sharing=rigid` or `static_optimization` (422 with `fe`).
+        required: false
+        schema:
+          type: string
+        example: brachioradialis
       responses:
         '200':
           description: The largest load within the limit
@@ -255,7 +282,10 @@ paths:
       summary: Muscle effort at an angle and load
       description: |-
         The force each selected muscle must develop to hold the load at the wrist at this aperture
-        angle (isometric), from the dataset's fits, with the 95% band of the fit.
+        angle (isometric): by default the FE rod forces from the dataset's fits, with the 95% band
+        of the fit; with `sharing=rigid` or `static_optimization`, computed from the model's
+        geometry at the angle itself (bands are then the answer itself: no fit is read). Every
+        answer names its `sharing`.
 
         Three rules tie parameters together; the server enforces them, as no schema of a single
         parameter can: exactly one of `angle` and `flexion_deg` (else 400), exactly one of `load` and
@@ -345,6 +375,29 @@ paths:
         schema:
           type: boolean
           default: false
+      - name: sharing
+        in: query
+        description: |-
+          How the moment is shared among the group's muscles: `fe` (the FE rod forces of the
+          dataset's sweep, the paper's method), `rigid` (the paper's rods on rigid bones: F_i =
+          k_i·r_i·M / Σ k_j·r_j²) or `static_optimization` (OpenSim's criterion: minimise Σ
+          (F_i/Fmax_i)² with 0 ≤ F_i ≤ Fmax_i, solved exactly). `rigid` and `static_optimization` are
+          computed from the dataset's model geometry at the angle itself (422 on `paper`, which has
+          none).
+        required: false
+        schema:
+          $ref: '#/components/schemas/Sharing'
+          default: fe
+      - name: without
+        in: query
+        description: |-
+          Muscles left out of the sharing: comma-separated ids or aliases (`without=brachioradialis`
+          is OpenSim's arm26 muscle set). They are omitted from a group's answers; asking for one of
+          them alone is a 422. Only with `sharing=rigid` or `static_optimization` (422 with `fe`).
+        required: false
+        schema:
+          type: string
+          example: brachioradialis
       responses:
         '200':
           description: 'Effort of the muscle, or `{results: [...]}` for a group'
@@ -425,6 +478,24 @@ paths:
         required: false
         schema:
           type: boolean
+      - name: sharing
+        in: query
+        description: How the moment is shared, as `/effort`'s `sharing`; default `fe`.
+        required: false
+        schema:
+          type: string
+          description: How a group's muscles share the moment.
+          enum:
+          - fe
+          - rigid
+          - static_optimization
+      - name: without
+        in: query
+        description: Muscles left out of the sharing, as `/effort`'s `without`.
+        required: false
+        schema:
+          type: string
+        example: brachioradialis
       requestBody:
         description: The points, as JSON or as CSV.
         content:
@@ -441,7 +512,7 @@ paths:
         required: true
       responses:
         '200':
-          description: 'One answer per point, in order. As CSV: one row per point and muscle (a group''s point has a row per member), columns point (the point''s 0-based index), id, muscle, group, angle_deg, flexion_deg, load_n, wrist_equivalent_load_n, elbow_moment_nm (empty where the dataset has no geometry), effort_n, ci95_low_n, ci95_high_n, pi95_low_n, pi95_high_n, fmax_n, utilization, method, extrapolated, slack, dataset, error; a point without an answer has one row with its muscle as given and the problem''s detail in `error`. Forces in N, angles in degrees (aperture), numbers in shortest round-trip form.'
+          description: 'One answer per point, in order. As CSV: one row per point and muscle (a group''s point has a row per member), columns point (the point''s 0-based index), id, muscle, group, angle_deg, flexion_deg, load_n, wrist_equivalent_load_n, elbow_moment_nm (empty where the dataset has no geometry), effort_n, ci95_low_n, ci95_high_n, pi95_low_n, pi95_high_n, fmax_n, utilization, method, sharing, activation (empty outside `static_optimization`), extrapolated, slack, dataset, error; a point without an answer has one row with its muscle as given and the problem''s detail in `error`. Forces in N, angles in degrees (aperture), numbers in shortest round-trip form.'
           content:
             application/json:
               schema:
@@ -789,6 +860,33 @@ paths:
         required: false
         schema:
           type: boolean
+      - name: sharing
+        in: query
+        description: |-
+          How the moment is shared among the group's muscles: `fe` (the FE rod forces of the
+          dataset's sweep, the paper's method), `rigid` (the paper's rods on rigid bones: F_i =
+          k_i·r_i·M / Σ k_j·r_j²) or `static_optimization` (OpenSim's criterion: minimise Σ
+          (F_i/Fmax_i)² with 0 ≤ F_i ≤ Fmax_i, solved exactly). `rigid` and `static_optimization` are
+          computed from the dataset's model geometry at the angle itself (422 on `paper`, which has
+          none).
+        required: false
+        schema:
+          type: string
+          description: How a group's muscles share the moment.
+          enum:
+          - fe
+          - rigid
+          - static_optimization
+      - name: without
+        in: query
+        description: |-
+          Muscles left out of the sharing: comma-separated ids or aliases (`without=brachioradialis`
+          is OpenSim's arm26 muscle set). They are omitted from a group's answers; asking for one of
+          them alone is a 422. Only with `sharing=rigid` or `static_optimization` (422 with `fe`).
+        required: false
+        schema:
+          type: string
+        example: brachioradialis
       responses:
         '200':
           description: The intervals within and over the limit
@@ -957,6 +1055,22 @@ paths:
         schema:
           type: boolean
           default: false
+      - name: sharing
+        in: query
+        description: |-
+          How the moment is shared, as `/effort`'s `sharing`: each curve is `/effort`'s answer at
+          every angle (the sweep's points stay the FE's, so `rigid` shows how far it is from them).
+        required: false
+        schema:
+          $ref: '#/components/schemas/Sharing'
+          default: fe
+      - name: without
+        in: query
+        description: Muscles left out of the sharing, as `/effort`'s `without`.
+        required: false
+        schema:
+          type: string
+          example: brachioradialis
       - name: shade_max_effort
         in: query
         description: |-
@@ -1399,6 +1513,14 @@ components:
             $ref: '#/components/schemas/BatchPoint'
           description: The points, answered in this order; at most 100 000 (413 beyond).
           maxItems: 100000
+        sharing:
+          $ref: '#/components/schemas/Sharing'
+          description: How the moment is shared among the group's muscles, as `/effort`'s `sharing`.
+          default: fe
+        without:
+          type: string
+          description: Muscles left out of the sharing, comma-separated, as `/effort`'s `without`.
+          example: brachioradialis
       additionalProperties: false
     BatchEffort:
       type: object
@@ -1416,10 +1538,20 @@ components:
       - fmax_n
       - utilization
       - method
+      - sharing
+      - without
       - extrapolated
       - slack
       - units
       properties:
+        activation:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: |-
+            F / Fmax under `static_optimization` (its criterion's variable, in 0…1); `null` for the
+            other criteria (see `utilization`).
         angle_deg:
           type: number
           format: double
@@ -1470,6 +1602,9 @@ components:
           format: double
         method:
           $ref: '#/components/schemas/Method'
+          description: |-
+            How the curve is read for the `fe` sharing; the other criteria are computed from the
+            geometry at the angle itself, and `method` has no effect on them.
         muscle:
           $ref: '#/components/schemas/Muscle'
         pi95_n:
@@ -1482,6 +1617,9 @@ components:
           description: '95% prediction band (curve method): where a new FE solve at this angle would fall.'
           maxItems: 2
           minItems: 2
+        sharing:
+          $ref: '#/components/schemas/Sharing'
+          description: How the moment was shared among the group's muscles.
         slack:
           type: boolean
           description: |-
@@ -1492,6 +1630,11 @@ components:
         utilization:
           type: number
           format: double
+        without:
+          type: array
+          items:
+            $ref: '#/components/schemas/Muscle'
+          description: The muscles `without=` left out of the sharing (they carry nothing).
         wrist_equivalent_load_n:
           type: number
           format: double
@@ -1600,6 +1743,8 @@ components:
       - feasible
       - method
       - effort_method
+      - sharing
+      - without
       - include_forearm
       properties:
         angle_deg:
@@ -1670,11 +1815,20 @@ components:
           description: |-
             Why the answer is 0 (infeasible) or capped at the largest load accepted; `null`
             otherwise.
+        sharing:
+          $ref: '#/components/schemas/Sharing'
+          description: How the moment is shared among the group's muscles, as on `/effort`.
+        without:
+          type: array
+          items:
+            $ref: '#/components/schemas/Muscle'
+          description: The muscles `without=` left out of the sharing.
     CapacityMethod:
       type: string
       description: How a capacity was found.
       enum:
       - exact_affine_in_load
+      - exact_inverse_of_sharing
     Coefficients:
       type: object
       description: 'Every muscle''s fits: its Eq. 4 curve and Eq. 12 surface, coefficients of α in degrees.'
@@ -1877,10 +2031,20 @@ components:
       - fmax_n
       - utilization
       - method
+      - sharing
+      - without
       - extrapolated
       - slack
       - units
       properties:
+        activation:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: |-
+            F / Fmax under `static_optimization` (its criterion's variable, in 0…1); `null` for the
+            other criteria (see `utilization`).
         angle_deg:
           type: number
           format: double
@@ -1928,6 +2092,9 @@ components:
           format: double
         method:
           $ref: '#/components/schemas/Method'
+          description: |-
+            How the curve is read for the `fe` sharing; the other criteria are computed from the
+            geometry at the angle itself, and `method` has no effect on them.
         muscle:
           $ref: '#/components/schemas/Muscle'
         pi95_n:
@@ -1940,6 +2107,9 @@ components:
           description: '95% prediction band (curve method): where a new FE solve at this angle would fall.'
           maxItems: 2
           minItems: 2
+        sharing:
+          $ref: '#/components/schemas/Sharing'
+          description: How the moment was shared among the group's muscles.
         slack:
           type: boolean
           description: |-
@@ -1950,6 +2120,11 @@ components:
         utilization:
           type: number
           format: double
+        without:
+          type: array
+          items:
+            $ref: '#/components/schemas/Muscle'
+          description: The muscles `without=` left out of the sharing (they carry nothing).
         wrist_equivalent_load_n:
           type: number
           format: double
@@ -2093,6 +2268,8 @@ components:
       - angle_range_deg
       - method
       - effort_method
+      - sharing
+      - without
       - include_forearm
       properties:
         angle_range_deg:
@@ -2154,6 +2331,9 @@ components:
         muscle:
           type: string
           description: The muscle id, or the group's name.
+        sharing:
+          $ref: '#/components/schemas/Sharing'
+          description: How the moment is shared among the group's muscles, as on `/effort`.
         within_deg:
           type: array
           items:
@@ -2166,11 +2346,17 @@ components:
             maxItems: 2
             minItems: 2
           description: Aperture intervals [lo, hi], degrees, ascending, where the effort is at or under the limit (every member's, for a group). Interior ends are exact to 1e-9°.
+        without:
+          type: array
+          items:
+            $ref: '#/components/schemas/Muscle'
+          description: The muscles `without=` left out of the sharing.
     LimitsMethod:
       type: string
       description: How the interval ends were found.
       enum:
       - exact_root_bracketing
+      - sampled_root_bracketing
     LoadModel:
       type: object
       description: Parameters of Eq. 7–11 for one dataset.
@@ -2442,6 +2628,13 @@ components:
           items:
             type: string
           description: The values that would have been accepted, when they are a short list.
+    Sharing:
+      type: string
+      description: How a group's muscles share the moment.
+      enum:
+      - fe
+      - rigid
+      - static_optimization
     SingleMuscleName:
       type: string
       description: A muscle's id or alias (not a group).

@@ -182,6 +182,13 @@ pub struct EffortArgs {
     /// Evaluate outside the dataset's angle range.
     #[arg(long)]
     pub extrapolate: bool,
+    /// How the moment is shared: fe (the FE sweep's rod forces), rigid (rods on rigid bones)
+    /// or static_optimization (minimise Σ (F/Fmax)², F ≤ Fmax).
+    #[arg(long, default_value = "fe")]
+    pub sharing: String,
+    /// Muscles left out of the sharing, comma-separated (rigid and static_optimization only).
+    #[arg(long)]
+    pub without: Option<String>,
     /// Print the JSON the API returns instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -201,6 +208,12 @@ pub struct BatchArgs {
     /// Evaluate outside the dataset's angle range.
     #[arg(long)]
     pub extrapolate: bool,
+    /// How the moment is shared: fe (default), rigid or static_optimization.
+    #[arg(long)]
+    pub sharing: Option<String>,
+    /// Muscles left out of the sharing, comma-separated (rigid and static_optimization only).
+    #[arg(long)]
+    pub without: Option<String>,
     /// Read the points from this file instead of stdin.
     #[arg(long)]
     pub input: Option<PathBuf>,
@@ -239,6 +252,13 @@ pub struct LimitsArgs {
     /// Search 0–180° instead of the dataset's angle range.
     #[arg(long)]
     pub extrapolate: bool,
+    /// How the moment is shared: fe (the FE sweep's rod forces), rigid (rods on rigid bones)
+    /// or static_optimization (minimise Σ (F/Fmax)², F ≤ Fmax).
+    #[arg(long, default_value = "fe")]
+    pub sharing: String,
+    /// Muscles left out of the sharing, comma-separated (rigid and static_optimization only).
+    #[arg(long)]
+    pub without: Option<String>,
     /// Print the JSON the API returns instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -273,6 +293,13 @@ pub struct CapacityArgs {
     /// Allow an angle outside the dataset's range.
     #[arg(long)]
     pub extrapolate: bool,
+    /// How the moment is shared: fe (the FE sweep's rod forces), rigid (rods on rigid bones)
+    /// or static_optimization (minimise Σ (F/Fmax)², F ≤ Fmax).
+    #[arg(long, default_value = "fe")]
+    pub sharing: String,
+    /// Muscles left out of the sharing, comma-separated (rigid and static_optimization only).
+    #[arg(long)]
+    pub without: Option<String>,
     /// Print the JSON the API returns instead of a table.
     #[arg(long)]
     pub json: bool,

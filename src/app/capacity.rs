@@ -19,11 +19,13 @@ use utoipa::ToSchema;
 use crate::app::datasets::dataset;
 use crate::app::effort::{aperture_of, not_empty, parse_selection};
 use crate::app::error::AppError;
-use crate::app::limits::{members, Limit};
+use crate::app::limits::{check_without, members, Limit};
 use crate::dataset::forms::LoadResponse;
 use crate::dataset::load_model::STANDARD_GRAVITY_M_S2;
 use crate::dataset::query::{validate_angle, MAX_ANGLE_DEG, MAX_LOAD_N};
-use crate::dataset::{Dataset, DatasetRegistry, EffortQuery, Method};
+use crate::dataset::{
+    Dataset, DatasetRegistry, EffortQuery, Method, MuscleMask, QueryError, Sharing,
+};
 use crate::muscles::{Muscle, MuscleSelection};
 
 /// A capacity question as the edges read it.
@@ -41,6 +43,8 @@ pub struct CapacityInput<'a> {
     pub method: Method,
     pub include_forearm: bool,
     pub extrapolate: bool,
+    pub sharing: Sharing,
+    pub without: MuscleMask,
 }
 
 /// A validated capacity question.
@@ -53,6 +57,8 @@ pub struct CapacityRequest {
     pub method: Method,
     pub include_forearm: bool,
     pub extrapolate: bool,
+    pub sharing: Sharing,
+    pub without: MuscleMask,
 }
 
 impl CapacityInput<'_> {
@@ -69,6 +75,7 @@ impl CapacityInput<'_> {
             self.max_utilization,
             Some(Limit::Utilization(1.0)),
         )?;
+        check_without(self.sharing, self.without)?;
         Ok(CapacityRequest {
             selection,
             dataset: self.dataset.map(str::to_string),
@@ -77,6 +84,8 @@ impl CapacityInput<'_> {
             method: self.method,
             include_forearm: self.include_forearm,
             extrapolate: self.extrapolate,
+            sharing: self.sharing,
+            without: self.without,
         })
     }
 }
@@ -89,6 +98,11 @@ pub enum CapacityMethod {
     /// term), so the largest load is (limit − a)/b, bounded by the slack boundary, 0 and the
     /// largest load accepted.
     ExactAffineInLoad,
+    /// For the `rigid` and `static_optimization` sharing: the moment to hold is affine in the
+    /// load, and each criterion's force is a continuous, non-decreasing, piecewise-linear
+    /// function of it, inverted exactly (docs/MODEL.md, Sharing); under static optimisation
+    /// the load is also bounded by what the group can hold with every muscle at Fmax.
+    ExactInverseOfSharing,
 }
 
 /// The largest wrist load within the limit.
@@ -124,6 +138,10 @@ pub struct CapacityAnswer {
     pub method: CapacityMethod,
     /// How the effort is evaluated: `curve` or `surface`, as on `/effort`.
     pub effort_method: Method,
+    /// How the moment is shared among the group's muscles, as on `/effort`.
+    pub sharing: Sharing,
+    /// The muscles `without=` left out of the sharing.
+    pub without: Vec<Muscle>,
     /// Whether the forearm's own weight was added to the load, as on `/effort`.
     pub include_forearm: bool,
     /// For a group: one answer per member the dataset has.
@@ -138,7 +156,7 @@ pub fn capacity(
     request: &CapacityRequest,
 ) -> Result<CapacityAnswer, AppError> {
     let dataset = dataset(registry, request.dataset.as_deref())?;
-    let answers = members(&dataset, request.selection)?
+    let answers = members(&dataset, request.selection, request.without)?
         .into_iter()
         .map(|m| muscle_capacity(&dataset, m, request))
         .collect::<Result<Vec<_>, _>>()?;
@@ -171,27 +189,51 @@ fn muscle_capacity(
     request: &CapacityRequest,
 ) -> Result<CapacityAnswer, AppError> {
     let limit_n = request.limit.for_muscle(muscle);
-    let effort_at = |load_n: f64| {
-        let query = EffortQuery {
-            angle_deg: request.angle_deg,
-            load_n,
-            method: request.method,
-            include_forearm: request.include_forearm,
-            extrapolate: request.extrapolate,
-        };
-        dataset.effort(muscle, &query).map(|e| e.effort_n)
+    let query_at = |load_n: f64| EffortQuery {
+        angle_deg: request.angle_deg,
+        load_n,
+        method: request.method,
+        include_forearm: request.include_forearm,
+        extrapolate: request.extrapolate,
+        sharing: request.sharing,
+        without: request.without,
     };
-    // Also the angle's check against the dataset's range, in `/effort`'s words.
-    let unloaded = effort_at(0.0)?;
-    let response = dataset.load_response(
-        muscle,
-        request.angle_deg,
-        request.method,
-        request.include_forearm,
-    )?;
-    let largest = largest_load_within(&response, limit_n);
+    // Also the angle's check against the dataset's range, in `/effort`'s words; a group that
+    // cannot hold even the forearm has no load to offer.
+    let unloaded = match dataset.effort(muscle, &query_at(0.0)) {
+        Ok(effort) => effort.effort_n,
+        Err(QueryError::BeyondCapacity { .. }) => f64::INFINITY,
+        Err(other) => return Err(other.into()),
+    };
+    // Under static optimisation, the load beyond which the group cannot hold the moment.
+    let mut group_capacity_n = None;
+    let largest = if request.sharing.needs_geometry() {
+        let (levers, index) = dataset.levers_for(muscle, request.angle_deg, &query_at(0.0))?;
+        let largest_with = |limit: f64| {
+            dataset.largest_load_shared(&levers, index, limit, request.angle_deg, &query_at(0.0))
+        };
+        if request.sharing == Sharing::StaticOptimization {
+            group_capacity_n = largest_with(f64::INFINITY);
+        }
+        largest_with(limit_n).map(|load| load.min(MAX_LOAD_N))
+    } else {
+        let response = dataset.load_response(
+            muscle,
+            request.angle_deg,
+            request.method,
+            request.include_forearm,
+        )?;
+        largest_load_within(&response, limit_n)
+    };
     let angle = request.angle_deg;
     let (max_load_n, reason) = match largest {
+        None if unloaded.is_infinite() => (
+            0.0,
+            Some(format!(
+                "even with no load at the wrist, the {} left in the sharing cannot hold the forearm's own weight at {angle}° with every one at its Fmax",
+                muscle.group()
+            )),
+        ),
         None => (
             0.0,
             Some(format!(
@@ -203,6 +245,14 @@ fn muscle_capacity(
             MAX_LOAD_N,
             Some(format!(
                 "{} stays within {limit_n:.1} N at {angle}° up to {MAX_LOAD_N} N, the largest load the service accepts",
+                muscle.id()
+            )),
+        ),
+        Some(load) if group_capacity_n == Some(load) => (
+            load,
+            Some(format!(
+                "beyond {load:.1} N at {angle}° the {} left in the sharing cannot hold the moment even with every one at its Fmax; {} stays within {limit_n:.1} N up to there",
+                muscle.group(),
                 muscle.id()
             )),
         ),
@@ -219,8 +269,14 @@ fn muscle_capacity(
         limiting_muscle: muscle,
         feasible: largest.is_some(),
         reason,
-        method: CapacityMethod::ExactAffineInLoad,
+        method: if request.sharing.needs_geometry() {
+            CapacityMethod::ExactInverseOfSharing
+        } else {
+            CapacityMethod::ExactAffineInLoad
+        },
         effort_method: request.method,
+        sharing: request.sharing,
+        without: request.without.muscles(),
         include_forearm: request.include_forearm,
         by_muscle: None,
     })

@@ -13,7 +13,7 @@ use crate::app::datasets::dataset;
 use crate::app::error::AppError;
 use crate::dataset::load_model::STANDARD_GRAVITY_M_S2;
 use crate::dataset::query::{MAX_ANGLE_DEG, MAX_MASS_KG, MIN_ANGLE_DEG};
-use crate::dataset::{DatasetRegistry, Effort, EffortQuery, Method};
+use crate::dataset::{DatasetRegistry, Effort, EffortQuery, Method, MuscleMask, Sharing};
 use crate::muscles::MuscleSelection;
 
 /// An effort question as the edges read it: the text and numbers given, not yet checked.
@@ -34,6 +34,10 @@ pub struct EffortInput<'a> {
     pub method: Method,
     pub include_forearm: bool,
     pub extrapolate: bool,
+    /// How the moment is shared among the group's muscles.
+    pub sharing: Sharing,
+    /// Muscles left out of the sharing (`rigid` and `static_optimization` only).
+    pub without: MuscleMask,
 }
 
 /// A validated effort request.
@@ -47,6 +51,9 @@ pub struct EffortRequest {
 /// One muscle's effort, or a group's.
 #[derive(Debug, Serialize, ToSchema)]
 #[serde(untagged)]
+// One muscle is the common answer, and the batch makes 100 000 of them: boxing it to shrink the
+// enum would cost an allocation each.
+#[allow(clippy::large_enum_variant)]
 pub enum EffortResponse {
     One(Effort),
     Group(EffortGroup),
@@ -70,6 +77,35 @@ pub fn parse_method(name: &str) -> Result<Method, AppError> {
     })
 }
 
+/// The sharing criterion named `name`.
+pub fn parse_sharing(name: &str) -> Result<Sharing, AppError> {
+    Sharing::parse(name).ok_or_else(|| AppError::Malformed {
+        parameter: "sharing".into(),
+        detail: format!(
+            "query parameter 'sharing' must be one of {}, got '{name}'",
+            Sharing::NAMES.join(", ")
+        ),
+        valid: Some(Sharing::NAMES.iter().map(|s| s.to_string()).collect()),
+    })
+}
+
+/// The muscles a `without` list names (ids or aliases, comma-separated); an unknown name is
+/// not found, listing the muscle ids.
+pub fn parse_without(text: &str) -> Result<MuscleMask, AppError> {
+    MuscleMask::parse(text).map_err(|name| {
+        AppError::not_found(
+            "without",
+            format!(
+                "without: unknown muscle '{name}' (give muscle ids or aliases, comma-separated)"
+            ),
+            crate::muscles::Muscle::ALL
+                .iter()
+                .map(|m| m.id().to_string())
+                .collect(),
+        )
+    })
+}
+
 impl EffortInput<'_> {
     /// Checks the input: the load given once and in range, a known muscle, a physical angle.
     pub fn validate(&self) -> Result<EffortRequest, AppError> {
@@ -86,6 +122,8 @@ impl EffortInput<'_> {
             method: self.method,
             include_forearm: self.include_forearm,
             extrapolate: self.extrapolate,
+            sharing: self.sharing,
+            without: self.without,
         };
         query.validate()?;
         Ok(EffortRequest {

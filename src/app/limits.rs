@@ -24,7 +24,7 @@ use crate::app::effort::{load_of, not_empty, parse_selection};
 use crate::app::error::AppError;
 use crate::dataset::forms::CrossingQuestion;
 use crate::dataset::query::{validate_load, MAX_ANGLE_DEG, MIN_ANGLE_DEG};
-use crate::dataset::{Dataset, EffortQuery, Method, QueryError};
+use crate::dataset::{Dataset, EffortQuery, Method, MuscleMask, QueryError, Sharing};
 use crate::muscles::{Muscle, MuscleSelection};
 
 /// Largest `max_effort` accepted, N: ten times the strongest muscle's Fmax (987.3 N,
@@ -119,6 +119,8 @@ pub struct LimitsInput<'a> {
     /// Search the whole physical range 0–180° (the fit evaluated outside its data) instead of
     /// the dataset's angle range.
     pub extrapolate: bool,
+    pub sharing: Sharing,
+    pub without: MuscleMask,
 }
 
 /// A validated safe-range question.
@@ -131,6 +133,8 @@ pub struct LimitsRequest {
     pub method: Method,
     pub include_forearm: bool,
     pub extrapolate: bool,
+    pub sharing: Sharing,
+    pub without: MuscleMask,
 }
 
 impl LimitsInput<'_> {
@@ -143,6 +147,7 @@ impl LimitsInput<'_> {
         let selection = parse_selection(self.muscle)?;
         validate_load(load_n)?;
         let limit = Limit::read(self.max_effort_n, self.max_utilization, None)?;
+        check_without(self.sharing, self.without)?;
         Ok(LimitsRequest {
             selection,
             dataset: self.dataset.map(str::to_string),
@@ -151,6 +156,8 @@ impl LimitsInput<'_> {
             method: self.method,
             include_forearm: self.include_forearm,
             extrapolate: self.extrapolate,
+            sharing: self.sharing,
+            without: self.without,
         })
     }
 }
@@ -163,6 +170,12 @@ pub enum LimitsMethod {
     /// end is a real root of effort − limit (or an angle where the effort's form changes),
     /// bracketed between the polynomial's critical points and bisected to 1e-9°.
     ExactRootBracketing,
+    /// For the `rigid` and `static_optimization` sharing, whose forces come from the geometry
+    /// at each angle and are smooth between changes of their active sets but no polynomial:
+    /// the range is sampled every 0.25° (docs/MODEL.md, Sharing) and every sign change of
+    /// effort − limit is bisected to 1e-9°. Two crossings closer together than the step can be
+    /// missed.
+    SampledRootBracketing,
 }
 
 /// Where the effort stays within the limit, and where it does not.
@@ -192,6 +205,10 @@ pub struct LimitsAnswer {
     pub method: LimitsMethod,
     /// How the effort is evaluated: `curve` or `surface`, as on `/effort`.
     pub effort_method: Method,
+    /// How the moment is shared among the group's muscles, as on `/effort`.
+    pub sharing: Sharing,
+    /// The muscles `without=` left out of the sharing.
+    pub without: Vec<Muscle>,
     /// Whether the forearm's own weight was added to the load, as on `/effort`.
     pub include_forearm: bool,
     /// For a group: one answer per member the dataset has.
@@ -256,7 +273,7 @@ pub fn limits(
     } else {
         dataset.info.angle_range_deg
     };
-    let members = members(&dataset, request.selection)?;
+    let members = members(&dataset, request.selection, request.without)?;
     let answers = members
         .iter()
         .map(|&m| muscle_limits(&dataset, m, request, range))
@@ -277,24 +294,50 @@ pub fn limits(
         exceeded_deg: complement(&within, range),
         within_deg: within,
         angle_range_deg: range,
-        method: LimitsMethod::ExactRootBracketing,
+        method: limits_method(request.sharing),
         effort_method: request.method,
+        sharing: request.sharing,
+        without: request.without.muscles(),
         include_forearm: request.include_forearm,
         by_muscle: Some(answers),
     })
 }
 
-/// The muscles of `selection` the dataset has (a single muscle it lacks is an error, a group
-/// keeps the members it has, as `/effort` does).
-pub fn members(dataset: &Dataset, selection: MuscleSelection) -> Result<Vec<Muscle>, AppError> {
+/// `without=` needs a sharing computed here: the same rule, in the same words, as `/effort`'s.
+pub fn check_without(sharing: Sharing, without: MuscleMask) -> Result<(), AppError> {
+    if sharing == Sharing::Fe && !without.is_empty() {
+        return Err(QueryError::WithoutNeedsModelSharing.into());
+    }
+    Ok(())
+}
+
+/// How the interval ends are found for `sharing`.
+fn limits_method(sharing: Sharing) -> LimitsMethod {
+    if sharing.needs_geometry() {
+        LimitsMethod::SampledRootBracketing
+    } else {
+        LimitsMethod::ExactRootBracketing
+    }
+}
+
+/// The muscles of `selection` the dataset has, but those `without` leaves out (a single muscle
+/// it lacks, or leaves out, is an error; a group keeps the members it has, as `/effort` does).
+pub fn members(
+    dataset: &Dataset,
+    selection: MuscleSelection,
+    without: MuscleMask,
+) -> Result<Vec<Muscle>, AppError> {
     if let MuscleSelection::One(muscle) = selection {
         dataset.fit_of(muscle)?;
+        if without.contains(muscle) {
+            return Err(QueryError::MuscleLeftOut { muscle }.into());
+        }
         return Ok(vec![muscle]);
     }
     let members: Vec<Muscle> = selection
         .muscles()
         .into_iter()
-        .filter(|m| dataset.has_muscle(*m))
+        .filter(|m| dataset.has_muscle(*m) && !without.contains(*m))
         .collect();
     if members.is_empty() {
         return Err(QueryError::NoMuscleOfSelection {
@@ -316,18 +359,31 @@ fn muscle_limits(
     range: [f64; 2],
 ) -> Result<LimitsAnswer, AppError> {
     let limit_n = request.limit.for_muscle(muscle);
-    let question = CrossingQuestion {
-        muscle,
+    let query_at = |angle_deg: f64| EffortQuery {
+        angle_deg,
         load_n: request.load_n,
         method: request.method,
         include_forearm: request.include_forearm,
-        limit_n,
-        range_deg: range,
+        // The range was chosen by the caller; every angle asked is inside it.
+        extrapolate: true,
+        sharing: request.sharing,
+        without: request.without,
+    };
+    let candidates = if request.sharing.needs_geometry() {
+        dataset.sampled_crossings(muscle, &query_at(range[0]), limit_n, range)?
+    } else {
+        dataset.crossing_candidates(&CrossingQuestion {
+            muscle,
+            load_n: request.load_n,
+            method: request.method,
+            include_forearm: request.include_forearm,
+            limit_n,
+            range_deg: range,
+        })?
     };
     let mut cuts = vec![range[0]];
     cuts.extend(
-        dataset
-            .crossing_candidates(&question)?
+        candidates
             .into_iter()
             .filter(|&a| a > range[0] && a < range[1]),
     );
@@ -338,15 +394,7 @@ fn muscle_limits(
         if hi <= lo {
             continue;
         }
-        let query = EffortQuery {
-            angle_deg: 0.5 * (lo + hi),
-            load_n: request.load_n,
-            method: request.method,
-            include_forearm: request.include_forearm,
-            // The range was chosen above; the midpoint is inside it.
-            extrapolate: true,
-        };
-        if dataset.effort(muscle, &query)?.effort_n <= limit_n {
+        if !dataset.exceeds(muscle, &query_at(0.5 * (lo + hi)), limit_n)? {
             push_merged(&mut within, [lo, hi]);
         }
     }
@@ -358,8 +406,10 @@ fn muscle_limits(
         exceeded_deg: complement(&within, range),
         within_deg: within,
         angle_range_deg: range,
-        method: LimitsMethod::ExactRootBracketing,
+        method: limits_method(request.sharing),
         effort_method: request.method,
+        sharing: request.sharing,
+        without: request.without.muscles(),
         include_forearm: request.include_forearm,
         by_muscle: None,
     })

@@ -16,7 +16,7 @@ use crate::app::datasets::dataset;
 use crate::app::effort::{aperture_of, parse_selection, EffortInput, EffortRequest};
 use crate::app::error::AppError;
 use crate::app::limits::{limits, Limit, LimitsRequest, MAX_EFFORT_LIMIT_N};
-use crate::dataset::{Dataset, DatasetRegistry, Effort, EffortQuery, Method};
+use crate::dataset::{Dataset, DatasetRegistry, Effort, EffortQuery, Method, MuscleMask, Sharing};
 use crate::muscles::{Muscle, MuscleSelection};
 
 /// Points on each fitted curve: 121 over the built-in 44–164° range is one per degree, finer
@@ -41,6 +41,9 @@ pub struct CurvesInput<'a> {
     pub method: Method,
     pub include_forearm: bool,
     pub extrapolate: bool,
+    /// How the moment is shared (the curve is `/effort`'s answer at every angle).
+    pub sharing: Sharing,
+    pub without: MuscleMask,
     /// An effort limit in N: the angles where it is exceeded (by any drawn muscle) are shaded.
     pub shade_max_effort_n: Option<f64>,
 }
@@ -115,6 +118,8 @@ pub fn curves(registry: &DatasetRegistry, input: &CurvesInput<'_>) -> Result<Cur
         method: input.method,
         include_forearm: input.include_forearm,
         extrapolate: input.extrapolate,
+        sharing: input.sharing,
+        without: input.without,
     }
     .validate()?;
     let dataset = dataset(registry, request.dataset.as_deref())?;
@@ -182,6 +187,8 @@ fn shading(
         method: request.query.method,
         include_forearm: request.query.include_forearm,
         extrapolate: request.query.extrapolate,
+        sharing: request.query.sharing,
+        without: request.query.without,
     };
     let answer = limits(registry, &question)?;
     Ok(Shading {
@@ -281,6 +288,9 @@ pub fn surface(registry: &DatasetRegistry, input: &SurfaceInput<'_>) -> Result<S
             // The load axis is W itself.
             include_forearm: false,
             extrapolate: false,
+            // Eq. 12 is fitted to the FE sweep.
+            sharing: Sharing::Fe,
+            without: MuscleMask::EMPTY,
         };
         Ok(dataset.effort(muscle, &query)?)
     };

@@ -21,7 +21,7 @@ use crate::app::batch::{csv_answer, read_batch, BatchInput, SettingsGiven};
 use crate::app::capacity::{capacity as capacity_of, CapacityInput};
 use crate::app::compare::{compare_with_paper, load_sweep};
 use crate::app::datasets::{coefficients_of, dataset};
-use crate::app::effort::{evaluate, parse_method, EffortInput};
+use crate::app::effort::{evaluate, parse_method, parse_sharing, parse_without, EffortInput};
 use crate::app::jobs::{solve_now, Direction, JobLimits, ModelOverrides, SolveRequest};
 use crate::app::limits::{limits as limits_of, LimitsInput};
 use crate::app::startup::offline_registry;
@@ -48,12 +48,19 @@ pub fn effort(args: &EffortArgs) -> Result<String, CliError> {
         method: parse_method(&args.method)?,
         include_forearm: !args.no_forearm,
         extrapolate: args.extrapolate,
+        sharing: parse_sharing(&args.sharing)?,
+        without: without_flag(args.without.as_deref())?,
     };
     let answer = evaluate(&registry, &input.validate()?)?;
     if args.json {
         return Ok(serde_json::to_string_pretty(&answer)?);
     }
     Ok(render::effort_table(answer))
+}
+
+/// `--without`'s muscles (none when absent), by `without=`'s rule.
+fn without_flag(text: Option<&str>) -> Result<crate::dataset::MuscleMask, CliError> {
+    Ok(text.map(parse_without).transpose()?.unwrap_or_default())
 }
 
 /// `elbow-effort batch …`: the answers `POST /effort/batch` gives for the points on stdin (or
@@ -82,6 +89,8 @@ pub fn batch(args: &BatchArgs) -> Result<String, CliError> {
         method: args.method.as_deref().map(parse_method).transpose()?,
         include_forearm: args.no_forearm.then_some(false),
         extrapolate: args.extrapolate.then_some(true),
+        sharing: args.sharing.as_deref().map(parse_sharing).transpose()?,
+        without: args.without.as_deref().map(parse_without).transpose()?,
     };
     let body = if text.trim_ascii_start().starts_with(b"{") {
         BatchInput::Json(&text)
@@ -112,6 +121,8 @@ pub fn limits(args: &LimitsArgs) -> Result<String, CliError> {
         method: parse_method(&args.method)?,
         include_forearm: !args.no_forearm,
         extrapolate: args.extrapolate,
+        sharing: parse_sharing(&args.sharing)?,
+        without: without_flag(args.without.as_deref())?,
     };
     let answer = limits_of(&registry, &input.validate()?)?;
     if args.json {
@@ -133,6 +144,8 @@ pub fn capacity(args: &CapacityArgs) -> Result<String, CliError> {
         method: parse_method(&args.method)?,
         include_forearm: !args.no_forearm,
         extrapolate: args.extrapolate,
+        sharing: parse_sharing(&args.sharing)?,
+        without: without_flag(args.without.as_deref())?,
     };
     let answer = capacity_of(&registry, &input.validate()?)?;
     if args.json {

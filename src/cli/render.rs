@@ -9,12 +9,12 @@ use std::fmt::Write as _;
 use serde::Serialize;
 
 use crate::app::batch::{BatchPoint, PointOutcome};
-use crate::app::capacity::CapacityAnswer;
+use crate::app::capacity::{CapacityAnswer, CapacityMethod};
 use crate::app::compare::Comparison;
 use crate::app::effort::EffortResponse;
 use crate::app::jobs::SolveResult;
-use crate::app::limits::LimitsAnswer;
-use crate::dataset::{Dataset, Method};
+use crate::app::limits::{LimitsAnswer, LimitsMethod};
+use crate::dataset::{Dataset, Method, Sharing};
 use crate::muscles::{Muscle, MuscleGroup};
 use crate::sweep::SweepResult;
 
@@ -50,14 +50,31 @@ pub fn effort_table(answer: EffortResponse) -> String {
     if let Some(first) = efforts.first() {
         let _ = write!(
             out,
-            "dataset {}, method {}, angle {}°, load {} N",
+            "dataset {}, {}, angle {}°, load {} N",
             first.dataset,
-            first.method.name(),
+            how_shared(first.sharing, first.method, &first.without),
             first.angle_deg,
             first.load_n
         );
     }
     out
+}
+
+/// How an answer was obtained, for a table's last line: the FE sharing through a fit, or a
+/// sharing computed from the model's geometry at the angle (where the method plays no part).
+fn how_shared(sharing: Sharing, method: Method, without: &[Muscle]) -> String {
+    let mut text = match sharing {
+        Sharing::Fe => format!("sharing fe, method {}", method.name()),
+        other => format!(
+            "sharing {} (from the model's geometry at the angle; no fit)",
+            other.name()
+        ),
+    };
+    if !without.is_empty() {
+        let ids: Vec<&str> = without.iter().map(|m| m.id()).collect();
+        text.push_str(&format!(", without {}", ids.join(",")));
+    }
+    text
 }
 
 /// A batch's answers as JSON, `{"results": [...]}`: each point's `/effort` answer, or
@@ -135,11 +152,15 @@ pub fn limits_table(answer: &LimitsAnswer, method: Method) -> String {
         );
     }
     let [lo, hi] = answer.angle_range_deg;
+    let ends = match answer.method {
+        LimitsMethod::ExactRootBracketing => "ends exact to 1e-9°",
+        LimitsMethod::SampledRootBracketing => "sampled every 0.25°, ends bisected to 1e-9°",
+    };
     let _ = write!(
         out,
-        "dataset {}, method {}, load {} N, angles {lo}–{hi}° (aperture; ends exact to 1e-9°)",
+        "dataset {}, {}, load {} N, angles {lo}–{hi}° (aperture; {ends})",
         answer.dataset,
-        method.name(),
+        how_shared(answer.sharing, method, &answer.without),
         answer.load_n
     );
     out
@@ -182,11 +203,15 @@ pub fn capacity_table(answer: &CapacityAnswer) -> String {
     if let Some(reason) = &answer.reason {
         let _ = writeln!(out, "{reason}");
     }
+    let exact = match answer.method {
+        CapacityMethod::ExactAffineInLoad => "exact (effort affine in the load)",
+        CapacityMethod::ExactInverseOfSharing => "exact (the sharing inverted in the load)",
+    };
     let _ = write!(
         out,
-        "dataset {}, method {}, angle {}° (flexion {}°), limited by {}; exact (effort affine in the load)",
+        "dataset {}, {}, angle {}° (flexion {}°), limited by {}; {exact}",
         answer.dataset,
-        answer.effort_method.name(),
+        how_shared(answer.sharing, answer.effort_method, &answer.without),
         answer.angle_deg,
         answer.flexion_deg,
         answer.limiting_muscle.id()

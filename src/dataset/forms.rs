@@ -8,17 +8,26 @@
 //! - At a fixed angle the effort is affine in the load (Eq. 8; Eq. 12 has no w² term):
 //!   [`Dataset::load_response`].
 //!
+//! - The `rigid` and `static_optimization` sharing criteria are computed from the geometry at
+//!   each angle: no polynomial, so their crossings are found by sampling the range every
+//!   [`SAMPLING_STEP_DEG`] and bisecting each sign change ([`Dataset::sampled_crossings`]).
+//!
 //! [`Dataset::effort`] stays the one evaluator: callers classify the pieces between candidates
-//! with it, so a range or a capacity can never disagree with `/effort`. Depends on: `fit` (the
-//! polynomials), `muscles` and the rest of `dataset`.
+//! with it ([`Dataset::exceeds`]), so a range or a capacity can never disagree with `/effort`.
+//! Depends on: `fit` (the polynomials), `muscles` and the rest of `dataset`.
 
-use super::query::{Method, QueryError, PER_NEWTON_FLOOR};
+use super::query::{EffortQuery, Method, QueryError, PER_NEWTON_FLOOR};
 use super::{Dataset, MuscleFit};
 use crate::fit::{Polynomial, PolynomialSurface, ScaledAxis};
 use crate::muscles::Muscle;
 
 /// Every crossing angle is bracketed down to this width, degrees, before it is reported.
 pub const CROSSING_TOLERANCE_DEG: f64 = 1e-9;
+
+/// The sampling step of [`Dataset::sampled_crossings`], degrees: the forces of the geometric
+/// criteria turn with the moment arms, over tens of degrees; a quarter degree resolves any
+/// crossing pair that a person would act on.
+pub const SAMPLING_STEP_DEG: f64 = 0.25;
 
 /// The effort of one muscle at a fixed angle as a function of the wrist load L ≥ 0:
 /// `max(0, offset_n + per_newton·L)`, except at loads up to `slack_up_to_n`, where the muscle is
@@ -83,6 +92,66 @@ impl Dataset {
         angles.sort_by(f64::total_cmp);
         angles.dedup();
         Ok(angles)
+    }
+
+    /// Whether `muscle`'s effort for `query` is over `limit_n`. A load the sharing cannot hold
+    /// at all (static optimisation beyond every Fmax) counts as over: the muscle would have to
+    /// pull beyond its Fmax, which is at or above any limit that means something.
+    pub fn exceeds(
+        &self,
+        muscle: Muscle,
+        query: &EffortQuery,
+        limit_n: f64,
+    ) -> Result<bool, QueryError> {
+        match self.effort(muscle, query) {
+            Ok(effort) => Ok(effort.effort_n > limit_n),
+            Err(QueryError::BeyondCapacity { .. }) => Ok(true),
+            Err(other) => Err(other),
+        }
+    }
+
+    /// The angles in `range_deg` where `muscle`'s effort for `query` (at every angle but its
+    /// own) crosses `limit_n`: every sign change of [`Dataset::exceeds`] between samples
+    /// [`SAMPLING_STEP_DEG`] apart, bisected to [`CROSSING_TOLERANCE_DEG`].
+    pub fn sampled_crossings(
+        &self,
+        muscle: Muscle,
+        query: &EffortQuery,
+        limit_n: f64,
+        range_deg: [f64; 2],
+    ) -> Result<Vec<f64>, QueryError> {
+        let [lo, hi] = range_deg;
+        let over = |angle_deg: f64| {
+            self.exceeds(
+                muscle,
+                &EffortQuery {
+                    angle_deg,
+                    ..*query
+                },
+                limit_n,
+            )
+        };
+        let steps = ((hi - lo) / SAMPLING_STEP_DEG).ceil().max(1.0) as usize;
+        let mut crossings = Vec::new();
+        let mut previous = (lo, over(lo)?);
+        for k in 1..=steps {
+            let angle = (lo + (hi - lo) * k as f64 / steps as f64).min(hi);
+            let side = over(angle)?;
+            if side != previous.1 {
+                let (mut a, mut b) = (previous.0, angle);
+                while b - a > CROSSING_TOLERANCE_DEG {
+                    let mid = 0.5 * (a + b);
+                    if over(mid)? == previous.1 {
+                        a = mid;
+                    } else {
+                        b = mid;
+                    }
+                }
+                crossings.push(0.5 * (a + b));
+            }
+            previous = (angle, side);
+        }
+        Ok(crossings)
     }
 
     /// The surface's candidate polynomials, in the curve family's scaled angle. Without the

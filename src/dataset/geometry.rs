@@ -9,21 +9,28 @@
 //! axis alone, and is linear in them; every solve's balance row carries the external moment, whose
 //! load part the geometry gives exactly. So those two components are recovered from the rows by
 //! least squares (2 unknowns, one equation per solve: 26 for the built-in sweep) — and tests hold
-//! every row, and the meshed model's own moment at other angles, to it. Depends on: `model` (the
-//! model file, posing, the load directions), `sweep` (the result it reads) and `muscles`.
+//! every row, and the meshed model's own moment at other angles, to it.
+//!
+//! The same geometry gives the levers the `rigid` and `static_optimization` sharing criteria
+//! work on: each muscle's moment arm and path length at the asked angle itself (from the model's
+//! kinematics and wrap, as the FE poses them), its rod's stiffness E·A/L and its Fmax.
+//! Depends on: `model` (the model file, posing, muscle paths, the load directions), `sweep` (the
+//! result it reads), `muscles` and beside it `dataset::sharing`.
 
 use std::sync::Arc;
 
 use nalgebra::{Point3, Vector3};
 
+use super::sharing::{Lever, MuscleMask};
 use crate::model::fe::load_direction;
+use crate::model::muscle::MuscleSet;
 use crate::model::pose::{flexion_rad, Kinematics};
 use crate::model::ModelFile;
 use crate::muscles::MuscleGroup;
 use crate::sweep::SweepResult;
 
 /// What an FE dataset knows of its model beyond the sweep table.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct Geometry {
     /// The model file the sweep ran (its hash is the sweep's `model_hash`).
     pub model: Arc<ModelFile>,
@@ -33,6 +40,19 @@ pub struct Geometry {
     /// The forearm's centre of mass in frame F, mm, without its component along the elbow
     /// axis (which no moment about the axis depends on).
     pub forearm_com_f_mm: [f64; 3],
+    /// The model's muscle paths (made from `model`, so not compared).
+    muscle_paths: Arc<MuscleSet>,
+}
+
+/// Two geometries are equal when their model and what was recovered from the sweep are; the
+/// muscle paths are a function of the model.
+impl PartialEq for Geometry {
+    fn eq(&self, other: &Self) -> bool {
+        self.model == other.model
+            && self.kinematics == other.kinematics
+            && self.forearm_mass_kg == other.forearm_mass_kg
+            && self.forearm_com_f_mm == other.forearm_com_f_mm
+    }
 }
 
 impl Geometry {
@@ -47,6 +67,7 @@ impl Geometry {
             kinematics: Kinematics::new(file),
             forearm_mass_kg: sweep.forearm_mass_kg,
             forearm_com_f_mm: [0.0; 3],
+            muscle_paths: Arc::new(MuscleSet::new(file)),
         };
         let rows: Vec<(f64, f64)> = sweep
             .solves
@@ -80,8 +101,27 @@ impl Geometry {
         }
     }
 
+    /// The levers of `group`'s muscles in the model at `aperture_deg`, but those in `without`:
+    /// moment arm and path length as the FE poses them, the rod's E·A/L, Fmax. In the model
+    /// file's muscle order.
+    pub fn levers(&self, aperture_deg: f64, group: MuscleGroup, without: MuscleMask) -> Vec<Lever> {
+        let rod = &self.model.rod;
+        self.muscle_paths
+            .ids()
+            .into_iter()
+            .filter(|m| m.group() == group && !without.contains(*m))
+            .filter_map(|m| self.muscle_paths.path(m, aperture_deg))
+            .map(|path| Lever {
+                muscle: path.id,
+                moment_arm_mm: path.moment_arm_mm,
+                stiffness_n_mm: rod.young_mpa * rod.area_mm2 / path.length_mm,
+                fmax_n: path.id.max_isometric_force_n(),
+            })
+            .collect()
+    }
+
     /// −a·((wrist − c) × load): the wrist load's part of the external moment.
-    fn load_moment_nmm(&self, aperture_deg: f64, group: MuscleGroup, load_n: f64) -> f64 {
+    pub fn load_moment_nmm(&self, aperture_deg: f64, group: MuscleGroup, load_n: f64) -> f64 {
         let kin = &self.kinematics;
         let wrist =
             kin.forearm_to_world(Point3::from(self.model.wrist_f), flexion_rad(aperture_deg));

@@ -7,7 +7,11 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{Dataset, MuscleFit};
+use super::sharing::{
+    demand_reaching, direction_of, optimal_forces, rigid_forces, Lever, MuscleMask, Sharing,
+    SharingError,
+};
+use super::{Dataset, Geometry, MuscleFit};
 use crate::muscles::{Muscle, MuscleGroup, MuscleSelection};
 
 /// Loads above this are refused as absurd (a 1-tonne weight at the wrist).
@@ -68,6 +72,10 @@ pub struct EffortQuery {
     pub include_forearm: bool,
     /// Allow angles outside the dataset's range (and loads outside a surface's range).
     pub extrapolate: bool,
+    /// How the moment is shared among the group's muscles.
+    pub sharing: Sharing,
+    /// Muscles left out of the sharing (`rigid` and `static_optimization` only).
+    pub without: MuscleMask,
 }
 
 /// Why a query cannot be answered; each names the offending parameter.
@@ -96,6 +104,40 @@ pub enum QueryError {
         dataset: String,
         available: Vec<Muscle>,
     },
+    #[error("sharing '{}' computes the forces from the model's geometry at the asked angle, and dataset '{dataset}' has none (its forces come from a table without the model); use sharing=fe, or an FE dataset", .sharing.name())]
+    SharingNeedsGeometry { sharing: Sharing, dataset: String },
+    #[error("without= leaves muscles out of a sharing computed here (rigid or static_optimization); the fe sharing is the sweep's FE solve with every muscle, so it cannot leave one out")]
+    WithoutNeedsModelSharing,
+    #[error("{muscle} is asked for and also left out by without=")]
+    MuscleLeftOut { muscle: Muscle },
+    #[error("{}", beyond_capacity_detail(.group, .sharing, .angle_deg, .load_n, .max_load_n))]
+    BeyondCapacity {
+        group: MuscleGroup,
+        sharing: Sharing,
+        angle_deg: f64,
+        load_n: f64,
+        /// The largest wrist load the remaining muscles can hold, N (0 when they cannot even
+        /// hold the forearm).
+        max_load_n: f64,
+    },
+}
+
+fn beyond_capacity_detail(
+    group: &MuscleGroup,
+    sharing: &Sharing,
+    angle_deg: &f64,
+    load_n: &f64,
+    max_load_n: &f64,
+) -> String {
+    let held = if *max_load_n > 0.0 {
+        format!("the largest load they can hold there is {max_load_n:.1} N")
+    } else {
+        "they cannot hold even the forearm's own weight there".to_string()
+    };
+    format!(
+        "under sharing '{}' no muscle may pull beyond its Fmax, and the {group} in the sharing cannot hold {load_n} N at the wrist at {angle_deg}°: {held}",
+        sharing.name()
+    )
 }
 
 impl QueryError {
@@ -104,7 +146,12 @@ impl QueryError {
         match self {
             Self::AngleNotPhysical(_) | Self::AngleOutsideDataset { .. } => "angle",
             Self::LoadOutOfRange(_) => "load",
-            Self::MuscleNotInDataset { .. } | Self::NoMuscleOfSelection { .. } => "muscle",
+            Self::MuscleNotInDataset { .. }
+            | Self::NoMuscleOfSelection { .. }
+            | Self::MuscleLeftOut { .. } => "muscle",
+            Self::SharingNeedsGeometry { .. } => "sharing",
+            Self::WithoutNeedsModelSharing => "without",
+            Self::BeyondCapacity { .. } => "load",
         }
     }
 }
@@ -113,7 +160,11 @@ impl EffortQuery {
     /// Checks the muscle-independent limits.
     pub fn validate(&self) -> Result<(), QueryError> {
         validate_angle(self.angle_deg)?;
-        validate_load(self.load_n)
+        validate_load(self.load_n)?;
+        if self.sharing == Sharing::Fe && !self.without.is_empty() {
+            return Err(QueryError::WithoutNeedsModelSharing);
+        }
+        Ok(())
     }
 }
 
@@ -172,7 +223,16 @@ pub struct Effort {
     pub pi95_n: Option<[f64; 2]>,
     pub fmax_n: f64,
     pub utilization: f64,
+    /// How the curve is read for the `fe` sharing; the other criteria are computed from the
+    /// geometry at the angle itself, and `method` has no effect on them.
     pub method: Method,
+    /// How the moment was shared among the group's muscles.
+    pub sharing: Sharing,
+    /// F / Fmax under `static_optimization` (its criterion's variable, in 0…1); `null` for the
+    /// other criteria (see `utilization`).
+    pub activation: Option<f64>,
+    /// The muscles `without=` left out of the sharing (they carry nothing).
+    pub without: Vec<Muscle>,
     /// True when the answer lies outside the data the fit was made on: an angle outside the
     /// dataset's range (`extrapolate=true`), or for a surface an equivalent load W outside its
     /// fitted range.
@@ -226,7 +286,7 @@ impl Dataset {
         let efforts = selection
             .muscles()
             .into_iter()
-            .filter(|m| self.has_muscle(*m))
+            .filter(|m| self.has_muscle(*m) && !query.without.contains(*m))
             .map(|m| self.effort(m, query))
             .collect::<Result<Vec<_>, _>>()?;
         if efforts.is_empty() {
@@ -252,9 +312,16 @@ impl Dataset {
 
     /// Evaluates the effort of `muscle` for `query` (already validated by [`EffortQuery::validate`]).
     pub fn effort(&self, muscle: Muscle, query: &EffortQuery) -> Result<Effort, QueryError> {
-        let fit = self.fit_of(muscle)?;
+        match query.sharing {
+            Sharing::Fe => self.fitted_effort(muscle, query),
+            Sharing::Rigid | Sharing::StaticOptimization => self.shared_effort(muscle, query),
+        }
+    }
+
+    /// Refuses an angle outside the dataset's range unless the query extrapolates; says
+    /// whether it is outside.
+    fn check_angle(&self, angle: f64, query: &EffortQuery) -> Result<bool, QueryError> {
         let [min, max] = self.info.angle_range_deg;
-        let angle = query.angle_deg;
         let outside_angles = angle < min || angle > max;
         if outside_angles && !query.extrapolate {
             return Err(QueryError::AngleOutsideDataset {
@@ -264,6 +331,14 @@ impl Dataset {
                 max,
             });
         }
+        Ok(outside_angles)
+    }
+
+    /// The `fe` sharing: the sweep's FE forces through the fitted curve or surface.
+    fn fitted_effort(&self, muscle: Muscle, query: &EffortQuery) -> Result<Effort, QueryError> {
+        let fit = self.fit_of(muscle)?;
+        let angle = query.angle_deg;
+        let outside_angles = self.check_angle(angle, query)?;
         let response = &fit.response;
         // The fitted columns at α, evaluated once: F_g (the forearm's weight) and F_u (per
         // newton at the wrist); the value of any combination is their weighted sum.
@@ -325,9 +400,146 @@ impl Dataset {
             fmax_n,
             utilization: effort_n / fmax_n,
             method: query.method,
+            sharing: Sharing::Fe,
+            activation: None,
+            without: Vec::new(),
             extrapolated: outside_angles || outside_loads,
             slack,
             units: UNITS,
         })
     }
+
+    /// The model geometry a geometric sharing criterion needs, or why there is none.
+    pub fn sharing_geometry(&self, sharing: Sharing) -> Result<&Geometry, QueryError> {
+        self.geometry
+            .as_ref()
+            .ok_or_else(|| QueryError::SharingNeedsGeometry {
+                sharing,
+                dataset: self.info.id.clone(),
+            })
+    }
+
+    /// The levers `query` shares among at `muscle`'s group, with `muscle`'s index among them.
+    pub fn levers_for(
+        &self,
+        muscle: Muscle,
+        angle_deg: f64,
+        query: &EffortQuery,
+    ) -> Result<(Vec<Lever>, usize), QueryError> {
+        let geometry = self.sharing_geometry(query.sharing)?;
+        if query.without.contains(muscle) {
+            return Err(QueryError::MuscleLeftOut { muscle });
+        }
+        let levers = geometry.levers(angle_deg, muscle.group(), query.without);
+        let index = levers
+            .iter()
+            .position(|l| l.muscle == muscle)
+            .ok_or_else(|| QueryError::MuscleNotInDataset {
+                muscle,
+                dataset: self.info.id.clone(),
+                available: self.info.muscles.clone(),
+            })?;
+        Ok((levers, index))
+    }
+
+    /// `rigid` and `static_optimization`: the group's levers at the angle itself share the
+    /// external moment the geometry gives there (module `dataset::sharing`). No fit is read, so
+    /// the bands are the answer itself: the modelling choices, not a fit, are its uncertainty
+    /// (docs/MODEL.md, Sensitivity).
+    fn shared_effort(&self, muscle: Muscle, query: &EffortQuery) -> Result<Effort, QueryError> {
+        let angle = query.angle_deg;
+        let outside_angles = self.check_angle(angle, query)?;
+        let (levers, index) = self.levers_for(muscle, angle, query)?;
+        let geometry = self.sharing_geometry(query.sharing)?;
+        let group = muscle.group();
+        let direction = direction_of(group);
+        let moment_nmm =
+            geometry.external_moment_nmm(angle, group, query.load_n, query.include_forearm);
+        let beyond = |err: SharingError| {
+            let SharingError::BeyondCapacity { capacity_nmm, .. } = err;
+            QueryError::BeyondCapacity {
+                group,
+                sharing: query.sharing,
+                angle_deg: angle,
+                load_n: query.load_n,
+                max_load_n: load_at_demand(geometry, group, angle, query, capacity_nmm).max(0.0),
+            }
+        };
+        let forces = match query.sharing {
+            Sharing::Rigid => rigid_forces(&levers, direction, direction * moment_nmm),
+            _ => optimal_forces(&levers, direction, direction * moment_nmm).map(|o| o.forces_n),
+        }
+        .map_err(beyond)?;
+        let effort_n = forces[index];
+        let fmax_n = muscle.max_isometric_force_n();
+        let per_newton_nmm = geometry.load_moment_nmm(angle, group, 1.0);
+        Ok(Effort {
+            dataset: self.info.id.clone(),
+            muscle,
+            group,
+            angle_deg: angle,
+            flexion_deg: MAX_ANGLE_DEG - angle,
+            load_n: query.load_n,
+            // W: the wrist load alone that makes the same moment.
+            wrist_equivalent_load_n: moment_nmm / per_newton_nmm,
+            elbow_moment_nm: Some(moment_nmm / 1000.0),
+            effort_n,
+            ci95_n: [effort_n, effort_n],
+            pi95_n: None,
+            fmax_n,
+            utilization: effort_n / fmax_n,
+            method: query.method,
+            sharing: query.sharing,
+            activation: (query.sharing == Sharing::StaticOptimization).then_some(effort_n / fmax_n),
+            without: query.without.muscles(),
+            extrapolated: outside_angles,
+            slack: effort_n <= 0.0,
+            units: UNITS,
+        })
+    }
+
+    /// The largest wrist load at which lever `index`'s force stays at or under `limit_n` under
+    /// a geometric sharing (and, for static optimisation, the group can still hold the moment
+    /// at all), exactly: the demand is affine in the load, m(L) = d·(M₀ + L·M₁), and both
+    /// criteria's forces are non-decreasing in m. `None` when even L = 0 is over; `+∞` when no
+    /// load is.
+    pub fn largest_load_shared(
+        &self,
+        levers: &[Lever],
+        index: usize,
+        limit_n: f64,
+        angle_deg: f64,
+        query: &EffortQuery,
+    ) -> Option<f64> {
+        let geometry = self.geometry.as_ref()?;
+        let group = levers[index].muscle.group();
+        let direction = direction_of(group);
+        let mut demand = demand_reaching(query.sharing, levers, direction, index, limit_n)
+            .unwrap_or(f64::INFINITY);
+        if query.sharing == Sharing::StaticOptimization {
+            demand = demand.min(super::sharing::optimization_capacity_nmm(levers, direction));
+        }
+        if demand.is_infinite() {
+            return Some(f64::INFINITY);
+        }
+        // A non-positive demand (the forearm's weight against the group) leaves it slack.
+        let load = load_at_demand(geometry, group, angle_deg, query, demand);
+        (load >= 0.0).then_some(load)
+    }
+}
+
+/// The wrist load L whose demand d·(M₀ + L·M₁) is `demand_nmm` at `angle_deg` (M₀ the forearm's
+/// weight when the query includes it): the inverse of the affine demand.
+fn load_at_demand(
+    geometry: &Geometry,
+    group: MuscleGroup,
+    angle_deg: f64,
+    query: &EffortQuery,
+    demand_nmm: f64,
+) -> f64 {
+    let direction = direction_of(group);
+    let unloaded =
+        direction * geometry.external_moment_nmm(angle_deg, group, 0.0, query.include_forearm);
+    let per_newton = direction * geometry.load_moment_nmm(angle_deg, group, 1.0);
+    (demand_nmm - unloaded) / per_newton
 }

@@ -8,7 +8,8 @@
 //! byte for byte to serde_json's rendering of `EffortResponse`. `POST /effort/batch`'s answer
 //! ([`BatchJson`]) is written the same way, each point's answer with these bytes. Depends on:
 //! the answer types of `app::effort` and `dataset::query`, the errors beside it
-//! (`super::error`), and in its tests `app::startup` (real answers) and `muscles`.
+//! (`super::error`), and in its tests `app::startup` (real answers), `dataset::sharing` (the
+//! criteria asked) and `muscles`.
 
 use std::sync::LazyLock;
 
@@ -62,8 +63,8 @@ pub fn effort_json(answer: &EffortResponse) -> serde_json::Result<Vec<u8>> {
     }
 }
 
-/// The field order and names are `Effort`'s (its derived `Serialize`); muscle, group and method
-/// names are their snake_case ids, which need no escaping.
+/// The field order and names are `Effort`'s (its derived `Serialize`); muscle, group, method and
+/// sharing names are their snake_case ids, which need no escaping.
 fn write_effort(out: &mut Vec<u8>, e: &Effort) -> serde_json::Result<()> {
     out.push(b'{');
     write_effort_fields(out, e)?;
@@ -108,7 +109,23 @@ fn write_effort_fields(out: &mut Vec<u8>, e: &Effort) -> serde_json::Result<()> 
     number(out, e.utilization)?;
     out.extend_from_slice(br#","method":""#);
     out.extend_from_slice(e.method.name().as_bytes());
-    out.extend_from_slice(br#"","extrapolated":"#);
+    out.extend_from_slice(br#"","sharing":""#);
+    out.extend_from_slice(e.sharing.name().as_bytes());
+    out.extend_from_slice(br#"","activation":"#);
+    match e.activation {
+        Some(activation) => number(out, activation)?,
+        None => out.extend_from_slice(b"null"),
+    }
+    out.extend_from_slice(br#","without":["#);
+    for (i, m) in e.without.iter().enumerate() {
+        if i > 0 {
+            out.push(b',');
+        }
+        out.push(b'"');
+        out.extend_from_slice(m.id().as_bytes());
+        out.push(b'"');
+    }
+    out.extend_from_slice(br#"],"extrapolated":"#);
     boolean(out, e.extrapolated);
     out.extend_from_slice(br#","slack":"#);
     boolean(out, e.slack);
@@ -245,7 +262,7 @@ mod tests {
     use super::*;
     use crate::app::effort::{evaluate, EffortGroup, EffortInput};
     use crate::dataset::query::Units;
-    use crate::dataset::Method;
+    use crate::dataset::{Method, MuscleMask, Sharing};
     use crate::muscles::Muscle;
 
     fn effort(muscle: Muscle) -> Effort {
@@ -264,6 +281,9 @@ mod tests {
             fmax_n: 624.3,
             utilization: 0.7670215987303689,
             method: Method::Curve,
+            sharing: Sharing::Fe,
+            activation: None,
+            without: Vec::new(),
             extrapolated: false,
             slack: false,
             units: UNITS,
@@ -304,10 +324,19 @@ mod tests {
                     (Some(235.0), None),
                     (None, Some(800.0)),
                 ] {
-                    for (method, include_forearm, extrapolate) in [
-                        (Method::Curve, true, false),
-                        (Method::Surface, true, false),
-                        (Method::Curve, false, true),
+                    for (method, include_forearm, extrapolate, sharing, without) in [
+                        (Method::Curve, true, false, Sharing::Fe, ""),
+                        (Method::Surface, true, false, Sharing::Fe, ""),
+                        (Method::Curve, false, true, Sharing::Fe, ""),
+                        (Method::Curve, true, false, Sharing::Rigid, ""),
+                        (Method::Curve, true, true, Sharing::StaticOptimization, ""),
+                        (
+                            Method::Curve,
+                            true,
+                            false,
+                            Sharing::StaticOptimization,
+                            "brachioradialis,TRIlong",
+                        ),
                     ] {
                         let input = EffortInput {
                             muscle,
@@ -319,6 +348,8 @@ mod tests {
                             method,
                             include_forearm,
                             extrapolate,
+                            sharing,
+                            without: MuscleMask::parse(without).unwrap(),
                         };
                         let Ok(request) = input.validate() else {
                             continue;
@@ -331,7 +362,7 @@ mod tests {
                 }
             }
         }
-        assert!(compared > 100, "only {compared} answers compared");
+        assert!(compared > 200, "only {compared} answers compared");
     }
 
     #[test]
@@ -367,6 +398,9 @@ mod tests {
             };
             e.extrapolated = i % 2 == 1;
             e.slack = i % 4 == 1;
+            e.sharing = [Sharing::Fe, Sharing::Rigid, Sharing::StaticOptimization][i % 3];
+            e.activation = (i % 3 == 2).then_some(x / 11.0);
+            e.without = Muscle::ALL[..i % 4].to_vec();
             e.dataset = ["paper", "a\"b\\c\nd\u{7}", "ünï 😀", ""][i % 4].into();
             if i % 5 == 0 {
                 e.units = Units {

@@ -4,7 +4,7 @@
 
 use elbow_effort::app::capacity::{capacity, CapacityAnswer, CapacityInput};
 use elbow_effort::dataset::query::MAX_LOAD_N;
-use elbow_effort::dataset::Method;
+use elbow_effort::dataset::{Method, MuscleMask, Sharing};
 use elbow_effort::muscles::Muscle;
 
 use crate::support::{effort_n, Seeded, Setting, DATASETS, METHODS, REGISTRY};
@@ -20,6 +20,8 @@ fn input<'a>(muscle: &'a str, angle_deg: f64, setting: Setting) -> CapacityInput
         method: setting.method,
         include_forearm: setting.include_forearm,
         extrapolate: false,
+        sharing: Sharing::Fe,
+        without: MuscleMask::EMPTY,
     }
 }
 

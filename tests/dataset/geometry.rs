@@ -4,7 +4,7 @@
 
 use elbow_effort::app::effort::{evaluate, EffortInput, EffortResponse};
 use elbow_effort::dataset::fe::{FeFixture, FE_FIXTURE_JSON};
-use elbow_effort::dataset::{Effort, Method};
+use elbow_effort::dataset::{Effort, Method, MuscleMask, Sharing};
 use elbow_effort::model::fe::ElbowFe;
 use elbow_effort::model::ModelFile;
 use elbow_effort::muscles::MuscleGroup;
@@ -22,6 +22,8 @@ fn efforts(dataset: &str, angle_deg: f64, load_n: f64, include_forearm: bool) ->
         method: Method::Curve,
         include_forearm,
         extrapolate: true,
+        sharing: Sharing::Fe,
+        without: MuscleMask::EMPTY,
     };
     match evaluate(&REGISTRY, &input.validate().unwrap()).unwrap() {
         EffortResponse::Group(g) => g.results,

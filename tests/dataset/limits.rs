@@ -3,7 +3,7 @@
 //! against `/effort`'s own evaluation.
 
 use elbow_effort::app::limits::{limits, LimitsAnswer, LimitsInput};
-use elbow_effort::dataset::Method;
+use elbow_effort::dataset::{Method, MuscleMask, Sharing};
 use elbow_effort::muscles::Muscle;
 
 use crate::support::{effort_n, Seeded, Setting, DATASETS, METHODS, REGISTRY};
@@ -23,6 +23,8 @@ fn input<'a>(muscle: &'a str, load_n: f64, max_effort_n: f64, setting: Setting) 
         method: setting.method,
         include_forearm: setting.include_forearm,
         extrapolate: false,
+        sharing: Sharing::Fe,
+        without: MuscleMask::EMPTY,
     }
 }
 

@@ -5,4 +5,5 @@ mod capacity;
 mod fe;
 mod geometry;
 mod limits;
+mod sharing;
 mod support;

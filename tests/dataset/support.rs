@@ -6,7 +6,7 @@ use std::sync::{Arc, LazyLock};
 
 use elbow_effort::app::effort::{evaluate, EffortInput, EffortResponse};
 use elbow_effort::app::startup::offline_registry;
-use elbow_effort::dataset::{DatasetRegistry, Method};
+use elbow_effort::dataset::{DatasetRegistry, Method, MuscleMask, Sharing};
 
 pub static REGISTRY: LazyLock<Arc<DatasetRegistry>> =
     LazyLock::new(|| offline_registry().expect("the offline datasets build"));
@@ -31,6 +31,8 @@ pub fn effort_n(setting: Setting, muscle: &str, angle_deg: f64, load_n: f64) -> 
         method: setting.method,
         include_forearm: setting.include_forearm,
         extrapolate: true,
+        sharing: Sharing::Fe,
+        without: MuscleMask::EMPTY,
     };
     let request = input.validate().expect("a valid effort question");
     match evaluate(&REGISTRY, &request).expect("an effort") {

@@ -1,6 +1,6 @@
-//! `GET /limits`, `GET /capacity` and `flexion_deg` over HTTP: the answers are the application's,
-//! bad inputs get `/effort`'s problems in the same words, and the OpenAPI document lists every
-//! parameter on its own.
+//! `GET /limits`, `GET /capacity`, `flexion_deg` and the sharing criteria over HTTP: the answers
+//! are the application's, bad inputs get `/effort`'s problems in the same words, and the OpenAPI
+//! document lists every parameter on its own.
 
 use std::collections::BTreeSet;
 
@@ -9,7 +9,7 @@ use serde_json::Value;
 use elbow_effort::app::capacity::{capacity, CapacityInput};
 use elbow_effort::app::limits::{limits, LimitsInput};
 use elbow_effort::app::startup::offline_registry;
-use elbow_effort::dataset::Method;
+use elbow_effort::dataset::{Method, MuscleMask, Sharing};
 use elbow_effort::http::routes::capacity::CAPACITY_PARAMETERS;
 use elbow_effort::http::routes::limits::LIMITS_PARAMETERS;
 
@@ -42,6 +42,8 @@ async fn limits_answers_the_applications_answer() {
             "angle_range_deg",
             "method",
             "effort_method",
+            "sharing",
+            "without",
             "include_forearm"
         ])
     );
@@ -56,6 +58,8 @@ async fn limits_answers_the_applications_answer() {
         method: Method::Curve,
         include_forearm: false,
         extrapolate: false,
+        sharing: Sharing::Fe,
+        without: MuscleMask::EMPTY,
     }
     .validate()
     .unwrap();
@@ -94,6 +98,8 @@ async fn capacity_answers_the_applications_answer() {
         "reason",
         "method",
         "effort_method",
+        "sharing",
+        "without",
         "include_forearm",
         "by_muscle",
     ] {
@@ -113,6 +119,8 @@ async fn capacity_answers_the_applications_answer() {
         method: Method::Surface,
         include_forearm: true,
         extrapolate: false,
+        sharing: Sharing::Fe,
+        without: MuscleMask::EMPTY,
     }
     .validate()
     .unwrap();
@@ -326,4 +334,99 @@ fn limits_and_capacity_document_every_parameter_on_its_own() {
         assert_eq!(utilization["schema"]["exclusiveMinimum"], 0.0, "{path}");
         assert_eq!(utilization["schema"]["maximum"], 1.0, "{path}");
     }
+}
+
+/// `sharing` and `without` on every effort-producing route answer what the application answers
+/// for the same question, name the criterion, and are refused in the same words everywhere.
+#[tokio::test]
+async fn every_effort_route_takes_the_sharing_and_names_it() {
+    let app = app();
+    let routes = [
+        "/effort?muscle=flexors&angle=94&load=150",
+        "/limits?muscle=flexors&load=100&max_utilization=0.8",
+        "/capacity?muscle=flexors&angle=94",
+        "/plots/curves.svg?muscle=flexors&load=100&shade_max_effort=150",
+    ];
+    for route in routes {
+        for sharing in ["fe", "rigid", "static_optimization"] {
+            let reply = get(&app, &format!("{route}&sharing={sharing}")).await;
+            assert_eq!(reply.status, 200, "{route} {sharing}: {}", reply.text());
+            if route.starts_with("/plots") {
+                continue;
+            }
+            let body = reply.json();
+            let named = body["sharing"]
+                .as_str()
+                .or_else(|| body["results"][0]["sharing"].as_str());
+            assert_eq!(named, Some(sharing), "{route}: {body}");
+        }
+        // The paper's table has no geometry: the geometric criteria are a 422 naming `sharing`.
+        let reply = get(&app, &format!("{route}&sharing=rigid&dataset=paper")).await;
+        assert_eq!(reply.status, 422, "{route}: {}", reply.text());
+        assert_eq!(reply.json()["parameter"], "sharing", "{route}");
+        // `without` needs a geometric criterion.
+        let reply = get(&app, &format!("{route}&without=brachioradialis")).await;
+        assert_eq!(reply.status, 422, "{route}: {}", reply.text());
+        assert_eq!(reply.json()["parameter"], "without", "{route}");
+        let reply = get(&app, &format!("{route}&sharing=rigid&without=biceps")).await;
+        assert_eq!(reply.status, 404, "{route}: {}", reply.text());
+        let reply = get(&app, &format!("{route}&sharing=equal")).await;
+        assert_eq!(reply.status, 400, "{route}: {}", reply.text());
+        assert!(reply.json()["valid"].as_array().unwrap().len() == 3);
+    }
+    // arm26's flexors (no brachioradialis) at 94°: what the application answers, and three
+    // answers where the group has four muscles.
+    let reply = get(
+        &app,
+        "/effort?muscle=flexors&angle=94&load=150&sharing=static_optimization&without=BRD",
+    )
+    .await;
+    let results = reply.json()["results"].as_array().unwrap().clone();
+    assert_eq!(results.len(), 3);
+    let registry = offline_registry().unwrap();
+    let request = elbow_effort::app::effort::EffortInput {
+        muscle: "flexors",
+        angle_deg: Some(94.0),
+        flexion_deg: None,
+        load_n: Some(150.0),
+        mass_kg: None,
+        dataset: None,
+        method: Method::Curve,
+        include_forearm: true,
+        extrapolate: false,
+        sharing: Sharing::StaticOptimization,
+        without: MuscleMask::parse("brachioradialis").unwrap(),
+    }
+    .validate()
+    .unwrap();
+    let answer =
+        serde_json::to_value(elbow_effort::app::effort::evaluate(&registry, &request).unwrap())
+            .unwrap();
+    assert_eq!(answer["results"], serde_json::Value::Array(results));
+    // Beyond what the three can hold: 422 on the load, giving the largest one.
+    let reply = get(
+        &app,
+        "/effort?muscle=brachialis&angle=94&load=900&sharing=static_optimization&without=BRD",
+    )
+    .await;
+    assert_eq!(reply.status, 422, "{}", reply.text());
+    assert_eq!(reply.json()["parameter"], "load");
+    // The batch takes them too, from the query string or the body, and writes them in CSV.
+    let body = serde_json::json!({
+        "without": "brachioradialis",
+        "points": [{"muscle": "flexors", "angle": 94, "load": 150}]
+    });
+    let request = axum::http::Request::post("/effort/batch?sharing=rigid")
+        .header("content-type", "application/json")
+        .body(axum::body::Body::from(serde_json::to_vec(&body).unwrap()))
+        .unwrap();
+    let reply = crate::common::send(&app, request).await;
+    assert_eq!(reply.status, 200, "{}", reply.text());
+    let point = &reply.json()["results"][0]["results"];
+    assert_eq!(point.as_array().unwrap().len(), 3);
+    assert!(point
+        .as_array()
+        .unwrap()
+        .iter()
+        .all(|e| e["sharing"] == "rigid"));
 }

@@ -8,7 +8,7 @@ use serde_json::Value;
 
 use elbow_effort::app::plots::{curves, surface, CurvesInput, SurfaceInput, CURVE_SAMPLES};
 use elbow_effort::app::startup::offline_registry;
-use elbow_effort::dataset::Method;
+use elbow_effort::dataset::{Method, MuscleMask, Sharing};
 use elbow_effort::muscles::Muscle;
 
 use crate::common;
@@ -135,6 +135,8 @@ fn curves_points_at_150_n_are_the_papers_table_2() {
             include_forearm: false,
             extrapolate: false,
             shade_max_effort_n: None,
+            sharing: Sharing::Fe,
+            without: MuscleMask::EMPTY,
         },
     )
     .unwrap();
@@ -189,6 +191,8 @@ async fn curve_samples_are_the_effort_answers() {
             include_forearm: true,
             extrapolate: false,
             shade_max_effort_n: None,
+            sharing: Sharing::Fe,
+            without: MuscleMask::EMPTY,
         },
     )
     .unwrap();
@@ -250,6 +254,8 @@ fn the_fmax_contour_is_where_the_surface_reaches_fmax() {
                 method: Method::Surface,
                 include_forearm: false,
                 extrapolate: false,
+                sharing: Sharing::Fe,
+                without: MuscleMask::EMPTY,
             };
             let effort = dataset.effort(muscle, &query).unwrap().effort_n;
             assert!(

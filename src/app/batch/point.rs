@@ -9,7 +9,7 @@ use std::borrow::Cow;
 
 use crate::app::effort::{EffortInput, EffortResponse};
 use crate::app::error::AppError;
-use crate::dataset::Method;
+use crate::dataset::{Method, MuscleMask, Sharing};
 
 /// Most points one batch may hold; a larger batch is refused whole (413 at the HTTP edge).
 pub const MAX_POINTS: usize = 100_000;
@@ -37,6 +37,8 @@ pub struct BatchSettings {
     pub method: Method,
     pub include_forearm: bool,
     pub extrapolate: bool,
+    pub sharing: Sharing,
+    pub without: MuscleMask,
 }
 
 /// The settings as one source gives them (the query string, a JSON body, command-line flags):
@@ -47,6 +49,8 @@ pub struct SettingsGiven {
     pub method: Option<Method>,
     pub include_forearm: Option<bool>,
     pub extrapolate: Option<bool>,
+    pub sharing: Option<Sharing>,
+    pub without: Option<MuscleMask>,
 }
 
 impl SettingsGiven {
@@ -78,6 +82,8 @@ impl SettingsGiven {
             )?
             .unwrap_or(true),
             extrapolate: one("extrapolate", self.extrapolate, other.extrapolate)?.unwrap_or(false),
+            sharing: one("sharing", self.sharing, other.sharing)?.unwrap_or_default(),
+            without: one("without", self.without, other.without)?.unwrap_or_default(),
         })
     }
 }
@@ -128,6 +134,8 @@ impl BatchPoint<'_> {
             method: settings.method,
             include_forearm: settings.include_forearm,
             extrapolate: settings.extrapolate,
+            sharing: settings.sharing,
+            without: settings.without,
         })
     }
 }

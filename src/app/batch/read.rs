@@ -1,5 +1,5 @@
 //! Reading a batch: a JSON body (`{"dataset"?, "method"?, "include_forearm"?, "extrapolate"?,
-//! "points": [...]}`) or CSV text (a header naming the columns, one point a row) into
+//! "sharing"?, "without"?, "points": [...]}`) or CSV text (a header naming the columns, one point a row) into
 //! [`BatchPoint`]s. What is wrong with the whole body (not JSON, an unknown top-level field, a
 //! CSV header without a muscle column, more than [`MAX_POINTS`] points) refuses the batch;
 //! what is wrong with one point (a field of the wrong type, an unknown field, a cell that is not
@@ -9,7 +9,7 @@
 //! hand-written serde visitor straight into [`BatchPoint`] (no `serde_json::Value` per point),
 //! and text borrows from the body unless it needs unescaping.
 //!
-//! Depends on: `app::effort` (the method's name rule), `app::error` and the batch's types
+//! Depends on: `app::effort` (the method's, sharing's and without's name rules), `app::error` and the batch's types
 //! (`super::point`).
 
 use std::borrow::Cow;
@@ -19,7 +19,7 @@ use serde::de::{self, Deserializer, IgnoredAny, MapAccess, SeqAccess, Visitor};
 use serde::Deserialize;
 
 use super::point::{BatchPoint, SettingsGiven, MAX_POINTS, POINT_FIELDS};
-use crate::app::effort::parse_method;
+use crate::app::effort::{parse_method, parse_sharing, parse_without};
 use crate::app::error::AppError;
 
 /// A JSON batch: the settings its body gives, and its points.
@@ -42,6 +42,11 @@ struct Body<'a> {
     include_forearm: Option<bool>,
     #[serde(default, deserialize_with = "present")]
     extrapolate: Option<bool>,
+    #[serde(default, deserialize_with = "present")]
+    sharing: Option<String>,
+    /// Comma-separated muscle ids, as in the query string.
+    #[serde(default, deserialize_with = "present")]
+    without: Option<String>,
     #[serde(borrow)]
     points: Points<'a>,
 }
@@ -60,6 +65,8 @@ pub fn read_json(body: &[u8]) -> Result<JsonBatch<'_>, AppError> {
     };
     check_count(parsed.points.total)?;
     let method = parsed.method.as_deref().map(parse_method).transpose()?;
+    let sharing = parsed.sharing.as_deref().map(parse_sharing).transpose()?;
+    let without = parsed.without.as_deref().map(parse_without).transpose()?;
     if parsed.dataset.as_deref() == Some("") {
         return Err(AppError::malformed("dataset", "'dataset' is empty"));
     }
@@ -69,6 +76,8 @@ pub fn read_json(body: &[u8]) -> Result<JsonBatch<'_>, AppError> {
             method,
             include_forearm: parsed.include_forearm,
             extrapolate: parsed.extrapolate,
+            sharing,
+            without,
         },
         points: parsed.points.points,
     })

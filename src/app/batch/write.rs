@@ -15,8 +15,8 @@ use crate::dataset::query::Effort;
 
 /// The header row of the CSV answer.
 pub const CSV_HEADER: &str = "point,id,muscle,group,angle_deg,flexion_deg,load_n,\
-wrist_equivalent_load_n,elbow_moment_nm,effort_n,ci95_low_n,ci95_high_n,pi95_low_n,pi95_high_n,fmax_n,utilization,method,extrapolated,\
-slack,dataset,error";
+wrist_equivalent_load_n,elbow_moment_nm,effort_n,ci95_low_n,ci95_high_n,pi95_low_n,pi95_high_n,fmax_n,utilization,method,sharing,\
+activation,extrapolated,slack,dataset,error";
 
 /// Bytes of one CSV row, about (to size the buffer once).
 pub const CSV_ROW_BYTES: usize = 300;
@@ -77,13 +77,17 @@ fn effort_row(out: &mut String, index: usize, id: &str, e: &Effort) {
     }
     let _ = write!(
         out,
-        ",{},{},{},{},{},",
+        ",{},{},{},{},",
         e.fmax_n,
         e.utilization,
         e.method.name(),
-        e.extrapolated,
-        e.slack,
+        e.sharing.name(),
     );
+    // Empty outside static optimisation, as `null` in JSON.
+    if let Some(activation) = e.activation {
+        let _ = write!(out, "{activation}");
+    }
+    let _ = write!(out, ",{},{},", e.extrapolated, e.slack);
     cell(out, &e.dataset);
     out.push_str(",\n");
 }
@@ -93,7 +97,7 @@ fn error_row(out: &mut String, index: usize, id: &str, muscle: &str, problem: &A
     cell(out, id);
     out.push(',');
     cell(out, muscle);
-    out.push_str(",,,,,,,,,,,,,,,,,,");
+    out.push_str(",,,,,,,,,,,,,,,,,,,,");
     cell(out, &problem.to_string());
     out.push('\n');
 }

@@ -21,9 +21,9 @@ use utoipa::{IntoParams, PartialSchema, ToSchema};
 use crate::app::batch::{
     csv_answer_in_chunks, efforts_in, read_batch, Batch, BatchInput, SettingsGiven,
 };
-use crate::app::effort::parse_method;
+use crate::app::effort::{parse_method, parse_sharing, parse_without};
 use crate::dataset::query::Effort;
-use crate::dataset::{DatasetRegistry, Method};
+use crate::dataset::{DatasetRegistry, Method, Sharing};
 use crate::http::error::{ApiError, Problem};
 use crate::http::json::BatchJson;
 use crate::http::params::QueryParams;
@@ -35,7 +35,14 @@ use crate::http::state::AppState;
 pub const BATCH_PATH: &str = "/effort/batch";
 
 /// The query parameters the route accepts: the settings every point shares.
-pub const BATCH_PARAMETERS: [&str; 4] = ["dataset", "method", "include_forearm", "extrapolate"];
+pub const BATCH_PARAMETERS: [&str; 6] = [
+    "dataset",
+    "method",
+    "include_forearm",
+    "extrapolate",
+    "sharing",
+    "without",
+];
 
 /// The settings shared by every point, as query parameters (a JSON body may give them in its
 /// own fields instead; given in both, they must agree).
@@ -53,6 +60,12 @@ pub struct BatchQuery {
     include_forearm: Option<bool>,
     /// Evaluate the fit outside the dataset's angle range; default false.
     extrapolate: Option<bool>,
+    /// How the moment is shared, as `/effort`'s `sharing`; default `fe`.
+    #[param(inline)]
+    sharing: Option<Sharing>,
+    /// Muscles left out of the sharing, as `/effort`'s `without`.
+    #[param(example = "brachioradialis")]
+    without: Option<String>,
 }
 
 /// A batch as a JSON body.
@@ -81,6 +94,14 @@ pub struct BatchBody {
     #[schema(default = false)]
     #[serde(default)]
     extrapolate: bool,
+    /// How the moment is shared among the group's muscles, as `/effort`'s `sharing`.
+    #[schema(default = "fe")]
+    #[serde(default)]
+    sharing: Sharing,
+    /// Muscles left out of the sharing, comma-separated, as `/effort`'s `without`.
+    #[schema(example = "brachioradialis")]
+    #[serde(default)]
+    without: String,
     /// The points, answered in this order; at most 100 000 (413 beyond).
     #[schema(max_items = 100000)]
     points: Vec<BatchPoint>,
@@ -233,7 +254,7 @@ pub struct BatchPointError {
         )
     ),
     responses(
-        (status = 200, description = "One answer per point, in order. As CSV: one row per point and muscle (a group's point has a row per member), columns point (the point's 0-based index), id, muscle, group, angle_deg, flexion_deg, load_n, wrist_equivalent_load_n, elbow_moment_nm (empty where the dataset has no geometry), effort_n, ci95_low_n, ci95_high_n, pi95_low_n, pi95_high_n, fmax_n, utilization, method, extrapolated, slack, dataset, error; a point without an answer has one row with its muscle as given and the problem's detail in `error`. Forces in N, angles in degrees (aperture), numbers in shortest round-trip form.", content(
+        (status = 200, description = "One answer per point, in order. As CSV: one row per point and muscle (a group's point has a row per member), columns point (the point's 0-based index), id, muscle, group, angle_deg, flexion_deg, load_n, wrist_equivalent_load_n, elbow_moment_nm (empty where the dataset has no geometry), effort_n, ci95_low_n, ci95_high_n, pi95_low_n, pi95_high_n, fmax_n, utilization, method, sharing, activation (empty outside `static_optimization`), extrapolated, slack, dataset, error; a point without an answer has one row with its muscle as given and the problem's detail in `error`. Forces in N, angles in degrees (aperture), numbers in shortest round-trip form.", content(
             (BatchResponse = "application/json"),
             (String = "text/csv"),
         )),
@@ -378,6 +399,8 @@ fn settings_in_query(raw: Option<&str>) -> Result<SettingsGiven, ApiError> {
         method: params.text("method")?.map(parse_method).transpose()?,
         include_forearm: params.boolean("include_forearm")?,
         extrapolate: params.boolean("extrapolate")?,
+        sharing: params.text("sharing")?.map(parse_sharing).transpose()?,
+        without: params.text("without")?.map(parse_without).transpose()?,
     })
 }
 

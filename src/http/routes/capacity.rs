@@ -13,7 +13,7 @@ use utoipa::IntoParams;
 
 use super::effort::MuscleName;
 use crate::app::capacity::{capacity, CapacityAnswer, CapacityInput, CapacityRequest};
-use crate::dataset::Method;
+use crate::dataset::{Method, Sharing};
 use crate::http::error::{ApiError, Problem};
 use crate::http::params::QueryParams;
 use crate::http::routes::effort::EvaluationParams;
@@ -53,10 +53,23 @@ pub struct CapacityParams {
     include_forearm: Option<bool>,
     /// Allow an angle outside the dataset's range; default false.
     extrapolate: Option<bool>,
+    /// How the moment is shared among the group's muscles: `fe` (the FE rod forces of the
+    /// dataset's sweep, the paper's method), `rigid` (the paper's rods on rigid bones: F_i =
+    /// k_i·r_i·M / Σ k_j·r_j²) or `static_optimization` (OpenSim's criterion: minimise Σ
+    /// (F_i/Fmax_i)² with 0 ≤ F_i ≤ Fmax_i, solved exactly). `rigid` and `static_optimization` are
+    /// computed from the dataset's model geometry at the angle itself (422 on `paper`, which has
+    /// none).
+    #[param(inline)]
+    sharing: Option<Sharing>,
+    /// Muscles left out of the sharing: comma-separated ids or aliases (`without=brachioradialis`
+    /// is OpenSim's arm26 muscle set). They are omitted from a group's answers; asking for one of
+    /// them alone is a 422. Only with `sharing=rigid` or `static_optimization` (422 with `fe`).
+    #[param(example = "brachioradialis")]
+    without: Option<String>,
 }
 
 /// The parameter names [`CapacityParams`] documents.
-pub const CAPACITY_PARAMETERS: [&str; 9] = [
+pub const CAPACITY_PARAMETERS: [&str; 11] = [
     "muscle",
     "angle",
     "flexion_deg",
@@ -66,6 +79,8 @@ pub const CAPACITY_PARAMETERS: [&str; 9] = [
     "method",
     "include_forearm",
     "extrapolate",
+    "sharing",
+    "without",
 ];
 
 /// The largest load at an angle
@@ -110,6 +125,8 @@ pub fn parse_query(raw: Option<&str>) -> Result<CapacityRequest, ApiError> {
         method: settings.method,
         include_forearm: settings.include_forearm,
         extrapolate: settings.extrapolate,
+        sharing: settings.sharing,
+        without: settings.without,
     };
     Ok(input.validate()?)
 }

@@ -10,8 +10,11 @@ use utoipa::openapi::schema::Schema;
 use utoipa::openapi::{RefOr, Required};
 use utoipa::{IntoParams, PartialSchema, ToSchema};
 
-use crate::app::effort::{evaluate, parse_method, EffortInput, EffortRequest, EffortResponse};
-use crate::dataset::Method;
+use crate::app::effort::{
+    evaluate, parse_method, parse_sharing, parse_without, EffortInput, EffortRequest,
+    EffortResponse,
+};
+use crate::dataset::{Method, MuscleMask, Sharing};
 use crate::http::error::{ApiError, Problem};
 use crate::http::json;
 use crate::http::params::QueryParams;
@@ -65,6 +68,21 @@ pub struct EffortQueryFields {
     #[schema(default = false)]
     #[serde(default)]
     extrapolate: bool,
+    /// How the moment is shared among the group's muscles: `fe` (the FE rod forces of the
+    /// dataset's sweep, the paper's method), `rigid` (the paper's rods on rigid bones: F_i =
+    /// k_i·r_i·M / Σ k_j·r_j²) or `static_optimization` (OpenSim's criterion: minimise Σ
+    /// (F_i/Fmax_i)² with 0 ≤ F_i ≤ Fmax_i, solved exactly). `rigid` and `static_optimization` are
+    /// computed from the dataset's model geometry at the angle itself (422 on `paper`, which has
+    /// none).
+    #[schema(default = "fe")]
+    #[serde(default)]
+    sharing: Sharing,
+    /// Muscles left out of the sharing: comma-separated ids or aliases (`without=brachioradialis`
+    /// is OpenSim's arm26 muscle set). They are omitted from a group's answers; asking for one of
+    /// them alone is a 422. Only with `sharing=rigid` or `static_optimization` (422 with `fe`).
+    #[schema(example = "brachioradialis")]
+    #[serde(default)]
+    without: String,
 }
 
 /// `/effort`'s query string as one OpenAPI parameter per property of [`EffortQueryFields`] (the
@@ -164,7 +182,7 @@ pub enum MuscleName {
 }
 
 /// The parameter names [`EffortQueryFields`] documents.
-pub const EFFORT_PARAMETERS: [&str; 9] = [
+pub const EFFORT_PARAMETERS: [&str; 11] = [
     "muscle",
     "angle",
     "flexion_deg",
@@ -174,12 +192,17 @@ pub const EFFORT_PARAMETERS: [&str; 9] = [
     "method",
     "include_forearm",
     "extrapolate",
+    "sharing",
+    "without",
 ];
 
 /// Muscle effort at an angle and load
 ///
 /// The force each selected muscle must develop to hold the load at the wrist at this aperture
-/// angle (isometric), from the dataset's fits, with the 95% band of the fit.
+/// angle (isometric): by default the FE rod forces from the dataset's fits, with the 95% band
+/// of the fit; with `sharing=rigid` or `static_optimization`, computed from the model's
+/// geometry at the angle itself (bands are then the answer itself: no fit is read). Every
+/// answer names its `sharing`.
 ///
 /// Three rules tie parameters together; the server enforces them, as no schema of a single
 /// parameter can: exactly one of `angle` and `flexion_deg` (else 400), exactly one of `load` and
@@ -227,6 +250,8 @@ pub fn parse_query(raw: Option<&str>) -> Result<EffortRequest, ApiError> {
         method,
         include_forearm,
         extrapolate,
+        sharing,
+        without,
     } = EvaluationParams::read(&params)?;
     let dataset = params.text("dataset")?;
     let input = EffortInput {
@@ -239,6 +264,8 @@ pub fn parse_query(raw: Option<&str>) -> Result<EffortRequest, ApiError> {
         method,
         include_forearm,
         extrapolate,
+        sharing,
+        without,
     };
     Ok(input.validate()?)
 }
@@ -253,10 +280,15 @@ pub struct EvaluationParams {
     pub include_forearm: bool,
     /// `extrapolate`; default false.
     pub extrapolate: bool,
+    /// `sharing`; default `fe`.
+    pub sharing: Sharing,
+    /// `without`; default none.
+    pub without: MuscleMask,
 }
 
 impl EvaluationParams {
-    /// Reads `method`, `include_forearm` and `extrapolate` (400 for malformed text, naming it).
+    /// Reads `method`, `include_forearm`, `extrapolate`, `sharing` and `without` (400 for
+    /// malformed text, naming it; 404 for an unknown muscle in `without`).
     pub fn read(params: &QueryParams<'_>) -> Result<Self, ApiError> {
         let method = match params.text("method")? {
             Some(name) => parse_method(name)?,
@@ -266,6 +298,14 @@ impl EvaluationParams {
             method,
             include_forearm: params.boolean("include_forearm")?.unwrap_or(true),
             extrapolate: params.boolean("extrapolate")?.unwrap_or(false),
+            sharing: match params.text("sharing")? {
+                Some(name) => parse_sharing(name)?,
+                None => Sharing::default(),
+            },
+            without: match params.text("without")? {
+                Some(text) => parse_without(text)?,
+                None => MuscleMask::EMPTY,
+            },
         })
     }
 }

@@ -14,7 +14,7 @@ use utoipa::openapi::RefOr;
 use utoipa::{IntoParams, PartialSchema, ToSchema};
 
 use crate::app::plots::{curves, single_muscle_names, surface, CurvesInput, SurfaceInput};
-use crate::dataset::Method;
+use crate::dataset::{Method, Sharing};
 use crate::http::error::{ApiError, Problem};
 use crate::http::negotiate;
 use crate::http::params::QueryParams;
@@ -70,6 +70,15 @@ pub struct CurvesQueryFields {
     #[schema(default = false)]
     #[serde(default)]
     extrapolate: bool,
+    /// How the moment is shared, as `/effort`'s `sharing`: each curve is `/effort`'s answer at
+    /// every angle (the sweep's points stay the FE's, so `rigid` shows how far it is from them).
+    #[schema(default = "fe")]
+    #[serde(default)]
+    sharing: Sharing,
+    /// Muscles left out of the sharing, as `/effort`'s `without`.
+    #[schema(example = "brachioradialis")]
+    #[serde(default)]
+    without: String,
     /// An effort limit in N: the angles where a drawn muscle's effort exceeds it are tinted,
     /// the intervals `/limits` answers (`exceeded_deg`) for the same muscle, load and method
     /// with `max_effort` = this limit.
@@ -79,7 +88,7 @@ pub struct CurvesQueryFields {
 }
 
 /// The parameter names [`CurvesQueryFields`] documents: `/effort`'s, and the limit shaded.
-pub const CURVES_PARAMETERS: [&str; 10] = [
+pub const CURVES_PARAMETERS: [&str; 12] = [
     "muscle",
     "angle",
     "flexion_deg",
@@ -89,6 +98,8 @@ pub const CURVES_PARAMETERS: [&str; 10] = [
     "method",
     "include_forearm",
     "extrapolate",
+    "sharing",
+    "without",
     "shade_max_effort",
 ];
 
@@ -186,6 +197,8 @@ pub async fn get_curves(
         method: settings.method,
         include_forearm: settings.include_forearm,
         extrapolate: settings.extrapolate,
+        sharing: settings.sharing,
+        without: settings.without,
         shade_max_effort_n: params.number("shade_max_effort")?,
     };
     let data = curves(&state.registry, &input)?;
