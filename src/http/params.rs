@@ -52,6 +52,15 @@ impl<'a> QueryParams<'a> {
         }
     }
 
+    /// A comma-separated list, which may be empty (`without=` names no muscle): unlike
+    /// [`Self::text`], an empty value is the empty list, not a mistake.
+    pub fn list(&self, name: &str) -> Option<&str> {
+        self.pairs
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| v.as_ref())
+    }
+
     pub fn required_text(&self, name: &str) -> Result<&str, ApiError> {
         self.text(name)?.ok_or_else(|| {
             ApiError::bad_request(name, format!("query parameter '{name}' is required"))

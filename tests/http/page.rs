@@ -49,8 +49,19 @@ async fn the_page_loads_with_its_form_plots_and_assets() {
             "{field}'s control is the one labelled, named as /effort's parameter"
         );
     }
-    // No sharing selector: the service has no `sharing` parameter.
-    assert!(!html.contains("name=\"sharing\""));
+    // The sharing selector offers the three criteria, and `without` the arm26 set.
+    for form in ["effort", "limits", "capacity"] {
+        assert!(
+            html.contains(&format!("id=\"{form}-sharing\" name=\"sharing\"")),
+            "{form} offers the sharing"
+        );
+    }
+    for criterion in ["fe", "rigid", "static_optimization"] {
+        assert!(
+            html.contains(&format!("value=\"{criterion}\"")),
+            "{criterion}"
+        );
+    }
     assert!(
         html.contains("href=\"/explorer\""),
         "the explorer is linked"
@@ -101,7 +112,7 @@ async fn the_form_is_answered_without_script_as_effort_answers() {
     assert!(curves.contains("muscle=flexors"), "{curves}");
     // The form keeps what was asked, and the answer says how it was obtained.
     assert!(html.contains("<option value=\"flexors\" selected>"));
-    assert!(html.contains("From dataset paper, method curve."));
+    assert!(html.contains("From dataset paper, sharing fe, method curve."));
     // The surface shown is of the group's first muscle answered.
     let first = api["results"][0]["muscle"].as_str().unwrap();
     let surface = image_sources(&html)
@@ -112,6 +123,46 @@ async fn the_form_is_answered_without_script_as_effort_answers() {
         surface,
         format!("/plots/surface.svg?muscle={first}&dataset=paper")
     );
+}
+
+/// The sharing selector's answer is `/effort`'s with that sharing, and the page says which (the
+/// form sends `without=` empty when none is left out, which the route takes as none).
+#[tokio::test]
+async fn the_sharing_chosen_on_the_form_is_the_one_answered_and_named() {
+    let app = common::app();
+    for (sharing, without) in [("static_optimization", "brachioradialis"), ("rigid", "")] {
+        let query = format!(
+            "muscle=flexors&angle=94&load=150&dataset=fe&method=curve&sharing={sharing}&without={without}&include_forearm=true"
+        );
+        let page = common::get(&app, &format!("/?op=effort&{query}")).await;
+        assert_eq!(page.status, 200, "{}", page.text());
+        let html = page.text();
+        let api = common::get(&app, &format!("/effort?{query}")).await;
+        assert_eq!(api.status, 200, "{}", api.text());
+        let expected: Vec<String> = api.json()["results"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|e| format!("{:.1} N", e["effort_n"].as_f64().unwrap()))
+            .collect();
+        assert_eq!(efforts_shown(&html), expected);
+        assert!(
+            html.contains(&format!("From dataset fe, sharing {sharing}, computed")),
+            "{sharing} named"
+        );
+        assert!(html.contains(&format!("<option value=\"{sharing}\" selected>")));
+        let curves = image_sources(&html)
+            .into_iter()
+            .find(|s| s.starts_with("/plots/curves.svg"))
+            .unwrap();
+        assert!(curves.contains(&format!("sharing={sharing}")), "{curves}");
+        assert_eq!(
+            common::get(&app, &curves.replace("&amp;", "&"))
+                .await
+                .status,
+            200
+        );
+    }
 }
 
 #[tokio::test]

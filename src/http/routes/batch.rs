@@ -400,7 +400,7 @@ fn settings_in_query(raw: Option<&str>) -> Result<SettingsGiven, ApiError> {
         include_forearm: params.boolean("include_forearm")?,
         extrapolate: params.boolean("extrapolate")?,
         sharing: params.text("sharing")?.map(parse_sharing).transpose()?,
-        without: params.text("without")?.map(parse_without).transpose()?,
+        without: params.list("without").map(parse_without).transpose()?,
     })
 }
 

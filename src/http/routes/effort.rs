@@ -302,7 +302,7 @@ impl EvaluationParams {
                 Some(name) => parse_sharing(name)?,
                 None => Sharing::default(),
             },
-            without: match params.text("without")? {
+            without: match params.list("without") {
                 Some(text) => parse_without(text)?,
                 None => MuscleMask::EMPTY,
             },

@@ -12,7 +12,7 @@
 use crate::app::capacity::{capacity, CapacityAnswer};
 use crate::app::effort::{evaluate, EffortResponse};
 use crate::app::limits::{limits, LimitsAnswer};
-use crate::dataset::Effort;
+use crate::dataset::{Effort, MuscleMask, Sharing};
 use crate::http::error::ApiError;
 use crate::http::routes::effort::parse_query;
 use crate::http::routes::{capacity as capacity_route, limits as limits_route};
@@ -132,6 +132,8 @@ const EFFORT: PageOperation = PageOperation {
             default: "curve",
             help: None,
         },
+        SHARING_FIELD,
+        WITHOUT_FIELD,
         Field {
             name: "include_forearm",
             label: "Forearm's own weight",
@@ -156,11 +158,7 @@ fn effort_answer(state: &AppState, query: Option<&str>) -> Result<Answered, ApiE
     };
     let first = efforts.first().copied();
     let provenance = first.map_or_else(String::new, |e| {
-        format!(
-            "From dataset {}, method {}.",
-            escape(&e.dataset),
-            e.method.name()
-        )
+        provenance_of(&e.dataset, e.method.name(), e.sharing, &e.without)
     });
     let mut curves_marks = vec![
         ("muscle", request.selection.to_string()),
@@ -172,6 +170,7 @@ fn effort_answer(state: &AppState, query: Option<&str>) -> Result<Answered, ApiE
     if let Some(e) = first {
         curves_marks.push(("dataset", e.dataset.clone()));
     }
+    curves_marks.extend(sharing_marks(request.query.sharing, request.query.without));
     if request.query.extrapolate {
         curves_marks.push(("extrapolate", "true".into()));
     }
@@ -183,16 +182,21 @@ fn effort_answer(state: &AppState, query: Option<&str>) -> Result<Answered, ApiE
     })
 }
 
-/// One muscle's answer as a sentence; the force shown to 0.1 N.
+/// One muscle's answer as a sentence; the force shown to 0.1 N. A fitted answer gives its 95%
+/// band; a computed one (rigid, static optimisation) has none to give, and static optimisation
+/// says its activation.
 fn effort_in_words(e: &Effort) -> String {
+    let band = match (e.sharing, e.activation) {
+        (Sharing::Fe, _) => format!("95% band {:.1}–{:.1} N, ", e.ci95_n[0], e.ci95_n[1]),
+        (_, Some(activation)) => format!("activation {activation:.3}, "),
+        (_, None) => String::new(),
+    };
     let mut s = format!(
         "<strong>{name}</strong> must develop <strong class=\"effort\">{effort:.1} N</strong> \
-(95% band {lo:.1}–{hi:.1} N), {pct:.1}% of its maximum isometric force of {fmax:.1} N, to hold \
+({band}{pct:.1}% of its maximum isometric force of {fmax:.1} N) to hold \
 {load:.1} N at the wrist at an aperture of {angle:.1}° (equivalent wrist load W = {w:.1} N).",
         name = e.muscle.display_name(),
         effort = e.effort_n,
-        lo = e.ci95_n[0],
-        hi = e.ci95_n[1],
         pct = 100.0 * e.utilization,
         fmax = e.fmax_n,
         load = e.load_n,
@@ -228,6 +232,30 @@ const METHOD_FIELD: Field = Field {
     ]),
     default: "curve",
     help: None,
+};
+const SHARING_FIELD: Field = Field {
+    name: "sharing",
+    label: "How the muscles share the moment",
+    input: Input::Choice(&[
+        ("fe", "fe: the FE rod forces (the paper's method)"),
+        ("rigid", "rigid: the paper's rods on rigid bones"),
+        (
+            "static_optimization",
+            "static optimisation: least Σ (F/Fmax)², none beyond Fmax",
+        ),
+    ]),
+    default: "fe",
+    help: Some("rigid and static optimisation are computed from the model at the angle itself."),
+};
+const WITHOUT_FIELD: Field = Field {
+    name: "without",
+    label: "Muscles left out",
+    input: Input::Choice(&[
+        ("", "none"),
+        ("brachioradialis", "brachioradialis (OpenSim's arm26 set)"),
+    ]),
+    default: "",
+    help: Some("Only with rigid or static optimisation."),
 };
 const FOREARM_FIELD: Field = Field {
     name: "include_forearm",
@@ -275,6 +303,8 @@ const LIMITS: PageOperation = PageOperation {
         },
         DATASET_FIELD,
         METHOD_FIELD,
+        SHARING_FIELD,
+        WITHOUT_FIELD,
         FOREARM_FIELD,
     ],
     answer: limits_answer,
@@ -312,6 +342,8 @@ const CAPACITY: PageOperation = PageOperation {
         },
         DATASET_FIELD,
         METHOD_FIELD,
+        SHARING_FIELD,
+        WITHOUT_FIELD,
         FOREARM_FIELD,
     ],
     answer: capacity_answer,
@@ -336,8 +368,33 @@ fn round1(x: f64) -> String {
     format!("{rounded}")
 }
 
-fn provenance_of(dataset: &str, method: &str) -> String {
-    format!("From dataset {}, method {method}.", escape(dataset))
+/// How an answer was obtained, in words: the dataset and the sharing — with the method for the
+/// FE sharing (read through a fit), and the muscles left out.
+fn provenance_of(dataset: &str, method: &str, sharing: Sharing, without: &[Muscle]) -> String {
+    let how = match sharing {
+        Sharing::Fe => format!("sharing fe, method {method}"),
+        other => format!(
+            "sharing {}, computed from the model's geometry at the angle (no fit)",
+            other.name()
+        ),
+    };
+    let mut text = format!("From dataset {}, {how}", escape(dataset));
+    if !without.is_empty() {
+        let ids: Vec<&str> = without.iter().map(|m| m.id()).collect();
+        text.push_str(&format!(", without {}", ids.join(", ")));
+    }
+    text.push('.');
+    text
+}
+
+/// The curves plot's marks for a sharing, as the answer's query gave it.
+fn sharing_marks(sharing: Sharing, without: MuscleMask) -> Vec<(&'static str, String)> {
+    let mut marks = vec![("sharing", sharing.name().to_string())];
+    if !without.is_empty() {
+        let ids: Vec<&str> = without.muscles().iter().map(|m| m.id()).collect();
+        marks.push(("without", ids.join(",")));
+    }
+    marks
 }
 
 /// `/limits`' answer: where the effort stays within the limit and where not; the curves plot
@@ -356,6 +413,7 @@ fn limits_answer(state: &AppState, query: Option<&str>) -> Result<Answered, ApiE
         ("include_forearm", request.include_forearm.to_string()),
         ("dataset", answer.dataset.clone()),
     ];
+    curves_marks.extend(sharing_marks(request.sharing, request.without));
     // A limit shared by the muscles drawn is shaded; a fraction of each one's Fmax is not one
     // line on the plot.
     if let Some(limit_n) = answer.limit_n {
@@ -366,7 +424,12 @@ fn limits_answer(state: &AppState, query: Option<&str>) -> Result<Answered, ApiE
     }
     Ok(Answered {
         sentences,
-        provenance: provenance_of(&answer.dataset, request.method.name()),
+        provenance: provenance_of(
+            &answer.dataset,
+            request.method.name(),
+            answer.sharing,
+            &answer.without,
+        ),
         curves_marks,
         surface_muscle: match request.selection {
             MuscleSelection::One(m) => Some(m),
@@ -417,12 +480,18 @@ fn capacity_answer(state: &AppState, query: Option<&str>) -> Result<Answered, Ap
         ("include_forearm", request.include_forearm.to_string()),
         ("dataset", answer.dataset.clone()),
     ];
+    curves_marks.extend(sharing_marks(request.sharing, request.without));
     if request.extrapolate {
         curves_marks.push(("extrapolate", "true".into()));
     }
     Ok(Answered {
         sentences,
-        provenance: provenance_of(&answer.dataset, request.method.name()),
+        provenance: provenance_of(
+            &answer.dataset,
+            request.method.name(),
+            answer.sharing,
+            &answer.without,
+        ),
         curves_marks,
         surface_muscle: Some(answer.limiting_muscle),
     })
