@@ -34,6 +34,7 @@ from elbow_effort_client.models import (
     Method,
     MuscleName,
     Problem,
+    Sharing,
     SolveBody,
     SweepBody,
 )
@@ -107,6 +108,30 @@ def effort_of_a_group_by_mass(client, base_url):
     expect(status == 200, f"plain GET: {status}")
     expect(reply.parsed.to_dict() == direct, "the group does not round-trip")
     return f"{len(reply.parsed.results)} extensors"
+
+
+@check
+def effort_by_static_optimization_without_a_muscle(client, base_url):
+    """The sharing criterion and `without` as generated arguments; the answer names both and
+    carries each muscle's activation."""
+    reply = get_effort.sync_detailed(
+        client=client,
+        muscle=MuscleName("flexors"),
+        angle=94.0,
+        load=150.0,
+        sharing=Sharing("static_optimization"),
+        without="brachioradialis",
+    )
+    params = {"muscle": "flexors", "angle": 94, "load": 150, "sharing": "static_optimization",
+              "without": "brachioradialis"}
+    expect(isinstance(reply.parsed, EffortGroup), f"parsed as {type(reply.parsed).__name__}")
+    status, direct = plain_json(base_url, "/effort", params)
+    expect(status == 200, f"plain GET: {status}")
+    expect(reply.parsed.to_dict() == direct, "the group does not round-trip")
+    members = reply.parsed.results
+    expect(len(members) == 3, f"{len(members)} flexors without the brachioradialis")
+    expect(all(e.activation == e.effort_n / e.fmax_n for e in members), "activation is F/Fmax")
+    return ", ".join(f"{e.muscle.value} {e.activation:.2f}" for e in members)
 
 
 @check

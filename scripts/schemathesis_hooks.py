@@ -9,6 +9,13 @@ refused, which says nothing about the values. Here a valid request keeps the fir
 drawn together, and gets a documented example for a pair it left out. Requests meant to be
 invalid are left as drawn, and tests/http/{contract,limits}.rs check the pairs' refusals.
 
+`sharing` and `without`: `without` leaves muscles out of the two criteria computed from the
+model's geometry (`rigid`, `static_optimization`) and is refused with `fe` (422), with an unknown
+muscle name (404), and those criteria are refused on the `paper` dataset, which has no geometry
+(422). Drawn independently, most valid-looking requests broke one of these. Here a valid request
+that draws `without` gets a muscle list the API accepts and a geometric criterion, and one with
+a geometric criterion does not ask for `paper`; tests/http/limits.rs checks the refusals.
+
 An `Idempotency-Key` names one request: the same key with the same body replays the job, and
 the same key with another body is refused with 422 (the IETF idempotency-key draft). The fuzzer
 draws keys from a few values and sends each with many bodies, so nearly every valid job request
@@ -62,10 +69,28 @@ def one_of_each_pair(case):
             case.query[first] = default
 
 
+# The muscle lists a valid `without` may name (one muscle of each group, or none).
+WITHOUT_LISTS = ["brachioradialis", "lateral_triceps", ""]
+GEOMETRIC_SHARING = ("rigid", "static_optimization")
+
+
+def sharing_rules(case):
+    if not isinstance(case.query, dict) or "sharing" not in case.query and "without" not in case.query:
+        return
+    if "without" in case.query:
+        drawn = str(case.query["without"])
+        case.query["without"] = WITHOUT_LISTS[len(drawn) % len(WITHOUT_LISTS)]
+        if case.query.get("sharing") not in GEOMETRIC_SHARING:
+            case.query["sharing"] = GEOMETRIC_SHARING[len(drawn) % 2]
+    if case.query.get("sharing") in GEOMETRIC_SHARING and case.query.get("dataset") == "paper":
+        del case.query["dataset"]
+
+
 @schemathesis.hook
 def before_call(context, case, kwargs):
     if is_positive(case):
         one_of_each_pair(case)
+        sharing_rules(case)
     headers = case.headers
     key = headers.get(HEADER) if headers else None
     if not isinstance(key, str) or not is_positive(case):
