@@ -1,6 +1,7 @@
 //! The design of experiment: a list of apertures × the paper's two load cases → a table of
 //! muscle forces (with gravity and per-newton parts), lengths and moment arms, plus the statics,
-//! joint reaction, wrist displacement and peak von Mises stress of every solve.
+//! joint reaction, wrist displacement and rotation, and peak von Mises stresses (per body and
+//! tissue, overall and away from the spider patches) of every solve.
 //!
 //! With the hinge joint each segment is condensed once ([`crate::model::fe::CondensedElbow`])
 //! and every pose is then a small dense solve; the full stress fields of all poses come back in
@@ -18,7 +19,9 @@ use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 use crate::fem;
-use crate::model::fe::{CondensedPose, ElbowFe, LoadRange, PoseSolution, REFERENCE_LOAD_N};
+use crate::model::fe::{
+    body_maxima, CondensedPose, ElbowFe, LoadRange, PoseSolution, TissueStress, REFERENCE_LOAD_N,
+};
 use crate::model::file::JointModel;
 use crate::model::{ModelError, ModelFile, MuscleGroup};
 use crate::muscles::Muscle;
@@ -141,8 +144,18 @@ pub struct SolveRecord {
     pub joint_moment_nmm: f64,
     pub joint_reaction_n: [f64; 3],
     pub wrist_displacement_mm: [f64; 3],
-    /// Largest nodal von Mises stress per body, MPa.
+    /// The wrist's rotation about the elbow axis beyond the rigid pose, degrees, positive when
+    /// the deformation opens the elbow ([`crate::model::fe::wrist_rotation_deg`]; `None` only in
+    /// results of older engines).
+    #[serde(default)]
+    pub wrist_rotation_deg: Option<f64>,
+    /// Largest nodal von Mises stress per body, MPa: the larger of its bone's and its
+    /// cartilage's, each averaged over its own elements (`stresses` has both).
     pub max_von_mises_mpa: BTreeMap<String, f64>,
+    /// Peak von Mises stresses per body and tissue, overall and away from the spider patches
+    /// (empty only in results of older engines).
+    #[serde(default)]
+    pub stresses: Vec<TissueStress>,
     pub relative_residual: f64,
     /// The slack set in force: the muscles switched off by the tension-only search.
     #[serde(default)]
@@ -275,11 +288,7 @@ fn validate(settings: &SweepSettings) -> Result<(), SweepError> {
     Ok(())
 }
 
-type Solved = (
-    Vec<PoseSolution>,
-    Vec<BTreeMap<String, f64>>,
-    Option<Vec<u8>>,
-);
+type Solved = (Vec<PoseSolution>, Vec<Vec<TissueStress>>, Option<Vec<u8>>);
 
 fn solve_condensed(
     elbow: &ElbowFe,
@@ -338,18 +347,7 @@ fn solve_each_in_full(
         )?;
         let (solution, pose) =
             elbow.solve_full(angle, group, settings.load_n, fem::SolverOptions::default())?;
-        let stress = fem::recover::stresses(&pose.model, &pose.combined);
-        let mut maxima = BTreeMap::new();
-        let bodies: Vec<&String> = elbow
-            .upper
-            .block_bodies
-            .iter()
-            .chain(&elbow.forearm.block_bodies)
-            .collect();
-        for (block, max) in stress.block_max.iter().enumerate() {
-            let entry = maxima.entry(bodies[block].clone()).or_insert(0.0_f64);
-            *entry = entry.max(max.max_nodal);
-        }
+        let maxima = elbow.full_pose_stresses(&pose);
         if vtu && field.is_none() {
             field = Some(elbow.full_pose_vtu(&pose, &solution));
         }
@@ -362,11 +360,11 @@ fn solve_each_in_full(
 
 fn tabulate(
     solutions: &[PoseSolution],
-    stresses: Vec<BTreeMap<String, f64>>,
+    stresses: Vec<Vec<TissueStress>>,
 ) -> (Vec<SweepRow>, Vec<SolveRecord>) {
     let mut rows = Vec::new();
     let mut solves = Vec::new();
-    for (s, max_von_mises_mpa) in solutions.iter().zip(stresses) {
+    for (s, stresses) in solutions.iter().zip(stresses) {
         for m in &s.muscles {
             rows.push(SweepRow {
                 angle_deg: s.aperture_deg,
@@ -388,7 +386,9 @@ fn tabulate(
             joint_moment_nmm: s.balance.joint_moment_nmm,
             joint_reaction_n: s.joint_reaction_n,
             wrist_displacement_mm: s.wrist_displacement_mm,
-            max_von_mises_mpa,
+            wrist_rotation_deg: Some(s.wrist_rotation_deg),
+            max_von_mises_mpa: body_maxima(&stresses),
+            stresses,
             relative_residual: s.relative_residual,
             slack: s.tension_only.slack.clone(),
             tension_sets_solved: s.tension_only.sets_solved,

@@ -1,6 +1,6 @@
 //! Recovery from a solution: support reactions, forces through each RBE2, rod axial forces,
-//! strains and stresses at Gauss points and averaged to nodes, von Mises, per-block maxima, and
-//! resultants (force and moment about a point) for equilibrium checks.
+//! strains and stresses at Gauss points and averaged to nodes within each block, von Mises,
+//! per-block maxima (overall and away from the RBE2 patches), and resultants (force and moment about a point) for equilibrium checks.
 //!
 //! Depends on: [`crate::fem::solve`], [`crate::fem::assembly`], [`crate::fem::constraint`],
 //! [`crate::fem::element`], [`crate::fem::quadrature`], [`crate::fem::reference`],
@@ -16,7 +16,7 @@ use crate::fem::constraint::Role;
 use crate::fem::element::{rod, solid};
 use crate::fem::error::FemError;
 use crate::fem::material::von_mises;
-use crate::fem::mesh::{LoadCase, Model, Point};
+use crate::fem::mesh::{dist, LoadCase, Model, Point};
 use crate::fem::quadrature::QPoint;
 use crate::fem::reference::tet_node_coords;
 use crate::fem::solve::{Solution, System};
@@ -258,13 +258,28 @@ pub struct StressField {
     pub gauss: Vec<Vec<Vec<[f64; 6]>>>,
     /// Per block, per element, per stiffness quadrature point: ε (Voigt, engineering shear).
     pub gauss_strain: Vec<Vec<Vec<[f64; 6]>>>,
-    /// σ averaged to nodes over the elements sharing them (evaluated at the nodes, then averaged);
-    /// zero at nodes outside every solid.
-    pub nodal: Vec<[f64; 6]>,
-    /// von Mises of `nodal`.
+    /// Per block: σ averaged to the block's nodes over the block's own elements only. A node
+    /// shared by two blocks (bone and cartilage, two bones meshed on one grid) has one value
+    /// in each: stresses of different bodies or materials are never averaged together (the
+    /// stress jumps across a material interface, and an average there is neither side's).
+    pub block_nodal: Vec<BlockNodal>,
+    /// Per node: the largest of the blocks' averaged von Mises at it (one value per node, for
+    /// plots); zero at nodes outside every solid.
     pub nodal_von_mises: Vec<f64>,
     /// Per block maxima.
     pub block_max: Vec<BlockMax>,
+}
+
+/// σ at the nodes of one block, averaged over that block's elements (evaluated at the nodes,
+/// then averaged).
+#[derive(Clone, Debug, Serialize)]
+pub struct BlockNodal {
+    /// The block's nodes, ascending.
+    pub nodes: Vec<usize>,
+    /// σ (Voigt, MPa) at each of `nodes`.
+    pub stress: Vec<[f64; 6]>,
+    /// von Mises of `stress`, MPa.
+    pub von_mises: Vec<f64>,
 }
 
 /// Maximum von Mises of a block.
@@ -276,20 +291,20 @@ pub struct BlockMax {
     pub body: usize,
     /// Largest von Mises over the block's Gauss points, MPa.
     pub max_gauss: f64,
-    /// Largest nodal-averaged von Mises over the block's nodes, MPa.
+    /// Largest of the block's own nodal averages ([`BlockNodal`]), MPa.
     pub max_nodal: f64,
     /// Node where `max_nodal` occurs.
     pub max_nodal_node: usize,
 }
 
-/// Strains and stresses at Gauss points, nodal averages and von Mises.
+/// Strains and stresses at Gauss points, nodal averages per block and von Mises.
 pub fn stresses(model: &Model, sol: &Solution) -> StressField {
     let nn = model.nodes.len();
-    let mut nodal = vec![[0.0; 6]; nn];
-    let mut count = vec![0u32; nn];
     let mut gauss = Vec::with_capacity(model.solids.len());
     let mut gauss_strain = Vec::with_capacity(model.solids.len());
+    let mut block_nodal = Vec::with_capacity(model.solids.len());
     let mut block_max = Vec::with_capacity(model.solids.len());
+    let mut nodal_von_mises = vec![0.0_f64; nn];
     for b in &model.solids {
         let k = b.kind.nodes_per_element();
         let rule: Vec<QPoint<3>> = solid::stiffness_rule(b.kind);
@@ -320,6 +335,8 @@ pub fn stresses(model: &Model, sol: &Solution) -> StressField {
                 (eg, sg, sn)
             })
             .collect();
+        let mut sum = vec![[0.0; 6]; nn];
+        let mut count = vec![0u32; nn];
         let mut bg = Vec::with_capacity(b.len());
         let mut be = Vec::with_capacity(b.len());
         let mut max_gauss: f64 = 0.0;
@@ -329,44 +346,119 @@ pub fn stresses(model: &Model, sol: &Solution) -> StressField {
             }
             for (a, &n) in b.element(e).iter().enumerate() {
                 for c in 0..6 {
-                    nodal[n][c] += sn[a][c];
+                    sum[n][c] += sn[a][c];
                 }
                 count[n] += 1;
             }
             be.push(eg);
             bg.push(sg);
         }
-        gauss.push(bg);
-        gauss_strain.push(be);
-        block_max.push(BlockMax {
+        let nodal = average_at_nodes(&sum, &count);
+        let mut max = BlockMax {
             name: b.name.clone(),
             body: b.body,
             max_gauss,
             max_nodal: 0.0,
             max_nodal_node: 0,
-        });
-    }
-    for n in 0..nn {
-        if count[n] > 0 {
-            for c in 0..6 {
-                nodal[n][c] /= count[n] as f64;
+        };
+        for (&n, &vm) in nodal.nodes.iter().zip(&nodal.von_mises) {
+            nodal_von_mises[n] = nodal_von_mises[n].max(vm);
+            if vm > max.max_nodal {
+                max.max_nodal = vm;
+                max.max_nodal_node = n;
             }
         }
-    }
-    let vm: Vec<f64> = nodal.iter().map(von_mises).collect();
-    for (bi, b) in model.solids.iter().enumerate() {
-        for &n in &b.connectivity {
-            if vm[n] > block_max[bi].max_nodal {
-                block_max[bi].max_nodal = vm[n];
-                block_max[bi].max_nodal_node = n;
-            }
-        }
+        gauss.push(bg);
+        gauss_strain.push(be);
+        block_nodal.push(nodal);
+        block_max.push(max);
     }
     StressField {
         gauss,
         gauss_strain,
-        nodal,
-        nodal_von_mises: vm,
+        block_nodal,
+        nodal_von_mises,
         block_max,
     }
+}
+
+/// One block's nodal averages from its per-node sums and element counts.
+fn average_at_nodes(sum: &[[f64; 6]], count: &[u32]) -> BlockNodal {
+    let nodes: Vec<usize> = (0..count.len()).filter(|&n| count[n] > 0).collect();
+    let stress: Vec<[f64; 6]> = nodes
+        .iter()
+        .map(|&n| sum[n].map(|s| s / count[n] as f64))
+        .collect();
+    let von_mises = stress.iter().map(von_mises).collect();
+    BlockNodal {
+        nodes,
+        stress,
+        von_mises,
+    }
+}
+
+/// Per node: `true` when it lies farther than `clearance` (mm) from every node of every RBE2
+/// (independent and dependents) — outside the spider patches, where a rigid patch's stress
+/// concentration has died down. A grid of cells of edge `clearance` finds the near ones.
+pub fn nodes_away_from_rbe2(model: &Model, clearance: f64) -> Vec<bool> {
+    use std::collections::HashMap;
+    let cell = |p: &Point| p.map(|x| (x / clearance).floor() as i64);
+    let mut grid: HashMap<[i64; 3], Vec<Point>> = HashMap::new();
+    for r in &model.rbe2s {
+        for &n in std::iter::once(&r.independent).chain(&r.dependents) {
+            let p = model.nodes[n];
+            grid.entry(cell(&p)).or_default().push(p);
+        }
+    }
+    let near = |p: &Point| {
+        let c = cell(p);
+        (-1..=1).any(|i| {
+            (-1..=1).any(|j| {
+                (-1..=1).any(|k| {
+                    grid.get(&[c[0] + i, c[1] + j, c[2] + k])
+                        .is_some_and(|ps| ps.iter().any(|q| dist(*p, *q) <= clearance))
+                })
+            })
+        })
+    };
+    model.nodes.par_iter().map(|p| !near(p)).collect()
+}
+
+/// Per block, its maxima over the elements whose nodes are all `away` (e.g.
+/// [`nodes_away_from_rbe2`]): Gauss points of those elements, and the block's nodal averages
+/// at their nodes. `None` for a block with no such element.
+pub fn block_max_where(model: &Model, field: &StressField, away: &[bool]) -> Vec<Option<BlockMax>> {
+    model
+        .solids
+        .iter()
+        .enumerate()
+        .map(|(bi, b)| {
+            let nodal = &field.block_nodal[bi];
+            let mut found = false;
+            let mut max = BlockMax {
+                name: b.name.clone(),
+                body: b.body,
+                max_gauss: 0.0,
+                max_nodal: 0.0,
+                max_nodal_node: 0,
+            };
+            for (e, conn) in b.elements().enumerate() {
+                if !conn.iter().all(|&n| away[n]) {
+                    continue;
+                }
+                found = true;
+                for s in &field.gauss[bi][e] {
+                    max.max_gauss = max.max_gauss.max(von_mises(s));
+                }
+                for &n in conn {
+                    let at = nodal.nodes.binary_search(&n).expect("a node of the block");
+                    if nodal.von_mises[at] > max.max_nodal {
+                        max.max_nodal = nodal.von_mises[at];
+                        max.max_nodal_node = n;
+                    }
+                }
+            }
+            found.then_some(max)
+        })
+        .collect()
 }

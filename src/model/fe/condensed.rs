@@ -4,19 +4,17 @@
 //! matrix plus a dense solve of a few dozen unknowns; full fields, stresses and the ParaView
 //! file come back from the retained displacements.
 //!
-//! Depends on: the equipped elbow (`super::elbow_fe`), the segment FE models
-//! (`super::segment`), the result types (`super::solution`), the tension-only loop
-//! (`super::tension`), the ParaView writer (`super::vtu`), the rest of `model` (file, errors,
-//! posing), the muscle ids (`muscles`) and `fem`. The ParaView file is drawn on the full
+//! Depends on: the equipped elbow (`super::elbow_fe`), the result types (`super::solution`),
+//! the peak stresses (`super::stress`), the tension-only loop (`super::tension`), the ParaView
+//! writer (`super::vtu`), the rest of `model` (file, errors, posing), the muscle ids
+//! (`muscles`) and `fem`. The ParaView file is drawn on the full
 //! strategy's assembled model ([`ElbowFe::full_model`]).
-
-use std::collections::BTreeMap;
 
 use nalgebra::{DMatrix, Rotation3, Vector3};
 
 use super::elbow_fe::{arr, ElbowFe};
-use super::segment::SegmentFe;
 use super::solution::{load_direction, muscle_forces, tension_record, PoseSolution};
+use super::stress::TissueStress;
 use super::tension::{solve_tension_only, RodSolve, TensionOnly};
 use super::vtu::vtu_bytes;
 use crate::fem;
@@ -377,12 +375,12 @@ impl CondensedElbow<'_> {
         w
     }
 
-    /// Full displacement fields of solved poses and the largest von Mises stress per body
-    /// (bone and cartilage of a body together), MPa, per pose.
+    /// Full displacement fields of solved poses and their peak von Mises stresses per body and
+    /// tissue ([`TissueStress`]), per pose.
     pub fn recover_stresses(
         &mut self,
         poses: &[CondensedPose],
-    ) -> Result<Vec<BTreeMap<String, f64>>, ModelError> {
+    ) -> Result<Vec<Vec<TissueStress>>, ModelError> {
         let elbow = self.elbow;
         let g = elbow.gravity();
         let upper_cases: Vec<(Vec<f64>, fem::LoadCase)> = poses
@@ -406,14 +404,18 @@ impl CondensedElbow<'_> {
             .collect();
         let upper = self.upper.recover_many(&upper_cases)?;
         let forearm = self.forearm.recover_many(&forearm_cases)?;
+        let h = elbow.meshes.h_mm;
+        let (upper_away, forearm_away) = (
+            elbow.upper.away_from_spiders(h),
+            elbow.forearm.away_from_spiders(h),
+        );
         use rayon::prelude::*;
-        let per_pose: Vec<BTreeMap<String, f64>> = upper
+        let per_pose: Vec<Vec<TissueStress>> = upper
             .par_iter()
             .zip(forearm.par_iter())
             .map(|(su, sf)| {
-                let mut out = BTreeMap::new();
-                body_maxima(&elbow.upper, su, &mut out);
-                body_maxima(&elbow.forearm, sf, &mut out);
+                let mut out = elbow.upper.tissue_stresses(su, &upper_away);
+                out.extend(elbow.forearm.tissue_stresses(sf, &forearm_away));
                 out
             })
             .collect();
@@ -484,15 +486,5 @@ impl CondensedElbow<'_> {
             &von_mises,
             &rod_force,
         ))
-    }
-}
-
-/// Largest nodal von Mises per body of a segment's solution, merged into `out`.
-fn body_maxima(segment: &SegmentFe, solution: &fem::Solution, out: &mut BTreeMap<String, f64>) {
-    let field = fem::recover::stresses(&segment.fem, solution);
-    for (block, max) in field.block_max.iter().enumerate() {
-        let body = &segment.block_bodies[block];
-        let entry = out.entry(body.clone()).or_insert(0.0);
-        *entry = entry.max(max.max_nodal);
     }
 }

@@ -11,7 +11,9 @@
 use nalgebra::{Point3, Vector3};
 
 use super::segment::{segment_fe, SegmentFe};
-use super::solution::{load_direction, Balance, MuscleForce, PoseSolution, TensionRecord};
+use super::solution::{
+    load_direction, wrist_rotation_deg, Balance, MuscleForce, PoseSolution, TensionRecord,
+};
 use super::spiders::Spiders;
 use crate::fem::{self, RodSection};
 use crate::model::elbow::ElbowMeshes;
@@ -131,6 +133,15 @@ impl ElbowFe {
             muscle_moment_nmm: muscles.iter().map(|m| m.force_n * m.moment_arm_mm).sum(),
             joint_moment_nmm: a.dot(&Vector3::from(joint.moment)),
         };
+        let wrist = self
+            .kin
+            .forearm_to_world(p3(self.file.wrist_f), flexion_rad(aperture_deg));
+        let wrist_rotation_deg = wrist_rotation_deg(
+            a,
+            self.kin.centre.coords,
+            wrist.coords,
+            Vector3::from(wrist_displacement_mm),
+        );
         PoseSolution {
             aperture_deg,
             load_case: group,
@@ -139,6 +150,7 @@ impl ElbowFe {
             balance,
             joint_reaction_n: joint.force,
             wrist_displacement_mm,
+            wrist_rotation_deg,
             relative_residual,
             tension_only,
         }

@@ -31,6 +31,8 @@
 //! - [`elbow_fe`] — [`ElbowFe`], the equipped elbow both strategies start from.
 //! - [`full`] — the full strategy; [`condensed`] — the condensed strategy (hinge joint), which
 //!   writes its ParaView file from the full strategy's assembled model.
+//! - [`stress`] — peak stresses per body and tissue ([`TissueStress`]), overall and away from
+//!   the spider patches, for either strategy's fields.
 //! - [`linearity`] — the elbow's own verification cases (`elbow-effort verify`): direct solves
 //!   at other loads against the split F = F_g + w·F_u.
 //!
@@ -45,6 +47,7 @@ pub mod linearity;
 pub mod segment;
 pub mod solution;
 pub mod spiders;
+pub mod stress;
 pub mod tension;
 pub mod vtu;
 
@@ -54,6 +57,8 @@ pub use elbow_fe::ElbowFe;
 pub use full::{FullModel, FullPose};
 pub use segment::SegmentFe;
 pub use solution::{
-    load_direction, Balance, MuscleForce, PoseSolution, TensionRecord, REFERENCE_LOAD_N,
+    load_direction, wrist_rotation_deg, Balance, MuscleForce, PoseSolution, TensionRecord,
+    REFERENCE_LOAD_N,
 };
+pub use stress::{body_maxima, TissueStress, SPIDER_CLEARANCE_H};
 pub use tension::{solve_tension_only, LoadRange, RodSolve, TensionOnly, TENSION_TOLERANCE};

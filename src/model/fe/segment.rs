@@ -17,6 +17,8 @@ pub struct SegmentFe {
     pub fem: fem::Model,
     /// Body name of every solid block (blocks are per body and tissue).
     pub block_bodies: Vec<String>,
+    /// Tissue of every solid block.
+    pub block_tissues: Vec<Tissue>,
     /// Mass of the segment's solids, kg.
     pub mass_kg: f64,
     /// Centre of mass, segment frame, mm.
@@ -31,6 +33,7 @@ pub(super) fn segment_fe(file: &ModelFile, segment: &SegmentMesh) -> SegmentFe {
     let mesh = &segment.mesh;
     let mut model = fem::Model::new(mesh.nodes.clone());
     let mut block_bodies = Vec::new();
+    let mut block_tissues = Vec::new();
     let mut mass_t = 0.0;
     let mut moment = Vector3::zeros();
     for (p, part) in mesh.parts.iter().enumerate() {
@@ -73,11 +76,13 @@ pub(super) fn segment_fe(file: &ModelFile, segment: &SegmentMesh) -> SegmentFe {
             connectivity,
         });
         block_bodies.push(part.body.clone());
+        block_tissues.push(part.tissue);
     }
     SegmentFe {
         mesh_nodes: mesh.nodes.len(),
         fem: model,
         block_bodies,
+        block_tissues,
         mass_kg: mass_t * 1e3,
         centre_of_mass: Point3::from(moment / mass_t),
     }

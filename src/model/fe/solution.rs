@@ -36,6 +36,11 @@ pub struct PoseSolution {
     pub joint_reaction_n: [f64; 3],
     /// Displacement of the wrist point, world frame, mm.
     pub wrist_displacement_mm: [f64; 3],
+    /// The wrist's rotation about the elbow axis beyond the rigid pose, degrees, positive when
+    /// the deformation opens the elbow (raises the aperture): the wrist point's displacement
+    /// along the direction the rigid pose would move it as α grows, over its distance from the
+    /// axis ([`wrist_rotation_deg`]).
+    pub wrist_rotation_deg: f64,
     /// Largest relative residual of the solves behind this result.
     pub relative_residual: f64,
     /// How the tension-only search ended.
@@ -86,6 +91,23 @@ pub struct MuscleForce {
     /// Switched off (force 0): in compression with it on, and compressed — not stretched — by
     /// the displacements of the answer (tension only).
     pub slack: bool,
+}
+
+/// The rotation about the elbow axis (unit `axis` through `centre`) that a displacement `u` of
+/// the posed wrist point `wrist` amounts to, degrees, positive when it opens the elbow. A
+/// growing aperture α moves the wrist along ∂x/∂α = −a × r (r = wrist − centre; posing turns
+/// the forearm by +θ = 180° − α about a), so Δα = −(a × r)·u / |a × r|², |a × r| being the
+/// wrist's distance from the axis. Exact for a rigid rotation of the forearm about the axis
+/// (to first order, as the linear solve is); the part of `u` along the axis or towards it is
+/// not a rotation about it and does not count.
+pub fn wrist_rotation_deg(
+    axis: Vector3<f64>,
+    centre: Vector3<f64>,
+    wrist: Vector3<f64>,
+    u: Vector3<f64>,
+) -> f64 {
+    let opening = -axis.cross(&(wrist - centre));
+    (opening.dot(&u) / opening.norm_squared()).to_degrees()
 }
 
 /// Moments about the elbow axis (flexing positive), N·mm: the muscles and the joint together
