@@ -390,14 +390,32 @@ pub fn solve_table(result: &SolveResult) -> String {
     for b in &result.balance {
         let _ = writeln!(
             out,
-            "{}° {}: external {:.0} N·mm = muscles {:.0} + joint {:.0}; joint reaction {:?} N; max von Mises {:?} MPa",
+            "{}° {}: external {:.0} N·mm = muscles {:.0} + joint {:.0}; joint reaction {:?} N; wrist rotation beyond the pose {}°",
             b.angle_deg,
             b.load_case.id(),
             b.external_moment_nmm,
             b.muscle_moment_nmm,
             b.joint_moment_nmm,
             b.joint_reaction_n.map(|v| (v * 10.0).round() / 10.0),
-            b.max_von_mises_mpa.iter().map(|(k, v)| format!("{k} {v:.1}")).collect::<Vec<_>>()
+            b.wrist_rotation_deg
+                .map_or("?".to_string(), |r| format!("{r:.2}")),
+        );
+        // Each tissue's peak, and in brackets its peak away from the spider patches.
+        let stresses: Vec<String> = b
+            .stresses
+            .iter()
+            .map(|s| {
+                let away = s
+                    .max_von_mises_away_from_spiders_mpa
+                    .map_or("none that far".to_string(), |v| format!("{v:.1}"));
+                let tissue = format!("{:?}", s.tissue).to_lowercase();
+                format!("{} {tissue} {:.1} ({away})", s.body, s.max_von_mises_mpa)
+            })
+            .collect();
+        let _ = writeln!(
+            out,
+            "    max von Mises, MPa (away from the spiders): {}",
+            stresses.join(", ")
         );
     }
     let _ = write!(

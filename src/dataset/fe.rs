@@ -14,8 +14,9 @@ use serde::{Deserialize, Serialize};
 
 use super::{
     BalanceRow, Dataset, DatasetError, DatasetKind, DatasetSpec, Geometry, LoadModel, MuscleFit,
-    MuscleSeries,
+    MuscleSeries, StressTissue, TissueStress,
 };
+use crate::model::mesher::Tissue;
 use crate::model::ModelFile;
 use crate::muscles::Muscle;
 use crate::sweep::{self, Progress, SweepResult, SweepSettings};
@@ -83,7 +84,10 @@ pub fn dataset_from_sweep(
             joint_moment_nmm: s.joint_moment_nmm,
             joint_reaction_n: Some(s.joint_reaction_n),
             wrist_displacement_mm: Some(s.wrist_displacement_mm),
+            wrist_rotation_deg: s.wrist_rotation_deg,
             max_von_mises_mpa: Some(s.max_von_mises_mpa.clone()),
+            stresses: (!s.stresses.is_empty())
+                .then(|| s.stresses.iter().map(tissue_stress).collect()),
         })
         .collect();
     let s = &sweep.settings;
@@ -106,6 +110,19 @@ pub fn dataset_from_sweep(
         model_hash: Some(sweep.model_hash.clone()),
     })
     .map(|dataset| dataset.with_geometry(model.and_then(|file| Geometry::of_sweep(file, sweep))))
+}
+
+/// A solve's peak stresses of one body's tissue, as the dataset's balance rows carry them.
+fn tissue_stress(s: &crate::model::fe::TissueStress) -> TissueStress {
+    TissueStress {
+        body: s.body.clone(),
+        tissue: match s.tissue {
+            Tissue::Bone => StressTissue::Bone,
+            Tissue::Cartilage => StressTissue::Cartilage,
+        },
+        max_von_mises_mpa: s.max_von_mises_mpa,
+        max_von_mises_away_from_spiders_mpa: s.max_von_mises_away_from_spiders_mpa,
+    }
 }
 
 /// The `fe` dataset from a sweep of the default model.

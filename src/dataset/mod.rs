@@ -95,7 +95,8 @@ impl MuscleSeries {
 
 /// One solve's statics: the external moment about the elbow axis (flexing positive: what the
 /// muscles and the joint must supply against the load and the forearm's weight) and who
-/// carries it; FE solves add the joint reaction, wrist displacement and peak stresses.
+/// carries it; FE solves add the joint reaction, wrist displacement and rotation, and peak
+/// stresses.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct BalanceRow {
     pub angle_deg: f64,
@@ -110,9 +111,41 @@ pub struct BalanceRow {
     /// Displacement of the wrist point, mm (world frame).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wrist_displacement_mm: Option<[f64; 3]>,
-    /// Largest nodal von Mises stress per body, MPa.
+    /// The wrist's rotation about the elbow axis beyond the rigid pose, degrees, positive when
+    /// the deformation opens the elbow (docs/MODEL.md, "Wrist rotation").
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wrist_rotation_deg: Option<f64>,
+    /// Largest nodal von Mises stress per body, MPa: the larger of its bone's and its
+    /// cartilage's, each averaged over its own elements (`stresses` has both).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_von_mises_mpa: Option<BTreeMap<String, f64>>,
+    /// Peak von Mises stresses per body and tissue, overall and away from the spider patches.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stresses: Option<Vec<TissueStress>>,
+}
+
+/// Tissue of a `TissueStress`: bone or cartilage.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum StressTissue {
+    Bone,
+    Cartilage,
+}
+
+/// Peak von Mises stresses of one body's tissue in one FE solve. The nodal values behind them
+/// are averaged over this body's elements of this tissue only, never across bone and cartilage
+/// or across two bones at a node they share.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
+pub struct TissueStress {
+    /// `humerus`, `ulna` or `radius`.
+    pub body: String,
+    pub tissue: StressTissue,
+    /// Largest nodal von Mises stress, MPa.
+    pub max_von_mises_mpa: f64,
+    /// The same over the elements more than 2h (twice the mesh size) from every RBE2 spider
+    /// node, where the rigid patches' stress concentrations have died down; null when no
+    /// element of the tissue is that far.
+    pub max_von_mises_away_from_spiders_mpa: Option<f64>,
 }
 
 /// Everything needed to build a dataset.

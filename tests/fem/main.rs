@@ -13,6 +13,7 @@ mod patch;
 mod quality;
 mod rbe2;
 mod singular;
+mod stress_blocks;
 mod support;
 mod verification_report;
 mod vtk;

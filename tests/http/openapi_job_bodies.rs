@@ -197,6 +197,10 @@ fn table() -> Vec<Value> {
         json!({"angle": 90, "model": {"forearm_length_mm": forearm_max + 0.01}}),
         json!({"angle": 90, "model": {"upper_arm_mass_kg": 0}}),
         json!({"angle": 90, "model": {"upper_arm_mass_kg": 50, "rod_young_mpa": 1e6}}),
+        json!({"angle": 90, "model": {"bone_young_mpa": 0}}),
+        json!({"angle": 90, "model": {"bone_young_mpa": 8600}}),
+        json!({"angle": 90, "model": {"bone_young_mpa": 1e7}}),
+        json!({"angle": 90, "model": {"bone_young_mpa": 1.0001e7}}),
         json!({"angle": 90, "model": {"joint": "cartilage_ties"}}),
         json!({"angle": 90, "model": {"joint": "ball"}}),
         // The whole body null: absent, as any null in these bodies.

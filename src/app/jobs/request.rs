@@ -100,6 +100,9 @@ pub struct ModelOverrides {
     /// Cartilage Young's modulus, MPa (default 8).
     #[schema(exclusive_minimum = 0.0, maximum = 100000.0)]
     pub cartilage_young_mpa: Option<f64>,
+    /// Bone Young's modulus, MPa (default 17200, the paper's Table 1).
+    #[schema(exclusive_minimum = 0.0, maximum = 10000000.0)]
+    pub bone_young_mpa: Option<f64>,
     /// Joint model (default hinge).
     pub joint: Option<JointChoice>,
 }
@@ -314,6 +317,9 @@ impl ModelOverrides {
         if let Some(e) = positive("cartilage_young_mpa", self.cartilage_young_mpa, 1e5)? {
             file.materials.cartilage.young_mpa = e;
         }
+        if let Some(e) = positive("bone_young_mpa", self.bone_young_mpa, 1e7)? {
+            file.materials.bone.young_mpa = e;
+        }
         if let Some(joint) = self.joint {
             file.joint.model = match joint {
                 JointChoice::Hinge => JointModel::Hinge,
@@ -364,4 +370,55 @@ pub fn length_range_mm(default_length: f64) -> (f64, f64) {
         SCALE_RANGE.0 * default_length,
         SCALE_RANGE.1 * default_length,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn plan_with(model: ModelOverrides) -> Result<Plan, RequestError> {
+        SolveRequest {
+            angle: Some(94.0),
+            model: Some(model),
+            ..SolveRequest::default()
+        }
+        .plan(AngleRule::Given, &JobLimits::default())
+    }
+
+    #[test]
+    fn bone_young_mpa_sets_the_bone_modulus_and_nothing_else() {
+        let base = ModelFile::default_model();
+        let plan = plan_with(ModelOverrides {
+            bone_young_mpa: Some(34_400.0),
+            ..ModelOverrides::default()
+        })
+        .unwrap();
+        assert_eq!(plan.file.materials.bone.young_mpa, 34_400.0);
+        let mut expected = base.clone();
+        expected.materials.bone.young_mpa = 34_400.0;
+        assert_eq!(plan.file, expected);
+        // A different model: a different cached sweep.
+        assert_ne!(
+            plan.settings.cache_key(&plan.file),
+            plan.settings.cache_key(&base)
+        );
+    }
+
+    #[test]
+    fn bone_young_mpa_out_of_range_is_refused_naming_the_field() {
+        for e in [0.0, -1.0, 1.0e7 * (1.0 + 1e-12), f64::NAN, f64::INFINITY] {
+            let err = plan_with(ModelOverrides {
+                bone_young_mpa: Some(e),
+                ..ModelOverrides::default()
+            })
+            .unwrap_err();
+            assert_eq!(err.field, "model.bone_young_mpa", "{e}");
+            assert!(!err.malformed, "{e}: out of range is a 422");
+        }
+        assert!(plan_with(ModelOverrides {
+            bone_young_mpa: Some(1.0e7),
+            ..ModelOverrides::default()
+        })
+        .is_ok());
+    }
 }
