@@ -3,7 +3,8 @@
 //! - every solve closes its statics about the elbow axis (docs/CONVENTIONS.md; acceptance: 0.5%);
 //! - support reactions balance the applied loads, forces and moments;
 //! - with near-rigid bones the hinge model reproduces the closed form of a rigid forearm on a
-//!   pin: F_i = k_i·r_i·M / Σ_j k_j·r_j², k_i = EA/L_path,i;
+//!   pin: F_i = k_i·r_i·M / Σ_j k_j·r_j², k_i = EA/L_path,i, and the wrist turns beyond the
+//!   rigid pose by M / Σ_j k_j·r_j² (rad);
 //! - a muscle that would push is switched off and the statics still close;
 //! - direct solves at other loads equal the split F_g + w·F_u of the 150 N solve, and the slack
 //!   set a solve records holds over the loads it says.
@@ -140,6 +141,16 @@ fn near_rigid_bones_reproduce_the_pin_joint_closed_form() {
             .iter()
             .map(|f| ea / f.length_mm * f.moment_arm_mm.powi(2))
             .sum();
+        // The lever turns by θ = M / Σ k r² (rad, opening the elbow for a flexing M): what the
+        // wrist rotation beyond the rigid pose must be when only the muscles give. Tolerance
+        // 0.5%: what the stiffened bones and the 8 MPa cartilage under the hinge spiders still
+        // give (measured 0.15%, 0.14%, 0.04% for the three cases at h = 6 mm).
+        let rotation_deg = (m / sum_kr2).to_degrees();
+        assert!(
+            (s.wrist_rotation_deg - rotation_deg).abs() < 5e-3 * rotation_deg.abs(),
+            "{angle}° {group}: wrist rotation {}° vs rigid-lever {rotation_deg}°",
+            s.wrist_rotation_deg
+        );
         for f in &s.muscles {
             let closed_form = ea / f.length_mm * f.moment_arm_mm * m / sum_kr2;
             let rel = (f.force_n - closed_form).abs() / closed_form.abs();
