@@ -1319,7 +1319,8 @@ components:
       description: |-
         One solve's statics: the external moment about the elbow axis (flexing positive: what the
         muscles and the joint must supply against the load and the forearm's weight) and who
-        carries it; FE solves add the joint reaction, wrist displacement and peak stresses.
+        carries it; FE solves add the joint reaction, wrist displacement and rotation, and peak
+        stresses.
       required:
       - angle_deg
       - load_case
@@ -1350,7 +1351,9 @@ components:
           type:
           - object
           - 'null'
-          description: Largest nodal von Mises stress per body, MPa.
+          description: |-
+            Largest nodal von Mises stress per body, MPa: the larger of its bone's and its
+            cartilage's, each averaged over its own elements (`stresses` has both).
           additionalProperties:
             type: number
             format: double
@@ -1360,6 +1363,13 @@ components:
           type: number
           format: double
           description: Σ F_i·r_i.
+        stresses:
+          type:
+          - array
+          - 'null'
+          items:
+            $ref: '#/components/schemas/TissueStress'
+          description: Peak von Mises stresses per body and tissue, overall and away from the spider patches.
         wrist_displacement_mm:
           type:
           - array
@@ -1368,6 +1378,14 @@ components:
             type: number
             format: double
           description: Displacement of the wrist point, mm (world frame).
+        wrist_rotation_deg:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: |-
+            The wrist's rotation about the elbow axis beyond the rigid pose, degrees, positive when
+            the deformation opens the elbow (docs/MODEL.md, "Wrist rotation").
     BatchBody:
       type: object
       description: A batch as a JSON body.
@@ -2205,6 +2223,14 @@ components:
         Changes to the default model. Every field is optional; lengths by scale factor or absolute
         length (not both for one segment).
       properties:
+        bone_young_mpa:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: Bone Young's modulus, MPa (default 17200, the paper's Table 1).
+          maximum: 10000000
+          exclusiveMinimum: 0
         cartilage_young_mpa:
           type:
           - number
@@ -2543,6 +2569,12 @@ components:
             angles:
               type: 'null'
         description: Exactly one of `angle` and `angles` (null counts as absent).
+    StressTissue:
+      type: string
+      description: 'Tissue of a `TissueStress`: bone or cartilage.'
+      enum:
+      - bone
+      - cartilage
     SurfaceCoefficients:
       type: object
       description: Eq. 12 surface of one muscle, f(α, W), α in degrees and W the equivalent wrist load in N.
@@ -2716,6 +2748,35 @@ components:
           type: number
           format: double
           description: Force per newton of external wrist load, N/N.
+    TissueStress:
+      type: object
+      description: |-
+        Peak von Mises stresses of one body's tissue in one FE solve. The nodal values behind them
+        are averaged over this body's elements of this tissue only, never across bone and cartilage
+        or across two bones at a node they share.
+      required:
+      - body
+      - tissue
+      - max_von_mises_mpa
+      properties:
+        body:
+          type: string
+          description: '`humerus`, `ulna` or `radius`.'
+        max_von_mises_away_from_spiders_mpa:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: |-
+            The same over the elements more than 2h (twice the mesh size) from every RBE2 spider
+            node, where the rigid patches' stress concentrations have died down; null when no
+            element of the tissue is that far.
+        max_von_mises_mpa:
+          type: number
+          format: double
+          description: Largest nodal von Mises stress, MPa.
+        tissue:
+          $ref: '#/components/schemas/StressTissue'
     Units:
       type: object
       description: Units of every number in an [`Effort`].
