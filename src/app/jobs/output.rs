@@ -27,7 +27,8 @@ pub struct SolveResult {
     /// One row per angle, load case and muscle, at the requested load (with gravity).
     #[schema(value_type = Vec<Object>)]
     pub rows: Vec<sweep::SweepRow>,
-    /// Statics, joint reaction, wrist displacement and peak von Mises per body of every solve.
+    /// Statics, joint reaction, wrist displacement and rotation, and peak von Mises per body and
+    /// tissue of every solve.
     #[schema(value_type = Vec<Object>)]
     pub balance: Vec<sweep::SolveRecord>,
     #[schema(value_type = Object)]

@@ -142,8 +142,9 @@ pub struct IdempotencyHeader {
 /// Run one FE configuration in the background
 ///
 /// Angle(s), load, direction and model overrides; answers 202 with `Location: /jobs/{id}`.
-/// The result carries the sweep's rows and balance for the configuration(s), with per-bone peak
-/// von Mises stress, joint reaction and wrist displacement; `result.vtu` the first one's field.
+/// The result carries the sweep's rows and balance for the configuration(s), with peak von Mises
+/// stresses per body and tissue (overall and away from the spider patches), joint reaction,
+/// wrist displacement and rotation; `result.vtu` the first one's field.
 #[utoipa::path(post, path = "/solve", tag = "jobs",
     params(WaitParams, IdempotencyHeader),
     request_body(content = SolveBody, description = "What to solve", content_type = "application/json"),
