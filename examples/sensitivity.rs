@@ -107,15 +107,18 @@ fn table(results: &[(String, SweepResult)], group: MuscleGroup) -> String {
     let _ = writeln!(out, "|---|---|{}---|", "---|".repeat(muscles.len()));
     for (label, r) in results {
         for &angle in &ANGLES_DEG {
-            let forces: BTreeMap<Muscle, f64> = r
+            let forces: BTreeMap<Muscle, String> = r
                 .rows
                 .iter()
                 .filter(|row| row.load_case == group && row.angle_deg == angle)
-                .map(|row| (row.muscle, row.force_n))
+                .map(|row| {
+                    let slack = if row.slack { " (slack)" } else { "" };
+                    (row.muscle, format!("{:.0}{slack}", row.force_n))
+                })
                 .collect();
             let cells: Vec<String> = muscles
                 .iter()
-                .map(|m| forces.get(m).map_or("–".into(), |f| format!("{f:.0}")))
+                .map(|m| forces.get(m).cloned().unwrap_or_else(|| "–".into()))
                 .collect();
             let rotation = r
                 .solves
