@@ -196,6 +196,29 @@ fn the_fixture_is_what_the_engine_computes() {
                 SOLVED,
             );
         }
+        // The rotation on the scale of the wrist displacement over the forearm (≥ 0.1°).
+        let (ra, rb) = (a.wrist_rotation_deg.unwrap(), b.wrist_rotation_deg.unwrap());
+        close(&format!("{at} wrist rotation"), ra, rb, rb.abs().max(0.1), SOLVED);
+        assert_eq!(a.stresses.len(), b.stresses.len(), "{at}: {REGENERATE}");
+        for (x, y) in a.stresses.iter().zip(&b.stresses) {
+            let what = format!("{at} {} {:?}", y.body, y.tissue);
+            assert_eq!((&x.body, x.tissue), (&y.body, y.tissue), "{what}");
+            // On the scale of the body's largest stress (cartilage peaks are round-off small
+            // beside their bone's).
+            let scale = b.max_von_mises_mpa[&y.body];
+            close(&what, x.max_von_mises_mpa, y.max_von_mises_mpa, scale, SOLVED);
+            assert_eq!(
+                x.max_von_mises_away_from_spiders_mpa.is_some(),
+                y.max_von_mises_away_from_spiders_mpa.is_some(),
+                "{what}: {REGENERATE}"
+            );
+            if let (Some(p), Some(q)) = (
+                x.max_von_mises_away_from_spiders_mpa,
+                y.max_von_mises_away_from_spiders_mpa,
+            ) {
+                close(&format!("{what} away from spiders"), p, q, scale, SOLVED);
+            }
+        }
         // Residuals are round-off themselves: both small, not equal.
         assert!(
             a.relative_residual < 1e-9 && b.relative_residual < 1e-9,
