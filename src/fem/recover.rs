@@ -399,9 +399,19 @@ fn average_at_nodes(sum: &[[f64; 6]], count: &[u32]) -> BlockNodal {
 
 /// Per node: `true` when it lies farther than `clearance` (mm) from every node of every RBE2
 /// (independent and dependents) — outside the spider patches, where a rigid patch's stress
-/// concentration has died down. A grid of cells of edge `clearance` finds the near ones.
+/// concentration has died down. A grid of cells of edge `clearance` finds the near ones. A
+/// `clearance` that is not positive leaves out the RBE2 nodes themselves only.
 pub fn nodes_away_from_rbe2(model: &Model, clearance: f64) -> Vec<bool> {
     use std::collections::HashMap;
+    if !(clearance > 0.0) {
+        let mut away = vec![true; model.nodes.len()];
+        for r in &model.rbe2s {
+            for &n in std::iter::once(&r.independent).chain(&r.dependents) {
+                away[n] = false;
+            }
+        }
+        return away;
+    }
     let cell = |p: &Point| p.map(|x| (x / clearance).floor() as i64);
     let mut grid: HashMap<[i64; 3], Vec<Point>> = HashMap::new();
     for r in &model.rbe2s {

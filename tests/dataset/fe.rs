@@ -198,7 +198,13 @@ fn the_fixture_is_what_the_engine_computes() {
         }
         // The rotation on the scale of the wrist displacement over the forearm (≥ 0.1°).
         let (ra, rb) = (a.wrist_rotation_deg.unwrap(), b.wrist_rotation_deg.unwrap());
-        close(&format!("{at} wrist rotation"), ra, rb, rb.abs().max(0.1), SOLVED);
+        close(
+            &format!("{at} wrist rotation"),
+            ra,
+            rb,
+            rb.abs().max(0.1),
+            SOLVED,
+        );
         assert_eq!(a.stresses.len(), b.stresses.len(), "{at}: {REGENERATE}");
         for (x, y) in a.stresses.iter().zip(&b.stresses) {
             let what = format!("{at} {} {:?}", y.body, y.tissue);
@@ -206,7 +212,13 @@ fn the_fixture_is_what_the_engine_computes() {
             // On the scale of the body's largest stress (cartilage peaks are round-off small
             // beside their bone's).
             let scale = b.max_von_mises_mpa[&y.body];
-            close(&what, x.max_von_mises_mpa, y.max_von_mises_mpa, scale, SOLVED);
+            close(
+                &what,
+                x.max_von_mises_mpa,
+                y.max_von_mises_mpa,
+                scale,
+                SOLVED,
+            );
             assert_eq!(
                 x.max_von_mises_away_from_spiders_mpa.is_some(),
                 y.max_von_mises_away_from_spiders_mpa.is_some(),
