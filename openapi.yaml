@@ -1081,8 +1081,9 @@ paths:
       summary: Run one FE configuration in the background
       description: |-
         Angle(s), load, direction and model overrides; answers 202 with `Location: /jobs/{id}`.
-        The result carries the sweep's rows and balance for the configuration(s), with per-bone peak
-        von Mises stress, joint reaction and wrist displacement; `result.vtu` the first one's field.
+        The result carries the sweep's rows and balance for the configuration(s), with peak von Mises
+        stresses per body and tissue (overall and away from the spider patches), joint reaction,
+        wrist displacement and rotation; `result.vtu` the first one's field.
       operationId: post_solve
       parameters:
       - name: wait

@@ -275,3 +275,71 @@ fn the_recorded_slack_set_holds_over_its_loads_and_changes_outside() {
     );
     assert_eq!(f.tension_only.sets_solved, 1);
 }
+
+#[test]
+fn the_wrist_rotation_of_a_rigid_aperture_change_is_that_change() {
+    use elbow_effort::model::fe::wrist_rotation_deg;
+    use elbow_effort::model::pose::{flexion_rad, Kinematics};
+    use nalgebra::{Point3, Vector3};
+    // Independent of the formula: pose the wrist at α and at α + δ and call the difference the
+    // displacement; its rotation must be δ (to O(δ), δ = 1e-6° here: 1e-6 relative is far
+    // above that and far below any sign or scale error). Sliding along the axis is no rotation.
+    let file = ModelFile::default_model();
+    let kin = Kinematics::new(&file);
+    let wrist_f = Point3::from(file.wrist_f);
+    let delta = 1e-6;
+    for alpha in [44.0, 94.0, 144.0] {
+        let at = kin.forearm_to_world(wrist_f, flexion_rad(alpha));
+        let moved = kin.forearm_to_world(wrist_f, flexion_rad(alpha + delta));
+        let axis = kin.axis.into_inner();
+        let r = wrist_rotation_deg(axis, kin.centre.coords, at.coords, moved - at);
+        assert!((r - delta).abs() < 1e-6 * delta, "{alpha}°: {r} vs {delta}");
+        let along: Vector3<f64> = axis * 5.0;
+        let r = wrist_rotation_deg(axis, kin.centre.coords, at.coords, along);
+        assert!(r.abs() < 1e-12, "{alpha}°: {r}");
+    }
+}
+
+#[test]
+fn full_and_condensed_solves_report_the_same_stresses_per_tissue() {
+    let file = ModelFile::default_model();
+    let elbow = elbow(&file);
+    let mut condensed = elbow.condense(SolverOptions::default()).unwrap();
+    let (_, pose) = condensed
+        .solve(94.0, MuscleGroup::Extensors, 150.0)
+        .unwrap();
+    let fast = condensed.recover_stresses(&[pose]).unwrap().remove(0);
+    let (_, full_pose) = elbow
+        .solve_full(
+            94.0,
+            MuscleGroup::Extensors,
+            150.0,
+            SolverOptions::default(),
+        )
+        .unwrap();
+    let full = elbow.full_pose_stresses(&full_pose);
+    // Same bodies and tissues, same peaks, same set of elements away from the spiders (both
+    // measure from each segment's own spiders). Tolerance: the two direct solves' round-off
+    // (forces agree to 1e-7), on the scale of the largest stress.
+    let scale = full.iter().map(|s| s.max_von_mises_mpa).fold(0.0, f64::max);
+    assert_eq!(
+        full.len(),
+        6,
+        "humerus, ulna, radius × bone, cartilage: {full:?}"
+    );
+    for (a, b) in fast.iter().zip(&full) {
+        assert_eq!((&a.body, a.tissue), (&b.body, b.tissue));
+        assert!(
+            (a.max_von_mises_mpa - b.max_von_mises_mpa).abs() < 1e-6 * scale,
+            "{a:?} vs {b:?}"
+        );
+        match (
+            a.max_von_mises_away_from_spiders_mpa,
+            b.max_von_mises_away_from_spiders_mpa,
+        ) {
+            (Some(x), Some(y)) => assert!((x - y).abs() < 1e-6 * scale, "{a:?} vs {b:?}"),
+            (None, None) => {}
+            _ => panic!("{a:?} vs {b:?}"),
+        }
+    }
+}
