@@ -407,9 +407,9 @@ pub fn solve_table(result: &SolveResult) -> String {
             .map(|s| {
                 let away = s
                     .max_von_mises_away_from_spiders_mpa
-                    .map_or("none that far".to_string(), |v| format!("{v:.1}"));
+                    .map_or("none that far".to_string(), sig4);
                 let tissue = format!("{:?}", s.tissue).to_lowercase();
-                format!("{} {tissue} {:.1} ({away})", s.body, s.max_von_mises_mpa)
+                format!("{} {tissue} {} ({away})", s.body, sig4(s.max_von_mises_mpa))
             })
             .collect();
         let _ = writeln!(
