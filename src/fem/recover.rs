@@ -403,7 +403,7 @@ fn average_at_nodes(sum: &[[f64; 6]], count: &[u32]) -> BlockNodal {
 /// `clearance` that is not positive leaves out the RBE2 nodes themselves only.
 pub fn nodes_away_from_rbe2(model: &Model, clearance: f64) -> Vec<bool> {
     use std::collections::HashMap;
-    if !(clearance > 0.0) {
+    if clearance.is_nan() || clearance <= 0.0 {
         let mut away = vec![true; model.nodes.len()];
         for r in &model.rbe2s {
             for &n in std::iter::once(&r.independent).chain(&r.dependents) {
