@@ -215,8 +215,9 @@ pub fn build_pattern(model: &Model, dofs: &DofMap, red: &Reduction, elems: &[Ele
     }
 }
 
-/// Scatter one element matrix into the reduced values.
-fn scatter(
+/// Scatter one element matrix (DOFs `eds`, row-major nd × nd) into the reduced values: T_eᵀ K T_e
+/// over the element's free masters.
+pub fn scatter(
     red: &Reduction,
     pat: &Pattern,
     eds: &[usize],

@@ -1,4 +1,4 @@
-//! Finite elements for linear statics: tet4/tet10 solids, rods, springs, RBE2 rigid spiders,
+//! Finite elements for linear statics (and, in `nonlinear`, geometrically nonlinear statics): tet4/tet10 solids, rods, springs, RBE2 rigid spiders,
 //! supports, nodal and gravity loads, a sparse Cholesky solve (faer, with AMD or METIS nested
 //! dissection), recovery of reactions, rod forces and stresses, mesh quality and VTK output.
 //!
@@ -27,6 +27,9 @@
 //! - [`solve`] — [`solve::System`]: cached symbolic Cholesky, refactorization, many RHS.
 //! - [`recover`] — displacements, reactions, RBE2 forces, rod forces, stresses, von Mises.
 //! - [`condense`] — static (Guyan) condensation onto retained nodes.
+//! - [`nonlinear`] — geometrically nonlinear statics (total Lagrangian, St Venant–Kirchhoff
+//!   solids, Green–Lagrange rods, exact rigid spiders, Newton with load stepping) on the
+//!   pattern and symbolic factorization of [`solve::System`].
 //! - [`vtk`] — VTK XML `.vtu` writer.
 
 //! # A model builder's round trip
@@ -89,6 +92,7 @@ pub mod error;
 pub mod generate;
 pub mod material;
 pub mod mesh;
+pub mod nonlinear;
 pub mod ordering;
 pub mod quadrature;
 pub mod quality;

@@ -271,6 +271,35 @@ impl System {
         Ok(())
     }
 
+    /// Replaces K_r's values by `values` (same pattern — a tangent stiffness, say) and
+    /// refactorizes numerically, reusing the symbolic analysis; the same zero-diagonal and pivot
+    /// checks as [`System::update`]. `model` names the DOFs of a singularity.
+    pub fn factorize_with(&mut self, model: &Model, values: &[f64]) -> Result<(), FemError> {
+        if values.len() != self.values.len() {
+            return Err(FemError::StructureChanged(format!(
+                "{} matrix values, the pattern has {}",
+                values.len(),
+                self.values.len()
+            )));
+        }
+        self.factorized = false;
+        self.values.copy_from_slice(values);
+        let diag = self.diagonal();
+        let zero: Vec<usize> = (0..diag.len())
+            .filter(|&r| diag[r].is_nan() || diag[r] <= 0.0)
+            .collect();
+        if !zero.is_empty() {
+            return Err(FemError::Singular {
+                dofs: self.free_dofs(model, &zero),
+            });
+        }
+        let t = Instant::now();
+        self.numeric(model, &diag)?;
+        self.timings.numeric_s = t.elapsed().as_secs_f64();
+        self.factorized = true;
+        Ok(())
+    }
+
     fn par(&self) -> Par {
         if self.opts.parallel {
             Par::rayon(0)
