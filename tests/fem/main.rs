@@ -9,6 +9,7 @@ mod condense;
 mod equilibrium;
 mod lame;
 mod mesh;
+mod nonlinear;
 mod patch;
 mod quality;
 mod rbe2;

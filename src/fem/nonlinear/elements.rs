@@ -59,9 +59,10 @@ pub fn svk_solid(
         let g = point_geometry(kind, x, q.xi);
         min_det = min_det.min(g.det);
         let w = q.w * g.det;
-        let def = deformation_gradient(&g.grad[..nn], u);
+        let hgrad = displacement_gradient(&g.grad[..nn], u);
+        let def = identity_plus(&hgrad);
         min_det_f = min_det_f.min(det3(&def));
-        let s = svk_stress(&def, lam, mu);
+        let s = svk_stress(&hgrad, lam, mu);
         let b = mul_abt(&def, &def);
         let mut p = [[0.0; 3]; MAX_NODES];
         let mut sg = [[0.0; 3]; MAX_NODES];
@@ -80,8 +81,8 @@ pub fn svk_solid(
                 for i in 0..3 {
                     let row = (3 * a + i) * nd + 3 * bn;
                     for j in 0..3 {
-                        let mut v = lam * p[a][i] * p[bn][j]
-                            + mu * (b[i][j] * gg + p[bn][i] * p[a][j]);
+                        let mut v =
+                            lam * p[a][i] * p[bn][j] + mu * (b[i][j] * gg + p[bn][i] * p[a][j]);
                         if i == j {
                             v += geo;
                         }
@@ -98,37 +99,46 @@ pub fn svk_solid(
 pub fn green_lagrange_at(kind: SolidKind, x: &[Point], u: &[f64], xi: [f64; 3]) -> [[f64; 3]; 3] {
     let nn = kind.nodes_per_element();
     let g = point_geometry(kind, x, xi);
-    let def = deformation_gradient(&g.grad[..nn], u);
-    green_lagrange(&def)
+    green_lagrange(&displacement_gradient(&g.grad[..nn], u))
 }
 
-/// F = I + Σ_a u_a ⊗ g_a.
-fn deformation_gradient(grad: &[[f64; 3]], u: &[f64]) -> [[f64; 3]; 3] {
-    let mut def = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+/// The displacement gradient H = Σ_a u_a ⊗ g_a (F = I + H). Kept apart from F: the strain
+/// is computed from H, since F − I would leave a strain of 1e-8 only eight digits.
+fn displacement_gradient(grad: &[[f64; 3]], u: &[f64]) -> [[f64; 3]; 3] {
+    let mut h = [[0.0; 3]; 3];
     for (a, ga) in grad.iter().enumerate() {
         for i in 0..3 {
             for j in 0..3 {
-                def[i][j] += u[3 * a + i] * ga[j];
+                h[i][j] += u[3 * a + i] * ga[j];
             }
         }
     }
-    def
+    h
 }
 
-fn green_lagrange(def: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
-    let c = mul_atb(def, def);
+fn identity_plus(h: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
+    let mut f = *h;
+    for (i, row) in f.iter_mut().enumerate() {
+        row[i] += 1.0;
+    }
+    f
+}
+
+/// E = ½(H + Hᵀ + HᵀH) = ½(FᵀF − I).
+fn green_lagrange(h: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
+    let hth = mul_atb(h, h);
     let mut e = [[0.0; 3]; 3];
     for i in 0..3 {
         for j in 0..3 {
-            e[i][j] = 0.5 * (c[i][j] - if i == j { 1.0 } else { 0.0 });
+            e[i][j] = 0.5 * (h[i][j] + h[j][i] + hth[i][j]);
         }
     }
     e
 }
 
-/// Second Piola–Kirchhoff stress S = λ tr(E) I + 2μ E.
-fn svk_stress(def: &[[f64; 3]; 3], lam: f64, mu: f64) -> [[f64; 3]; 3] {
-    let e = green_lagrange(def);
+/// Second Piola–Kirchhoff stress S = λ tr(E) I + 2μ E, from the displacement gradient.
+fn svk_stress(h: &[[f64; 3]; 3], lam: f64, mu: f64) -> [[f64; 3]; 3] {
+    let e = green_lagrange(h);
     let tr = e[0][0] + e[1][1] + e[2][2];
     let mut s = [[0.0; 3]; 3];
     for i in 0..3 {

@@ -25,7 +25,9 @@
 //! the given case's in [`NonlinearOptions::steps`] equal increments; an increment whose Newton
 //! iteration does not converge (or whose tangent is not positive definite, or which turns an
 //! element inside out) is halved, up to [`NonlinearOptions::max_cutbacks`] times. Convergence:
-//! ‖Tᵀ(f_int − f_ext)‖ ≤ tolerance · max(‖Tᵀ f_ext‖, ‖reactions‖), every residual recorded.
+//! ‖Tᵀ(f_int − f_ext)‖ ≤ tolerance · max(‖Tᵀ f_ext‖, ‖reactions‖), every residual recorded;
+//! or, for a path driven by prescribed displacements alone that ends with no force at all (a
+//! rigid motion), the last Newton correction ≤ tolerance · ‖u‖.
 
 pub mod elements;
 pub mod rigid;
@@ -239,7 +241,13 @@ impl NonlinearSolver {
             .iter()
             .map(|r| {
                 let [a, b] = r.nodes;
-                let u = |n: usize| [self.state.u[3 * n], self.state.u[3 * n + 1], self.state.u[3 * n + 2]];
+                let u = |n: usize| {
+                    [
+                        self.state.u[3 * n],
+                        self.state.u[3 * n + 1],
+                        self.state.u[3 * n + 2],
+                    ]
+                };
                 elements::rod_state(m.nodes[a], m.nodes[b], &r.section, u(a), u(b)).axial_force
             })
             .collect()
@@ -340,6 +348,7 @@ impl NonlinearSolver {
             .links
             .place_dependents(&self.reference, &mut self.state.u);
         let mut residuals = Vec::new();
+        let mut last_step = f64::INFINITY;
         for _ in 0..=self.opts.max_iterations {
             let mut a = self.assemble()?;
             let fr = a.red.restrict(&self.state.applied.force);
@@ -361,7 +370,8 @@ impl NonlinearSolver {
             if !res.is_finite() {
                 break;
             }
-            if res <= self.opts.tolerance {
+            if res <= self.opts.tolerance || last_step <= self.opts.tolerance * norm(&self.state.u)
+            {
                 return Ok(residuals);
             }
             if a.min_det_f <= 0.0 {
@@ -388,6 +398,7 @@ impl NonlinearSolver {
             }
             self.system.solve_reduced_in_place(rhs.as_mut())?;
             let dq: Vec<f64> = (0..rr.len()).map(|i| rhs[(i, 0)]).collect();
+            last_step = norm(&dq);
             let delta = a.red.expand(&dq, &vec![0.0; a.red.n_fixed()]);
             self.state.links.apply_increment(
                 &self.reference,

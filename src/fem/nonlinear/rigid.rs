@@ -111,9 +111,13 @@ impl RigidLinks {
         self.place(model, i, u, done, depth + 1);
         let r = self.spider(model, s);
         let (xi, xj) = (model.nodes[i], model.nodes[n]);
-        let off = r * Vector3::new(xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]);
+        let o = Vector3::new(xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]);
+        // u_j = u_i + (R − I) o: displacements, not positions, so that no digit is lost to
+        // the size of the coordinates (an absolute position of 100 mm would leave the
+        // dependents' displacements only 1e-14 mm exact, a residual floor of ~1e-11 N).
+        let moved = r * o - o;
         for c in 0..3 {
-            u[3 * n + c] = xi[c] + u[3 * i + c] + off[c] - xj[c];
+            u[3 * n + c] = u[3 * i + c] + moved[c];
         }
         done[n] = true;
     }
