@@ -102,6 +102,43 @@ pub fn green_lagrange_at(kind: SolidKind, x: &[Point], u: &[f64], xi: [f64; 3]) 
     green_lagrange(&displacement_gradient(&g.grad[..nn], u))
 }
 
+/// Largest von Mises stress of the Cauchy stress σ = F S Fᵀ / det F over the stiffness
+/// quadrature points of a SVK solid, MPa.
+pub fn max_cauchy_von_mises(kind: SolidKind, x: &[Point], u: &[f64], mat: &Material) -> f64 {
+    let nn = kind.nodes_per_element();
+    let (lam, mu) = (mat.lambda(), mat.mu());
+    let mut max = 0.0_f64;
+    for q in stiffness_rule(kind) {
+        let g = point_geometry(kind, x, q.xi);
+        let h = displacement_gradient(&g.grad[..nn], u);
+        let def = identity_plus(&h);
+        let s = svk_stress(&h, lam, mu);
+        let fs = mul_ab(&def, &s);
+        let j = det3(&def);
+        let mut sig = mul_abt(&fs, &def);
+        for row in sig.iter_mut() {
+            for v in row.iter_mut() {
+                *v /= j;
+            }
+        }
+        max = max.max(crate::fem::material::von_mises(&[
+            sig[0][0], sig[1][1], sig[2][2], sig[0][1], sig[1][2], sig[2][0],
+        ]));
+    }
+    max
+}
+
+/// A B.
+fn mul_ab(a: &[[f64; 3]; 3], b: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
+    let mut c = [[0.0; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            c[i][j] = (0..3).map(|k| a[i][k] * b[k][j]).sum();
+        }
+    }
+    c
+}
+
 /// The displacement gradient H = Σ_a u_a ⊗ g_a (F = I + H). Kept apart from F: the strain
 /// is computed from H, since F − I would leave a strain of 1e-8 only eight digits.
 fn displacement_gradient(grad: &[[f64; 3]], u: &[f64]) -> [[f64; 3]; 3] {

@@ -253,6 +253,42 @@ impl NonlinearSolver {
             .collect()
     }
 
+    /// The full residual f_int − f_ext at the current state: at a fixed DOF the support
+    /// reaction, at an RBE2 dependent the force the spider applies to it (as
+    /// [`crate::fem::recover::residual_forces`] for the linear solve), ≈ 0 elsewhere.
+    pub fn residual_forces(&mut self) -> Result<Vec<f64>, FemError> {
+        Ok(self.assemble()?.residual)
+    }
+
+    /// Node positions at the current state, mm.
+    pub fn current_positions(&self) -> Vec<Point> {
+        current_positions(&self.reference, &self.state.u)
+    }
+
+    /// Largest von Mises stress of the Cauchy stress σ = F S Fᵀ / det F over the quadrature
+    /// points of each solid block, MPa (the linear strain of a rotated body is not zero, so the
+    /// linear recovery does not apply to a nonlinear state).
+    pub fn block_max_von_mises(&self) -> Vec<f64> {
+        let m = &self.reference;
+        m.solids
+            .iter()
+            .map(|b| {
+                (0..b.len())
+                    .into_par_iter()
+                    .map(|e| {
+                        let x = crate::fem::element::solid::element_coords(m, b, e);
+                        let ue: Vec<f64> = b
+                            .element(e)
+                            .iter()
+                            .flat_map(|&n| (0..3).map(move |c| self.state.u[3 * n + c]))
+                            .collect();
+                        elements::max_cauchy_von_mises(b.kind, &x, &ue, &b.material)
+                    })
+                    .reduce(|| 0.0, f64::max)
+            })
+            .collect()
+    }
+
     /// Ramps the load from the current equilibrium's to `load`'s and returns the equilibrium
     /// reached (module doc: steps, cutbacks, convergence).
     pub fn solve(&mut self, load: &LoadCase) -> Result<NonlinearSolution, FemError> {

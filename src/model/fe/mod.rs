@@ -31,6 +31,8 @@
 //! - [`elbow_fe`] — [`ElbowFe`], the equipped elbow both strategies start from.
 //! - [`full`] — the full strategy; [`condensed`] — the condensed strategy (hinge joint), which
 //!   writes its ParaView file from the full strategy's assembled model.
+//! - [`nonlinear`] — the geometrically nonlinear re-solve of a pose on the full strategy's
+//!   model (large rotation: SVK solids, Green–Lagrange rods, exact rigid spiders).
 //! - [`linearity`] — the elbow's own verification cases (`elbow-effort verify`): direct solves
 //!   at other loads against the split F = F_g + w·F_u.
 //!
@@ -42,6 +44,7 @@ pub mod condensed;
 pub mod elbow_fe;
 pub mod full;
 pub mod linearity;
+pub mod nonlinear;
 pub mod segment;
 pub mod solution;
 pub mod spiders;
@@ -52,8 +55,10 @@ pub use crate::model::elbow::HUMERUS_FRAME_BAND_MM;
 pub use condensed::{CondensedElbow, CondensedPose};
 pub use elbow_fe::ElbowFe;
 pub use full::{FullModel, FullPose};
+pub use nonlinear::NonlinearRecord;
 pub use segment::SegmentFe;
 pub use solution::{
     load_direction, Balance, MuscleForce, PoseSolution, TensionRecord, REFERENCE_LOAD_N,
 };
-pub use tension::{solve_tension_only, LoadRange, RodSolve, TensionOnly, TENSION_TOLERANCE};
+pub use tension::{
+    solve_tension_only, solve_tension_only_from, LoadRange, RodSolve, TensionOnly, TENSION_TOLERANCE};

@@ -145,8 +145,20 @@ pub fn solve_tension_only<R: RodSolve>(
     rods: usize,
     load_n: f64,
 ) -> Result<TensionOnly<R::Solved>, ModelError> {
+    solve_tension_only_from(solver, vec![false; rods], load_n)
+}
+
+/// [`solve_tension_only`] starting from the slack set `start` instead of every rod on (the
+/// nonlinear re-solve starts from the linear solve's set, its likely answer); the same exit
+/// conditions.
+pub fn solve_tension_only_from<R: RodSolve>(
+    solver: &mut R,
+    start: Vec<bool>,
+    load_n: f64,
+) -> Result<TensionOnly<R::Solved>, ModelError> {
+    let rods = start.len();
     let mut tried: Vec<Vec<bool>> = Vec::new();
-    let mut slack = vec![false; rods];
+    let mut slack = start;
     // Greedy steps while they lead to sets not seen before and those sets can be solved.
     let solve_error = loop {
         tried.push(slack.clone());
