@@ -6,5 +6,6 @@ mod fe;
 mod file;
 mod mesh;
 mod muscle;
+mod nonlinear;
 mod pose;
 mod tension;
