@@ -1968,6 +1968,12 @@ components:
       - $ref: '#/components/schemas/Effort'
       - $ref: '#/components/schemas/EffortGroup'
       description: One muscle's effort, or a group's.
+    GeometryChoice:
+      type: string
+      description: Geometry of the solves.
+      enum:
+      - linear
+      - nonlinear
     Health:
       type: object
       required:
@@ -2498,6 +2504,13 @@ components:
           - $ref: '#/components/schemas/Direction'
             description: '`down` (flexors), `up` (extensors) or `both` (default).'
           - type: 'null'
+        geometry:
+          oneOf:
+          - $ref: '#/components/schemas/GeometryChoice'
+            description: |-
+              `linear` (default) or `nonlinear` (large rotation; docs/MODEL.md says how much it
+              changes the forces).
+          - type: 'null'
         h:
           type:
           - number
@@ -2643,6 +2656,13 @@ components:
           oneOf:
           - $ref: '#/components/schemas/Direction'
             description: '`down` (flexors), `up` (extensors) or `both` (default).'
+          - type: 'null'
+        geometry:
+          oneOf:
+          - $ref: '#/components/schemas/GeometryChoice'
+            description: |-
+              `linear` (default) or `nonlinear` (large rotation; docs/MODEL.md says how much it
+              changes the forces).
           - type: 'null'
         h:
           type:

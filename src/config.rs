@@ -350,6 +350,10 @@ pub struct SolveArgs {
     /// Mesh size, mm.
     #[arg(long)]
     pub h: Option<f64>,
+    /// linear (default) or nonlinear (large rotation: each pose re-solved geometrically
+    /// nonlinearly; slower, no --vtu field).
+    #[arg(long, default_value = "linear")]
+    pub geometry: String,
     /// Model overrides as JSON (the `model` object of POST /solve), e.g. '{"forearm_scale": 1.1}'.
     #[arg(long)]
     pub model: Option<String>,

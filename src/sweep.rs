@@ -6,7 +6,10 @@
 //! and every pose is then a small dense solve; the full stress fields of all poses come back in
 //! one multi-column solve per segment. With the paper's cartilage-tie joint every pose is a
 //! full sparse solve (the tie pairs change with the pose). Long work reports progress through
-//! [`Progress`], which may also stop it.
+//! [`Progress`], which may also stop it. With [`Geometry::Nonlinear`] every pose is instead a
+//! full linear solve followed by the geometrically nonlinear re-solve
+//! ([`crate::model::fe::nonlinear`]), whose forces the table then holds (no field file; the
+//! stresses are the Cauchy stresses' largest von Mises at the quadrature points).
 //!
 //! Depends on: `model` (its FE model and file), `fem` directly (solver options, stress
 //! recovery, mesh quality) and `crate::muscles`; never on HTTP, jobs or datasets.
@@ -18,7 +21,9 @@ use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 use crate::fem;
-use crate::model::fe::{CondensedPose, ElbowFe, LoadRange, PoseSolution, REFERENCE_LOAD_N};
+use crate::model::fe::{
+    CondensedPose, ElbowFe, LoadRange, NonlinearRecord, PoseSolution, REFERENCE_LOAD_N,
+};
 use crate::model::file::JointModel;
 use crate::model::{ModelError, ModelFile, MuscleGroup};
 use crate::muscles::Muscle;
@@ -29,6 +34,25 @@ use crate::muscles::Muscle;
 /// change to the code that computes a sweep invalidates every cached sweep and the shipped
 /// fixture, without anyone remembering to bump a number.
 pub const ENGINE_SOURCE_HASH: &str = env!("ELBOW_EFFORT_ENGINE_SOURCE_HASH");
+
+/// How the solves treat geometry.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Geometry {
+    /// Small displacements, the paper's (and the shipped datasets') solve.
+    #[default]
+    Linear,
+    /// Large rotation: the linear solve, then the nonlinear re-solve of the full model.
+    Nonlinear,
+}
+
+impl Geometry {
+    /// Whether this is the linear default (left out of the settings' serialisation, so the
+    /// cache keys of linear sweeps stay what they were).
+    pub fn is_linear(&self) -> bool {
+        *self == Geometry::Linear
+    }
+}
 
 /// What to sweep.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -43,6 +67,9 @@ pub struct SweepSettings {
     pub load_n: f64,
     /// Load cases to run.
     pub load_cases: Vec<MuscleGroup>,
+    /// Linear (default) or geometrically nonlinear solves.
+    #[serde(default, skip_serializing_if = "Geometry::is_linear")]
+    pub geometry: Geometry,
 }
 
 impl SweepSettings {
@@ -54,6 +81,7 @@ impl SweepSettings {
             joint: file.joint.model,
             load_n: REFERENCE_LOAD_N,
             load_cases: vec![MuscleGroup::Flexors, MuscleGroup::Extensors],
+            geometry: Geometry::Linear,
         }
     }
 
@@ -154,6 +182,9 @@ pub struct SolveRecord {
     /// F = F_g + w·F_u — is the FE's answer (`None` only in results of older engines).
     #[serde(default)]
     pub split_valid_loads_n: Option<LoadRange>,
+    /// The nonlinear re-solve's record (nonlinear sweeps only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub nonlinear: Option<NonlinearRecord>,
 }
 
 /// Size and quality of the mesh a sweep ran on.
@@ -224,15 +255,23 @@ pub fn run_with_field(
         .iter()
         .flat_map(|&g| settings.angles_deg.iter().map(move |&a| (a, g)))
         .collect();
-    let (solutions, stresses, field) = match settings.joint {
-        JointModel::Hinge => {
-            solve_condensed(&elbow, settings, &cases, progress, &mut timings, vtu)?
+    let (solutions, stresses, field, nonlinear) = match (settings.geometry, settings.joint) {
+        (Geometry::Nonlinear, _) => {
+            solve_each_nonlinearly(&elbow, settings, &cases, progress, &mut timings)?
         }
-        JointModel::CartilageTies => {
-            solve_each_in_full(&elbow, settings, &cases, progress, &mut timings, vtu)?
+        (Geometry::Linear, JointModel::Hinge) => {
+            with_no_record(solve_condensed(&elbow, settings, &cases, progress, &mut timings, vtu)?)
         }
+        (Geometry::Linear, JointModel::CartilageTies) => with_no_record(solve_each_in_full(
+            &elbow,
+            settings,
+            &cases,
+            progress,
+            &mut timings,
+            vtu,
+        )?),
     };
-    let (rows, solves) = tabulate(&solutions, stresses);
+    let (rows, solves) = tabulate(&solutions, stresses, nonlinear);
     timings.total_s = start.elapsed().as_secs_f64();
     step(progress, "done", 1.0)?;
     let result = SweepResult {
@@ -360,13 +399,70 @@ fn solve_each_in_full(
     Ok((solutions, stresses, field))
 }
 
+/// A linear strategy's result with no nonlinear record per pose.
+fn with_no_record((solutions, stresses, field): Solved) -> SolvedWithRecords {
+    let none = vec![None; solutions.len()];
+    (solutions, stresses, field, none)
+}
+
+type SolvedWithRecords = (
+    Vec<PoseSolution>,
+    Vec<BTreeMap<String, f64>>,
+    Option<Vec<u8>>,
+    Vec<Option<NonlinearRecord>>,
+);
+
+/// Every pose solved linearly in full, then re-solved geometrically nonlinearly; the table
+/// holds the nonlinear forces.
+fn solve_each_nonlinearly(
+    elbow: &ElbowFe,
+    settings: &SweepSettings,
+    cases: &[(f64, MuscleGroup)],
+    progress: &dyn Progress,
+    timings: &mut SweepTimings,
+) -> Result<SolvedWithRecords, SweepError> {
+    let t = Instant::now();
+    let bodies: Vec<&String> = elbow
+        .upper
+        .block_bodies
+        .iter()
+        .chain(&elbow.forearm.block_bodies)
+        .collect();
+    let (mut solutions, mut stresses, mut records) = (Vec::new(), Vec::new(), Vec::new());
+    for (i, &(angle, group)) in cases.iter().enumerate() {
+        step(
+            progress,
+            "solving",
+            0.1 + 0.9 * i as f64 / cases.len() as f64,
+        )?;
+        let (solution, _linear, record) = elbow.solve_full_nonlinear(
+            angle,
+            group,
+            settings.load_n,
+            fem::SolverOptions::default(),
+            fem::nonlinear::NonlinearOptions::default(),
+        )?;
+        let mut maxima = BTreeMap::new();
+        for (block, &max) in record.block_max_von_mises_mpa.iter().enumerate() {
+            let entry = maxima.entry(bodies[block].clone()).or_insert(0.0_f64);
+            *entry = entry.max(max);
+        }
+        solutions.push(solution);
+        stresses.push(maxima);
+        records.push(Some(record));
+    }
+    timings.solving_s = t.elapsed().as_secs_f64();
+    Ok((solutions, stresses, None, records))
+}
+
 fn tabulate(
     solutions: &[PoseSolution],
     stresses: Vec<BTreeMap<String, f64>>,
+    nonlinear: Vec<Option<NonlinearRecord>>,
 ) -> (Vec<SweepRow>, Vec<SolveRecord>) {
     let mut rows = Vec::new();
     let mut solves = Vec::new();
-    for (s, max_von_mises_mpa) in solutions.iter().zip(stresses) {
+    for ((s, max_von_mises_mpa), nonlinear) in solutions.iter().zip(stresses).zip(nonlinear) {
         for m in &s.muscles {
             rows.push(SweepRow {
                 angle_deg: s.aperture_deg,
@@ -393,6 +489,7 @@ fn tabulate(
             slack: s.tension_only.slack.clone(),
             tension_sets_solved: s.tension_only.sets_solved,
             split_valid_loads_n: Some(s.tension_only.valid_loads),
+            nonlinear,
         });
     }
     (rows, solves)

@@ -51,6 +51,8 @@ pub enum CliError {
 pub enum UsageError {
     #[error("--direction is down, up or both, got {0}")]
     Direction(String),
+    #[error("--geometry is linear or nonlinear, got {0}")]
+    Geometry(String),
     #[error("--model: {0}")]
     ModelOverrides(#[source] serde_json::Error),
 }

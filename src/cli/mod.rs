@@ -22,7 +22,9 @@ use crate::app::capacity::{capacity as capacity_of, CapacityInput};
 use crate::app::compare::{compare_with_paper, load_sweep};
 use crate::app::datasets::{coefficients_of, dataset};
 use crate::app::effort::{evaluate, parse_method, EffortInput};
-use crate::app::jobs::{solve_now, Direction, JobLimits, ModelOverrides, SolveRequest};
+use crate::app::jobs::{
+    solve_now, Direction, GeometryChoice, JobLimits, ModelOverrides, SolveRequest,
+};
 use crate::app::limits::{limits as limits_of, LimitsInput};
 use crate::app::startup::offline_registry;
 use crate::app::sweep::{plan_sweep, save_fixture, SweepCommand};
@@ -190,6 +192,11 @@ pub fn solve(args: &SolveArgs) -> Result<String, CliError> {
         "both" => Direction::Both,
         other => return Err(UsageError::Direction(other.to_string()).into()),
     };
+    let geometry = match args.geometry.as_str() {
+        "linear" => GeometryChoice::Linear,
+        "nonlinear" => GeometryChoice::Nonlinear,
+        other => return Err(UsageError::Geometry(other.to_string()).into()),
+    };
     let model: Option<ModelOverrides> = match &args.model {
         Some(text) => Some(serde_json::from_str(text).map_err(UsageError::ModelOverrides)?),
         None => None,
@@ -201,6 +208,7 @@ pub fn solve(args: &SolveArgs) -> Result<String, CliError> {
         direction: Some(direction),
         h: args.h,
         model,
+        geometry: Some(geometry),
     };
     let bar = progress_bar()?;
     let (result, vtu) = solve_now(&request, &JobLimits::default(), &|stage: &str, fraction| {

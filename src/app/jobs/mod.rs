@@ -22,7 +22,8 @@ pub mod runner;
 pub use hooks::FeHooks;
 pub use output::{SolveResult, SweepJobResult, SWEEP_ARTIFACT, VTU_ARTIFACT};
 pub use request::{
-    length_range_mm, AngleRule, Direction, JobLimits, JointChoice, ModelOverrides, Plan,
+    length_range_mm, AngleRule, Direction, GeometryChoice, JobLimits, JointChoice, ModelOverrides,
+    Plan,
     RequestError, SolveRequest, MAX_ANGLES, MAX_APERTURE_DEG, MAX_JOB_LOAD_N, MIN_SWEEP_ANGLES,
     SCALE_RANGE,
 };

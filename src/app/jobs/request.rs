@@ -14,7 +14,7 @@ use super::estimate::estimate_bytes;
 use crate::model::file::{check_h, JointModel};
 use crate::model::ModelFile;
 use crate::muscles::MuscleGroup;
-use crate::sweep::SweepSettings;
+use crate::sweep::{Geometry, SweepSettings};
 
 /// Largest external load a job accepts, N (the effort API's limit).
 pub const MAX_JOB_LOAD_N: f64 = 10_000.0;
@@ -66,6 +66,19 @@ impl Direction {
 pub enum JointChoice {
     Hinge,
     CartilageTies,
+}
+
+/// Geometry of the solves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum GeometryChoice {
+    /// Small displacements (the paper's solve, and the datasets').
+    #[default]
+    Linear,
+    /// Large rotation: each pose re-solved geometrically nonlinearly after the linear solve
+    /// (total Lagrangian, St Venant–Kirchhoff bones, Green–Lagrange rods; slower, and no field
+    /// file).
+    Nonlinear,
 }
 
 /// Changes to the default model. Every field is optional; lengths by scale factor or absolute
@@ -125,6 +138,10 @@ pub struct SolveRequest {
     pub h: Option<f64>,
     /// Changes to the default model.
     pub model: Option<ModelOverrides>,
+    /// `linear` (default) or `nonlinear` (large rotation; docs/MODEL.md says how much it
+    /// changes the forces).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub geometry: Option<GeometryChoice>,
 }
 
 /// A request that is well-formed but cannot be run; names the field.
@@ -198,6 +215,10 @@ impl SolveRequest {
             joint: file.joint.model,
             load_n: load,
             load_cases: self.direction.unwrap_or_default().load_cases(),
+            geometry: match self.geometry.unwrap_or_default() {
+                GeometryChoice::Linear => Geometry::Linear,
+                GeometryChoice::Nonlinear => Geometry::Nonlinear,
+            },
         };
         let estimated_bytes = estimate_bytes(&file, h_mm, settings.joint);
         if estimated_bytes > limits.memory_bytes {

@@ -19,7 +19,7 @@
 //! external moment of the rigid pose. The joint reaction is taken about the elbow centre at the
 //! deformed positions of the joint spiders' dependents.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::elbow_fe::{arr, ElbowFe};
 use super::full::FullModel;
@@ -31,7 +31,7 @@ use crate::model::error::ModelError;
 use crate::model::muscle::MuscleGroup;
 
 /// How a nonlinear pose solve went, beside its [`PoseSolution`].
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct NonlinearRecord {
     /// Rotation of the wrist spider (its rigid rotation), degrees.
     pub wrist_rotation_deg: f64,
