@@ -259,9 +259,14 @@ pub fn run_with_field(
         (Geometry::Nonlinear, _) => {
             solve_each_nonlinearly(&elbow, settings, &cases, progress, &mut timings)?
         }
-        (Geometry::Linear, JointModel::Hinge) => {
-            with_no_record(solve_condensed(&elbow, settings, &cases, progress, &mut timings, vtu)?)
-        }
+        (Geometry::Linear, JointModel::Hinge) => with_no_record(solve_condensed(
+            &elbow,
+            settings,
+            &cases,
+            progress,
+            &mut timings,
+            vtu,
+        )?),
         (Geometry::Linear, JointModel::CartilageTies) => with_no_record(solve_each_in_full(
             &elbow,
             settings,

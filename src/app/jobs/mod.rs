@@ -23,8 +23,7 @@ pub use hooks::FeHooks;
 pub use output::{SolveResult, SweepJobResult, SWEEP_ARTIFACT, VTU_ARTIFACT};
 pub use request::{
     length_range_mm, AngleRule, Direction, GeometryChoice, JobLimits, JointChoice, ModelOverrides,
-    Plan,
-    RequestError, SolveRequest, MAX_ANGLES, MAX_APERTURE_DEG, MAX_JOB_LOAD_N, MIN_SWEEP_ANGLES,
-    SCALE_RANGE,
+    Plan, RequestError, SolveRequest, MAX_ANGLES, MAX_APERTURE_DEG, MAX_JOB_LOAD_N,
+    MIN_SWEEP_ANGLES, SCALE_RANGE,
 };
 pub use runner::{fe_job, kind_names, solve_now, FeJob, FeRunner, SolveJob, SweepJob, FE_JOBS};

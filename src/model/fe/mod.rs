@@ -61,4 +61,6 @@ pub use solution::{
     load_direction, Balance, MuscleForce, PoseSolution, TensionRecord, REFERENCE_LOAD_N,
 };
 pub use tension::{
-    solve_tension_only, solve_tension_only_from, LoadRange, RodSolve, TensionOnly, TENSION_TOLERANCE};
+    solve_tension_only, solve_tension_only_from, LoadRange, RodSolve, TensionOnly,
+    TENSION_TOLERANCE,
+};

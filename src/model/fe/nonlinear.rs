@@ -75,7 +75,10 @@ impl ElbowFe {
         let tension = solve_tension_only_from(&mut rods, start, load_n)?;
         let record = tension_record(&paths, &tension);
         let TensionOnly {
-            solved, slack, forces, ..
+            solved,
+            slack,
+            forces,
+            ..
         } = tension;
         // The solver's state is that of the last set solved; make it the answer's.
         if rods.last_slack() != slack {
@@ -83,7 +86,10 @@ impl ElbowFe {
         }
         let joint = self.nonlinear_joint_reaction(&full, &mut rods.solver)?;
         let muscles = muscle_forces(&paths, &slack, |i| forces[i], load_n);
-        let residual = solved.gravity.relative_residual.max(solved.loaded.relative_residual);
+        let residual = solved
+            .gravity
+            .relative_residual
+            .max(solved.loaded.relative_residual);
         let wrist_u = solved.loaded.displacement(full.wrist);
         let solution = self.pose_solution(
             aperture_deg,
@@ -171,7 +177,12 @@ struct NonlinearSolved {
 
 impl NonlinearRods {
     fn last_slack(&self) -> Vec<bool> {
-        self.solver.model().rods.iter().map(|r| !r.enabled).collect()
+        self.solver
+            .model()
+            .rods
+            .iter()
+            .map(|r| !r.enabled)
+            .collect()
     }
 }
 
