@@ -1,6 +1,7 @@
 //! Finite elements for linear statics (and, in `nonlinear`, geometrically nonlinear statics):
 //! tet4/tet10 solids, rods, springs, RBE2 rigid spiders, supports, nodal and gravity loads, a
-//! sparse Cholesky solve (faer, with AMD or METIS nested dissection), recovery of reactions, rod forces and stresses, mesh quality and VTK output.
+//! sparse Cholesky solve (faer, with AMD or METIS nested dissection), recovery of reactions,
+//! rod forces and stresses, mesh quality and VTK output.
 //!
 //! Plain numerics: this tree may use std, faer, nalgebra, rayon, serde derives, thiserror and
 //! metis-sys (no web service, no runtime, no I/O beyond what a caller hands it — `vtk` writes
