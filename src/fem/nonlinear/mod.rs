@@ -3,7 +3,7 @@
 //! Newton–Raphson with the consistent tangent (material + geometric stiffness + the spiders'
 //! constraint stiffness) and load stepping with cutback.
 //!
-//! Depends on: [`crate::fem::solve`] (the linear [`System`] whose pattern, ordering and symbolic
+//! Depends on: [`crate::fem::solve`] (the linear system whose pattern, ordering and symbolic
 //! Cholesky analysis every Newton step reuses — the sparsity does not change with the
 //! geometry), [`crate::fem::assembly`], [`crate::fem::constraint`], [`crate::fem::dofs`],
 //! [`crate::fem::element`], [`crate::fem::mesh`] and [`crate::fem::error`].
