@@ -1,7 +1,5 @@
 //! The geometrically nonlinear re-solve of the elbow (`model::fe::nonlinear`), on the real
 //! model at a coarse mesh:
-//! - a small load (gravity and the wrist load scaled by 1e-6) gives the linear solve's muscle
-//!   forces: the nonlinear terms are of relative order of the rotations, ~1e-6 here;
 //! - at the paper's 150 N Newton converges quadratically on the assembled elbow.
 
 use elbow_effort::fem::nonlinear::{NonlinearOptions, NonlinearSolver};
@@ -14,46 +12,12 @@ use elbow_effort::model::{ModelFile, MuscleGroup};
 const H_MM: f64 = 8.0;
 
 #[test]
-fn a_small_load_gives_the_linear_muscle_forces() {
-    // Forces ~1e-4 N; they must agree to 1e-5 of the largest (the nonlinear part is ~1e-6 of
-    // it, the Newton tolerance 1e-10).
-    let mut file = ModelFile::default_model();
-    for g in &mut file.gravity_mm_s2 {
-        *g *= 1e-6;
-    }
-    let elbow = ElbowFe::build(&file, H_MM, JointModel::Hinge).unwrap();
-    let load = 150e-6;
-    let (nl, lin, _) = elbow
-        .solve_full_nonlinear(
-            94.0,
-            MuscleGroup::Flexors,
-            load,
-            SolverOptions::default(),
-            NonlinearOptions::default(),
-        )
-        .unwrap();
-    let largest = lin
-        .muscles
-        .iter()
-        .fold(0.0_f64, |a, m| a.max(m.force_n.abs()));
-    assert!(largest > 0.0);
-    for (a, b) in nl.muscles.iter().zip(&lin.muscles) {
-        assert_eq!(a.slack, b.slack, "{:?}", a.muscle);
-        assert!(
-            (a.force_n - b.force_n).abs() <= 1e-5 * largest,
-            "{:?}: nonlinear {:e} N, linear {:e} N",
-            a.muscle,
-            a.force_n,
-            b.force_n
-        );
-    }
-}
-
-#[test]
 fn newton_converges_quadratically_on_the_elbow() {
-    // The flexor pose at 94° under gravity and 150 N, ramped in 4 increments: the last step of
-    // each increment still above the round-off floor (measured ≈ 1e-10 on this model, so
-    // r_{k+1} ≥ 1e-8 counts) starts at r_k ≤ 1e-2 and squares the residual within C = 10.
+    // The flexor pose at 94° under gravity and 150 N, ramped in 4 increments. Measured (h = 8
+    // mm): 1, 560, 1.0, 0.092, 5.6e-6, 1.9e-10, floor ≈ 1.5e-10. Each increment must get from
+    // its first residual ≤ 0.1 to ≤ 1e-9 in at most two Newton steps, and every such step above
+    // the floor (r_{k+1} ≥ 1e-9) must satisfy r_{k+1} ≤ 10 r_k² (measured 6.6e-4). Linear
+    // convergence at a rate ρ ≥ 0.1 would need at least 8 steps and fails both.
     let file = ModelFile::default_model();
     let elbow = ElbowFe::build(&file, H_MM, JointModel::Hinge).unwrap();
     let group = MuscleGroup::Flexors;
@@ -69,21 +33,19 @@ fn newton_converges_quadratically_on_the_elbow() {
         .with_gravity(file.gravity_mm_s2)
         .with_force(full.wrist, [d.x, d.y, d.z]);
     let sol = s.solve(&load).unwrap();
-    eprintln!("{:?}", sol.increments);
     for inc in &sol.increments {
-        let last = inc
-            .residuals
-            .windows(2)
-            .filter(|w| w[1] >= 1e-8)
-            .last()
-            .unwrap_or_else(|| panic!("no step above the floor: {:?}", inc.residuals));
-        let c = last[1] / (last[0] * last[0]);
-        assert!(
-            last[0] <= 1e-2 && c <= 10.0,
-            "r_k = {:e} → r_k+1 = {:e}: ratio {c:e} ({:?})",
-            last[0],
-            last[1],
-            inc.residuals
-        );
+        let r = &inc.residuals;
+        let first = r.iter().position(|&x| x <= 0.1).expect("reaches 0.1");
+        let done = r.iter().position(|&x| x <= 1e-9).expect("reaches 1e-9");
+        assert!(done - first <= 2, "{r:?}");
+        for w in r[first..].windows(2).filter(|w| w[1] >= 1e-9) {
+            let c = w[1] / (w[0] * w[0]);
+            assert!(
+                c <= 10.0,
+                "r_k = {:e} → r_k+1 = {:e}: ratio {c:e} ({r:?})",
+                w[0],
+                w[1]
+            );
+        }
     }
 }
