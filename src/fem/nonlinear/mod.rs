@@ -6,7 +6,8 @@
 //! Depends on: [`crate::fem::solve`] (the linear system whose pattern, ordering and symbolic
 //! Cholesky analysis every Newton step reuses — the sparsity does not change with the
 //! geometry), [`crate::fem::assembly`], [`crate::fem::constraint`], [`crate::fem::dofs`],
-//! [`crate::fem::element`], [`crate::fem::mesh`] and [`crate::fem::error`].
+//! [`crate::fem::element`], [`crate::fem::material`], [`crate::fem::reference`],
+//! [`crate::fem::mesh`] and [`crate::fem::error`].
 //!
 //! - [`elements`] — the SVK solid and the Green–Lagrange rod: internal force and tangent.
 //! - [`rigid`] — spider rotations, exact dependent positions, the constraint stiffness.

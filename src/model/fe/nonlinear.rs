@@ -5,7 +5,7 @@
 //!
 //! Depends on: the equipped elbow and the full strategy (`super::elbow_fe`, `super::full`), the
 //! result types (`super::solution`), the tension-only search (`super::tension`), the model's
-//! errors and muscle groups (`model::error`, `model::muscle`) and `fem`.
+//! errors (`model::error`), the muscle groups (`muscles`) and `fem`.
 //!
 //! Tension only: the search of [`super::tension`] runs on nonlinear solves, *starting from the
 //! linear solve's slack set* (its likely answer, so usually one nonlinear solve), and ends only
