@@ -145,7 +145,7 @@ impl RigidLinks {
         let nodes: Vec<usize> = self.node_rotation.keys().copied().collect();
         for n in nodes {
             let b = dofs.rotation(n, 0).expect("a node with rotations");
-            if red.roles[b..b + 3].iter().any(|r| *r == Role::Dependent) {
+            if red.roles[b..b + 3].contains(&Role::Dependent) {
                 continue;
             }
             let spin = Vector3::new(delta[b], delta[b + 1], delta[b + 2]);
