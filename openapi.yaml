@@ -2162,6 +2162,12 @@ components:
       - $ref: '#/components/schemas/Effort'
       - $ref: '#/components/schemas/EffortGroup'
       description: One muscle's effort, or a group's.
+    GeometryChoice:
+      type: string
+      description: Geometry of the solves.
+      enum:
+      - linear
+      - nonlinear
     Health:
       type: object
       required:
@@ -2718,6 +2724,13 @@ components:
           - $ref: '#/components/schemas/Direction'
             description: '`down` (flexors), `up` (extensors) or `both` (default).'
           - type: 'null'
+        geometry:
+          oneOf:
+          - $ref: '#/components/schemas/GeometryChoice'
+            description: |-
+              `linear` (default) or `nonlinear` (large rotation; docs/MODEL.md says how much it
+              changes the forces).
+          - type: 'null'
         h:
           type:
           - number
@@ -2869,6 +2882,13 @@ components:
           oneOf:
           - $ref: '#/components/schemas/Direction'
             description: '`down` (flexors), `up` (extensors) or `both` (default).'
+          - type: 'null'
+        geometry:
+          oneOf:
+          - $ref: '#/components/schemas/GeometryChoice'
+            description: |-
+              `linear` (default) or `nonlinear` (large rotation; docs/MODEL.md says how much it
+              changes the forces).
           - type: 'null'
         h:
           type:

@@ -7,7 +7,10 @@
 //! and every pose is then a small dense solve; the full stress fields of all poses come back in
 //! one multi-column solve per segment. With the paper's cartilage-tie joint every pose is a
 //! full sparse solve (the tie pairs change with the pose). Long work reports progress through
-//! [`Progress`], which may also stop it.
+//! [`Progress`], which may also stop it. With [`Geometry::Nonlinear`] every pose is instead a
+//! full linear solve followed by the geometrically nonlinear re-solve
+//! ([`crate::model::fe::nonlinear`]), whose forces the table then holds (no field file; the
+//! stresses are the Cauchy stresses' largest von Mises at the quadrature points).
 //!
 //! Depends on: `model` (its FE model and file), `fem` directly (solver options, stress
 //! recovery, mesh quality) and `crate::muscles`; never on HTTP, jobs or datasets.
@@ -20,9 +23,11 @@ use sha2::{Digest, Sha256};
 
 use crate::fem;
 use crate::model::fe::{
-    body_maxima, CondensedPose, ElbowFe, LoadRange, PoseSolution, TissueStress, REFERENCE_LOAD_N,
+    body_maxima, CondensedPose, ElbowFe, LoadRange, NonlinearRecord, PoseSolution, TissueStress,
+    REFERENCE_LOAD_N,
 };
 use crate::model::file::JointModel;
+use crate::model::mesher::Tissue;
 use crate::model::{ModelError, ModelFile, MuscleGroup};
 use crate::muscles::Muscle;
 
@@ -32,6 +37,25 @@ use crate::muscles::Muscle;
 /// change to the code that computes a sweep invalidates every cached sweep and the shipped
 /// fixture, without anyone remembering to bump a number.
 pub const ENGINE_SOURCE_HASH: &str = env!("ELBOW_EFFORT_ENGINE_SOURCE_HASH");
+
+/// How the solves treat geometry.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Geometry {
+    /// Small displacements, the paper's (and the shipped datasets') solve.
+    #[default]
+    Linear,
+    /// Large rotation: the linear solve, then the nonlinear re-solve of the full model.
+    Nonlinear,
+}
+
+impl Geometry {
+    /// Whether this is the linear default (left out of the settings' serialisation, so the
+    /// cache keys of linear sweeps stay what they were).
+    pub fn is_linear(&self) -> bool {
+        *self == Geometry::Linear
+    }
+}
 
 /// What to sweep.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -46,6 +70,9 @@ pub struct SweepSettings {
     pub load_n: f64,
     /// Load cases to run.
     pub load_cases: Vec<MuscleGroup>,
+    /// Linear (default) or geometrically nonlinear solves.
+    #[serde(default, skip_serializing_if = "Geometry::is_linear")]
+    pub geometry: Geometry,
 }
 
 impl SweepSettings {
@@ -57,6 +84,7 @@ impl SweepSettings {
             joint: file.joint.model,
             load_n: REFERENCE_LOAD_N,
             load_cases: vec![MuscleGroup::Flexors, MuscleGroup::Extensors],
+            geometry: Geometry::Linear,
         }
     }
 
@@ -167,6 +195,9 @@ pub struct SolveRecord {
     /// F = F_g + w·F_u — is the FE's answer (`None` only in results of older engines).
     #[serde(default)]
     pub split_valid_loads_n: Option<LoadRange>,
+    /// The nonlinear re-solve's record (nonlinear sweeps only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub nonlinear: Option<NonlinearRecord>,
 }
 
 /// Size and quality of the mesh a sweep ran on.
@@ -237,15 +268,28 @@ pub fn run_with_field(
         .iter()
         .flat_map(|&g| settings.angles_deg.iter().map(move |&a| (a, g)))
         .collect();
-    let (solutions, stresses, field) = match settings.joint {
-        JointModel::Hinge => {
-            solve_condensed(&elbow, settings, &cases, progress, &mut timings, vtu)?
+    let (solutions, stresses, field, nonlinear) = match (settings.geometry, settings.joint) {
+        (Geometry::Nonlinear, _) => {
+            solve_each_nonlinearly(&elbow, settings, &cases, progress, &mut timings)?
         }
-        JointModel::CartilageTies => {
-            solve_each_in_full(&elbow, settings, &cases, progress, &mut timings, vtu)?
-        }
+        (Geometry::Linear, JointModel::Hinge) => with_no_record(solve_condensed(
+            &elbow,
+            settings,
+            &cases,
+            progress,
+            &mut timings,
+            vtu,
+        )?),
+        (Geometry::Linear, JointModel::CartilageTies) => with_no_record(solve_each_in_full(
+            &elbow,
+            settings,
+            &cases,
+            progress,
+            &mut timings,
+            vtu,
+        )?),
     };
-    let (rows, solves) = tabulate(&solutions, stresses);
+    let (rows, solves) = tabulate(&solutions, stresses, nonlinear);
     timings.total_s = start.elapsed().as_secs_f64();
     step(progress, "done", 1.0)?;
     let result = SweepResult {
@@ -358,13 +402,94 @@ fn solve_each_in_full(
     Ok((solutions, stresses, field))
 }
 
+/// A linear strategy's result with no nonlinear record per pose.
+fn with_no_record((solutions, stresses, field): Solved) -> SolvedWithRecords {
+    let none = vec![None; solutions.len()];
+    (solutions, stresses, field, none)
+}
+
+type SolvedWithRecords = (
+    Vec<PoseSolution>,
+    Vec<Vec<TissueStress>>,
+    Option<Vec<u8>>,
+    Vec<Option<NonlinearRecord>>,
+);
+
+/// Every pose solved linearly in full, then re-solved geometrically nonlinearly; the table
+/// holds the nonlinear forces.
+fn solve_each_nonlinearly(
+    elbow: &ElbowFe,
+    settings: &SweepSettings,
+    cases: &[(f64, MuscleGroup)],
+    progress: &dyn Progress,
+    timings: &mut SweepTimings,
+) -> Result<SolvedWithRecords, SweepError> {
+    let t = Instant::now();
+    // The solid blocks of both segments, in the order the nonlinear record lists them.
+    let parts: Vec<(&String, Tissue)> = [&elbow.upper, &elbow.forearm]
+        .into_iter()
+        .flat_map(|segment| {
+            segment
+                .block_bodies
+                .iter()
+                .zip(segment.block_tissues.iter().copied())
+        })
+        .collect();
+    let (mut solutions, mut stresses, mut records) = (Vec::new(), Vec::new(), Vec::new());
+    for (i, &(angle, group)) in cases.iter().enumerate() {
+        step(
+            progress,
+            "solving",
+            0.1 + 0.9 * i as f64 / cases.len() as f64,
+        )?;
+        let (solution, _linear, record) = elbow.solve_full_nonlinear(
+            angle,
+            group,
+            settings.load_n,
+            fem::SolverOptions::default(),
+            fem::nonlinear::NonlinearOptions::default(),
+        )?;
+        solutions.push(solution);
+        stresses.push(nonlinear_tissue_stresses(&parts, &record));
+        records.push(Some(record));
+    }
+    timings.solving_s = t.elapsed().as_secs_f64();
+    Ok((solutions, stresses, None, records))
+}
+
+/// The nonlinear record's peak Cauchy von Mises per solid block, as peaks per body and tissue
+/// (the larger of a body's blocks of one tissue). The maximum away from the spiders is not
+/// computed on the nonlinear path: `None`.
+fn nonlinear_tissue_stresses(
+    parts: &[(&String, Tissue)],
+    record: &NonlinearRecord,
+) -> Vec<TissueStress> {
+    let mut peaks: Vec<TissueStress> = Vec::new();
+    for (&(body, tissue), &max) in parts.iter().zip(&record.block_max_von_mises_mpa) {
+        match peaks
+            .iter_mut()
+            .find(|p| p.body == *body && p.tissue == tissue)
+        {
+            Some(peak) => peak.max_von_mises_mpa = peak.max_von_mises_mpa.max(max),
+            None => peaks.push(TissueStress {
+                body: body.clone(),
+                tissue,
+                max_von_mises_mpa: max,
+                max_von_mises_away_from_spiders_mpa: None,
+            }),
+        }
+    }
+    peaks
+}
+
 fn tabulate(
     solutions: &[PoseSolution],
     stresses: Vec<Vec<TissueStress>>,
+    nonlinear: Vec<Option<NonlinearRecord>>,
 ) -> (Vec<SweepRow>, Vec<SolveRecord>) {
     let mut rows = Vec::new();
     let mut solves = Vec::new();
-    for (s, stresses) in solutions.iter().zip(stresses) {
+    for ((s, stresses), nonlinear) in solutions.iter().zip(stresses).zip(nonlinear) {
         for m in &s.muscles {
             rows.push(SweepRow {
                 angle_deg: s.aperture_deg,
@@ -393,6 +518,7 @@ fn tabulate(
             slack: s.tension_only.slack.clone(),
             tension_sets_solved: s.tension_only.sets_solved,
             split_valid_loads_n: Some(s.tension_only.valid_loads),
+            nonlinear,
         });
     }
     (rows, solves)
