@@ -131,8 +131,7 @@ fn newton_converges_quadratically_on_the_roll_up() {
         let last = inc
             .residuals
             .windows(2)
-            .filter(|w| w[1] >= 1e-9)
-            .last()
+            .rfind(|w| w[1] >= 1e-9)
             .unwrap_or_else(|| panic!("no step above the floor: {:?}", inc.residuals));
         let c = last[1] / (last[0] * last[0]);
         assert!(
