@@ -15,7 +15,7 @@ const H_MM: f64 = 8.0;
 fn newton_converges_quadratically_on_the_elbow() {
     // The flexor pose at 94° under gravity and 150 N, ramped in 4 increments. Measured (h = 8
     // mm): 1, 560, 1.0, 0.092, 5.6e-6, 1.9e-10, floor ≈ 1.5e-10. Each increment must get from
-    // its first residual ≤ 0.1 to ≤ 1e-9 in at most two Newton steps, and every such step above
+    // its residual's last fall below 0.1 to ≤ 1e-9 in at most two Newton steps, and every such step above
     // the floor (r_{k+1} ≥ 1e-9) must satisfy r_{k+1} ≤ 10 r_k² (measured 6.6e-4). Linear
     // convergence at a rate ρ ≥ 0.1 would need at least 8 steps and fails both.
     let file = ModelFile::default_model();
@@ -35,7 +35,8 @@ fn newton_converges_quadratically_on_the_elbow() {
     let sol = s.solve(&load).unwrap();
     for inc in &sol.increments {
         let r = &inc.residuals;
-        let first = r.iter().position(|&x| x <= 0.1).expect("reaches 0.1");
+        // from the last residual above 0.1 on (an increment may start below it, then overshoot)
+        let first = r.iter().rposition(|&x| x > 0.1).map_or(0, |k| k + 1);
         let done = r.iter().position(|&x| x <= 1e-9).expect("reaches 1e-9");
         assert!(done - first <= 2, "{r:?}");
         for w in r[first..].windows(2).filter(|w| w[1] >= 1e-9) {
