@@ -8,6 +8,11 @@
 //! full sparse solve (the tie pairs change with the pose). Long work reports progress through
 //! [`Progress`], which may also stop it.
 //!
+//! The condensed segments ([`CondensedSegments`]) are what the service caches, under
+//! [`segments_key`]: a hinge sweep that asks for no fields ([`SweepSettings::fields`] false)
+//! runs on them alone ([`run_on_segments`]: no meshing, no factorisation, no stress
+//! recovery), and a sweep that computes them hands them back ([`run_keeping_segments`]).
+//!
 //! Depends on: `model` (its FE model and file), `fem` directly (solver options, stress
 //! recovery, mesh quality) and `crate::muscles`; never on HTTP, jobs or datasets.
 
@@ -18,7 +23,10 @@ use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 use crate::fem;
-use crate::model::fe::{CondensedPose, ElbowFe, LoadRange, PoseSolution, REFERENCE_LOAD_N};
+use crate::model::fe::{
+    CondensedPose, CondensedSegments, ElbowFe, LoadRange, MeshFacts, PoseSolution,
+    REFERENCE_LOAD_N,
+};
 use crate::model::file::JointModel;
 use crate::model::{ModelError, ModelFile, MuscleGroup};
 use crate::muscles::Muscle;
@@ -43,6 +51,42 @@ pub struct SweepSettings {
     pub load_n: f64,
     /// Load cases to run.
     pub load_cases: Vec<MuscleGroup>,
+    /// Recover the stress fields (each solve's peak von Mises) and, where asked, the ParaView
+    /// file; without, a hinge sweep is forces and statics only. Absent in older settings, which
+    /// all recovered them; left out of the serialised form when true, so their keys stay.
+    #[serde(default = "recover_fields", skip_serializing_if = "is_true")]
+    pub fields: bool,
+}
+
+fn recover_fields() -> bool {
+    true
+}
+
+fn is_true(b: &bool) -> bool {
+    *b
+}
+
+/// The key of a model's condensed segments: the engine's sources, the model file, the mesh
+/// size and the joint (what the condensation depends on, and nothing else).
+pub fn segments_key(file: &ModelFile, h_mm: f64, joint: JointModel) -> String {
+    let mut hasher = Sha256::new();
+    hasher.update(format!("condensed segments, engine {ENGINE_SOURCE_HASH}\n"));
+    hasher.update(file.canonical_json());
+    hasher.update(format!("\nh {h_mm:?} joint {joint:?}"));
+    hex(&hasher.finalize())
+}
+
+fn hex(bytes: &[u8]) -> String {
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// Meshes and condenses `file` at `h_mm` (hinge joint): the condensed segments a pose solve
+/// needs, without the factorisations.
+pub fn condensed_segments(file: &ModelFile, h_mm: f64) -> Result<CondensedSegments, SweepError> {
+    let elbow = ElbowFe::build(file, h_mm, JointModel::Hinge)?;
+    Ok(elbow
+        .condense(fem::SolverOptions::default())?
+        .into_segments())
 }
 
 impl SweepSettings {
@@ -54,6 +98,7 @@ impl SweepSettings {
             joint: file.joint.model,
             load_n: REFERENCE_LOAD_N,
             load_cases: vec![MuscleGroup::Flexors, MuscleGroup::Extensors],
+            fields: true,
         }
     }
 
@@ -64,11 +109,7 @@ impl SweepSettings {
         hasher.update(format!("engine {ENGINE_SOURCE_HASH}\n"));
         hasher.update(file.canonical_json());
         hasher.update(serde_json::to_string(self).expect("settings serialize"));
-        hasher
-            .finalize()
-            .iter()
-            .map(|b| format!("{b:02x}"))
-            .collect()
+        hex(&hasher.finalize())
     }
 }
 
@@ -211,25 +252,34 @@ pub fn run_with_field(
     progress: &dyn Progress,
     vtu: bool,
 ) -> Result<(SweepResult, Option<Vec<u8>>), SweepError> {
+    run_keeping_segments(file, settings, progress, vtu).map(|(result, field, _)| (result, field))
+}
+
+/// [`run_with_field`], handing back the condensed segments it made (hinge joint), for a cache.
+/// Without [`SweepSettings::fields`] neither stresses nor the `.vtu` are recovered.
+pub fn run_keeping_segments(
+    file: &ModelFile,
+    settings: &SweepSettings,
+    progress: &dyn Progress,
+    vtu: bool,
+) -> Result<(SweepResult, Option<Vec<u8>>, Option<CondensedSegments>), SweepError> {
     validate(settings)?;
     let start = Instant::now();
     let mut timings = SweepTimings::default();
     step(progress, "meshing", 0.0)?;
     let elbow = ElbowFe::build(file, settings.h_mm, settings.joint)?;
     timings.meshing_s = start.elapsed().as_secs_f64();
-    let mesh = mesh_summary(&elbow);
+    let mesh = mesh_summary(&elbow.mesh_facts());
     step(progress, "assembling", 0.05)?;
-    let cases: Vec<(f64, MuscleGroup)> = settings
-        .load_cases
-        .iter()
-        .flat_map(|&g| settings.angles_deg.iter().map(move |&a| (a, g)))
-        .collect();
-    let (solutions, stresses, field) = match settings.joint {
+    let cases = cases_of(settings);
+    let (solutions, stresses, field, segments) = match settings.joint {
         JointModel::Hinge => {
             solve_condensed(&elbow, settings, &cases, progress, &mut timings, vtu)?
         }
         JointModel::CartilageTies => {
-            solve_each_in_full(&elbow, settings, &cases, progress, &mut timings, vtu)?
+            let (solutions, stresses, field) =
+                solve_each_in_full(&elbow, settings, &cases, progress, &mut timings, vtu)?;
+            (solutions, stresses, field, None)
         }
     };
     let (rows, solves) = tabulate(&solutions, stresses);
@@ -242,12 +292,71 @@ pub fn run_with_field(
         settings: settings.clone(),
         mesh,
         forearm_mass_kg: elbow.forearm.mass_kg,
-        forearm_com_ratio: forearm_com_ratio(&elbow),
+        forearm_com_ratio: forearm_com_ratio(&elbow.file, elbow.forearm.centre_of_mass.coords),
         rows,
         solves,
         timings,
     };
-    Ok((result, field))
+    Ok((result, field, segments))
+}
+
+/// A hinge sweep without fields on condensed segments already made (`segments` of `file` at
+/// `settings.h_mm`, e.g. from a cache): every pose a dense solve, nothing meshed, factorised or
+/// recovered. The result is [`run`]'s for the same settings, to the last bit.
+pub fn run_on_segments(
+    file: &ModelFile,
+    segments: &CondensedSegments,
+    settings: &SweepSettings,
+    progress: &dyn Progress,
+) -> Result<SweepResult, SweepError> {
+    validate(settings)?;
+    if settings.joint != JointModel::Hinge || settings.fields {
+        return Err(SweepError::Settings(
+            "only a hinge sweep without fields runs on condensed segments".into(),
+        ));
+    }
+    let data = segments.data();
+    if data.file.model_hash() != file.model_hash() || data.mesh.h_mm != settings.h_mm {
+        return Err(SweepError::Settings(
+            "the condensed segments are of another model or mesh size".into(),
+        ));
+    }
+    let start = Instant::now();
+    let cases = cases_of(settings);
+    let mut solutions = Vec::with_capacity(cases.len());
+    for (i, &(angle, group)) in cases.iter().enumerate() {
+        step(progress, "solving", i as f64 / cases.len() as f64)?;
+        solutions.push(segments.solve(angle, group, settings.load_n)?);
+    }
+    let stresses = vec![BTreeMap::new(); solutions.len()];
+    let (rows, solves) = tabulate(&solutions, stresses);
+    let total_s = start.elapsed().as_secs_f64();
+    step(progress, "done", 1.0)?;
+    Ok(SweepResult {
+        key: settings.cache_key(file),
+        model_name: file.name.clone(),
+        model_hash: file.model_hash(),
+        settings: settings.clone(),
+        mesh: mesh_summary(&data.mesh),
+        forearm_mass_kg: data.forearm_mass_kg,
+        forearm_com_ratio: forearm_com_ratio(file, nalgebra::Vector3::from(data.forearm_com_f)),
+        rows,
+        solves,
+        timings: SweepTimings {
+            solving_s: total_s,
+            total_s,
+            ..SweepTimings::default()
+        },
+    })
+}
+
+/// Every (angle, load case) of a sweep, load case by load case.
+fn cases_of(settings: &SweepSettings) -> Vec<(f64, MuscleGroup)> {
+    settings
+        .load_cases
+        .iter()
+        .flat_map(|&g| settings.angles_deg.iter().map(move |&a| (a, g)))
+        .collect()
 }
 
 fn validate(settings: &SweepSettings) -> Result<(), SweepError> {
@@ -281,6 +390,13 @@ type Solved = (
     Option<Vec<u8>>,
 );
 
+type SolvedCondensed = (
+    Vec<PoseSolution>,
+    Vec<BTreeMap<String, f64>>,
+    Option<Vec<u8>>,
+    Option<CondensedSegments>,
+);
+
 fn solve_condensed(
     elbow: &ElbowFe,
     settings: &SweepSettings,
@@ -288,7 +404,7 @@ fn solve_condensed(
     progress: &dyn Progress,
     timings: &mut SweepTimings,
     vtu: bool,
-) -> Result<Solved, SweepError> {
+) -> Result<SolvedCondensed, SweepError> {
     let t = Instant::now();
     step(progress, "factorizing", 0.1)?;
     let mut condensed = elbow.condense(fem::SolverOptions::default())?;
@@ -307,6 +423,10 @@ fn solve_condensed(
         poses.push(pose);
     }
     timings.solving_s = t.elapsed().as_secs_f64();
+    if !settings.fields {
+        let stresses = vec![BTreeMap::new(); solutions.len()];
+        return Ok((solutions, stresses, None, Some(condensed.into_segments())));
+    }
     let t = Instant::now();
     step(progress, "recovering", 0.7)?;
     let stresses = condensed.recover_stresses(&poses)?;
@@ -315,7 +435,7 @@ fn solve_condensed(
         false => None,
     };
     timings.recovering_s = t.elapsed().as_secs_f64();
-    Ok((solutions, stresses, field))
+    Ok((solutions, stresses, field, Some(condensed.into_segments())))
 }
 
 fn solve_each_in_full(
@@ -398,24 +518,19 @@ fn tabulate(
     (rows, solves)
 }
 
-fn mesh_summary(elbow: &ElbowFe) -> MeshSummary {
-    let quality: Vec<_> = fem::quality::summary(&elbow.upper.fem)
-        .into_iter()
-        .chain(fem::quality::summary(&elbow.forearm.fem))
-        .collect();
+fn mesh_summary(mesh: &MeshFacts) -> MeshSummary {
     MeshSummary {
-        h_mm: elbow.meshes.h_mm,
-        nodes: elbow.upper.mesh_nodes + elbow.forearm.mesh_nodes,
-        tet10_elements: quality.iter().map(|q| q.elements).sum(),
-        elements_over_quality_limit: quality.iter().map(|q| q.above_limit).sum(),
-        worst_quality: quality.iter().map(|q| q.worst).fold(0.0, f64::max),
+        h_mm: mesh.h_mm,
+        nodes: mesh.nodes,
+        tet10_elements: mesh.tet10_elements,
+        elements_over_quality_limit: mesh.elements_over_quality_limit,
+        worst_quality: mesh.worst_quality,
     }
 }
 
-/// a/b of the paper's Eq. 6: the forearm's centre of mass projected on the elbow–wrist line,
-/// as a fraction of the elbow–wrist distance (forearm frame).
-fn forearm_com_ratio(elbow: &ElbowFe) -> f64 {
-    let wrist = nalgebra::Vector3::from(elbow.file.wrist_f);
-    let com = elbow.forearm.centre_of_mass.coords;
-    com.dot(&wrist) / wrist.norm_squared()
+/// a/b of the paper's Eq. 6: the forearm's centre of mass (frame F) projected on the
+/// elbow–wrist line, as a fraction of the elbow–wrist distance.
+fn forearm_com_ratio(file: &ModelFile, com_f: nalgebra::Vector3<f64>) -> f64 {
+    let wrist = nalgebra::Vector3::from(file.wrist_f);
+    com_f.dot(&wrist) / wrist.norm_squared()
 }

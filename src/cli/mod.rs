@@ -201,6 +201,7 @@ pub fn solve(args: &SolveArgs) -> Result<String, CliError> {
         direction: Some(direction),
         h: args.h,
         model,
+        fields: None,
     };
     let bar = progress_bar()?;
     let (result, vtu) = solve_now(&request, &JobLimits::default(), &|stage: &str, fraction| {

@@ -125,6 +125,11 @@ pub struct SolveRequest {
     pub h: Option<f64>,
     /// Changes to the default model.
     pub model: Option<ModelOverrides>,
+    /// Recover the stress fields (peak von Mises per body, and a solve's `.vtu`); default true.
+    /// With `false` a solve is forces, balance and statics only — and a `/solve` of a model
+    /// whose condensed segments are cached (hinge joint) answers at once, 200, without a job.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fields: Option<bool>,
 }
 
 /// A request that is well-formed but cannot be run; names the field.
@@ -198,6 +203,7 @@ impl SolveRequest {
             joint: file.joint.model,
             load_n: load,
             load_cases: self.direction.unwrap_or_default().load_cases(),
+            fields: self.fields.unwrap_or(true),
         };
         let estimated_bytes = estimate_bytes(&file, h_mm, settings.joint);
         if estimated_bytes > limits.memory_bytes {

@@ -4,20 +4,23 @@
 //! matrix plus a dense solve of a few dozen unknowns; full fields, stresses and the ParaView
 //! file come back from the retained displacements.
 //!
-//! Depends on: the equipped elbow (`super::elbow_fe`), the segment FE models
-//! (`super::segment`), the result types (`super::solution`), the tension-only loop
-//! (`super::tension`), the ParaView writer (`super::vtu`), the rest of `model` (file, errors,
-//! posing), the muscle ids (`muscles`) and `fem`. The ParaView file is drawn on the full
-//! strategy's assembled model ([`ElbowFe::full_model`]).
+//! The pose solve itself is the condensed segments' ([`CondensedSegments`], plain data that can
+//! be cached and persisted): this type adds the segments' factorisations, to recover fields.
+//!
+//! Depends on: the equipped elbow (`super::elbow_fe`), the condensed segments
+//! (`super::condensed_segments`), the segment FE models (`super::segment`), the result types
+//! (`super::solution`), the ParaView writer (`super::vtu`), the rest of `model` (file, errors,
+//! muscles, posing) and `fem`. The ParaView file is drawn on the full strategy's assembled
+//! model ([`ElbowFe::full_model`]).
 
 use std::collections::BTreeMap;
 
-use nalgebra::{DMatrix, Rotation3, Vector3};
+use nalgebra::Vector3;
 
+use super::condensed_segments::{CondensedSegments, MeshFacts, SegmentParts};
 use super::elbow_fe::{arr, ElbowFe};
 use super::segment::SegmentFe;
-use super::solution::{load_direction, muscle_forces, tension_record, PoseSolution};
-use super::tension::{solve_tension_only, RodSolve, TensionOnly};
+use super::solution::PoseSolution;
 use super::vtu::vtu_bytes;
 use crate::fem;
 use crate::model::error::ModelError;
@@ -68,102 +71,78 @@ impl ElbowFe {
             })
             .collect();
         let forearm = fem::condense::condense(&self.forearm.fem, &interface, &unit_cases, opts)?;
+        let slot = |node: usize| {
+            interface
+                .iter()
+                .position(|&n| n == node)
+                .expect("interface node")
+        };
+        let segments = CondensedSegments::from_parts(SegmentParts {
+            file: self.file.clone(),
+            mesh: self.mesh_facts(),
+            upper: (
+                upper.stiffness.clone(),
+                upper.loads[0].clone(),
+                3 * self.spiders.upper_hinges.len(),
+            ),
+            forearm: (
+                forearm.stiffness.clone(),
+                [0, 1, 2].map(|k| forearm.loads[k].clone()),
+            ),
+            forearm_hinge_points_f: self
+                .spiders
+                .forearm_hinges
+                .iter()
+                .enumerate()
+                .map(|(s, &node)| {
+                    debug_assert_eq!(interface[s], node);
+                    self.forearm.fem.nodes[node]
+                })
+                .collect(),
+            insertion_slot: self
+                .spiders
+                .insertion
+                .iter()
+                .map(|(&m, &node)| (m, slot(node)))
+                .collect(),
+            wrist_slot: slot(self.spiders.wrist),
+            interface_nodes: interface.len(),
+            humerus_frame: self.upper.fem.nodes[self.spiders.humerus_frame],
+            statics: self.statics(),
+            options: opts,
+        });
         Ok(CondensedElbow {
             elbow: self,
+            segments,
             upper,
             forearm,
-            interface,
-            options: opts,
         })
     }
-}
 
-/// A rod of the dense pose system: its coefficients over the unknowns (c, as (index, value))
-/// and its axial stiffness EA/L_path.
-type DenseRod = (Vec<(usize, f64)>, f64);
-
-/// The dense pose system as the tension-only loop solves it: the segments' condensed stiffness
-/// and loads without the rods, to which the active rods are added for each solve.
-struct DensePose<'a> {
-    k: &'a DMatrix<f64>,
-    f: &'a DMatrix<f64>,
-    rods: &'a [DenseRod],
-    options: &'a fem::SolverOptions,
-    aperture_deg: f64,
-    group: MuscleGroup,
-}
-
-/// One dense solve: both load cases' unknowns (columns) and the relative residual.
-struct DenseSolve {
-    u: DMatrix<f64>,
-    residual: f64,
-}
-
-impl RodSolve for DensePose<'_> {
-    type Solved = DenseSolve;
-
-    fn solve(&mut self, off: &[bool]) -> Result<DenseSolve, ModelError> {
-        // Built afresh from the segments' matrix and the rods now on, so a rod can come back.
-        let (k, f, n) = (self.k, self.f, self.k.nrows());
-        let mut kk = k.clone();
-        for ((c, s), off) in self.rods.iter().zip(off) {
-            if *off {
-                continue;
-            }
-            for &(a, ca) in c {
-                for &(b, cb) in c {
-                    kk[(a, b)] += s * ca * cb;
-                }
-            }
+    /// Size and quality of the two segments' meshes.
+    pub fn mesh_facts(&self) -> MeshFacts {
+        let quality: Vec<_> = fem::quality::summary(&self.upper.fem)
+            .into_iter()
+            .chain(fem::quality::summary(&self.forearm.fem))
+            .collect();
+        MeshFacts {
+            h_mm: self.meshes.h_mm,
+            nodes: self.upper.mesh_nodes + self.forearm.mesh_nodes,
+            tet10_elements: quality.iter().map(|q| q.elements).sum(),
+            elements_over_quality_limit: quality.iter().map(|q| q.above_limit).sum(),
+            worst_quality: quality.iter().map(|q| q.worst).fold(0.0, f64::max),
         }
-        let (aperture_deg, group) = (self.aperture_deg, self.group);
-        let mechanism = || {
-            ModelError::from(fem::FemError::InvalidModel(format!(
-                "the elbow at {aperture_deg}° is a mechanism: nothing holds the forearm about the hinge (every muscle of the {group} slack?)"
-            )))
-        };
-        // The hinge leaves the rotation about its axis to the muscles alone.
-        if off.iter().all(|&off| off) {
-            return Err(mechanism());
-        }
-        let chol = kk.clone().cholesky().ok_or_else(mechanism)?;
-        // A pivot that lost all but `pivot_tolerance` of its diagonal is a zero-stiffness
-        // direction left positive only by round-off (the fem solver's criterion, and its value).
-        let l = chol.l_dirty();
-        let pivot_tolerance = self.options.pivot_tolerance;
-        if (0..n).any(|i| l[(i, i)] * l[(i, i)] < pivot_tolerance * kk[(i, i)].abs()) {
-            return Err(mechanism());
-        }
-        let u = chol.solve(f);
-        let residual = (&kk * &u - f).norm() / f.norm().max(1e-300);
-        if residual > self.options.residual_limit {
-            return Err(mechanism());
-        }
-        Ok(DenseSolve { u, residual })
-    }
-
-    fn rod_force(&self, solved: &DenseSolve, rod: usize) -> (f64, f64) {
-        let (c, s) = &self.rods[rod];
-        let force = |col: usize| {
-            s * c
-                .iter()
-                .map(|&(a, ca)| ca * solved.u[(a, col)])
-                .sum::<f64>()
-        };
-        (force(0), force(1))
     }
 }
 
 /// Both segments condensed onto their interfaces; each pose is a small dense solve.
 pub struct CondensedElbow<'a> {
     pub elbow: &'a ElbowFe,
+    /// The condensed matrices and loads a pose solve needs, as owned data.
+    segments: CondensedSegments,
+    /// The segments' condensations with their factorisations, to recover full fields.
     upper: fem::condense::Condensed,
     forearm: fem::condense::Condensed,
-    /// Forearm interface nodes (hinges first, in the order of `upper`'s retained hinges).
-    interface: Vec<usize>,
-    /// The options the segments were condensed with; a pose's dense solve applies their
-    /// mechanism and residual criteria too.
-    options: fem::SolverOptions,
 }
 
 /// Displacements of a solved condensed pose, for recovering full fields.
@@ -179,202 +158,33 @@ pub struct CondensedPose {
 }
 
 impl CondensedElbow<'_> {
-    /// Solves one pose and load case. Gravity and the unit wrist load are solved as two
-    /// right-hand sides of one factorization; the combined case is their superposition.
-    ///
-    /// Unknowns: the forearm interface translations (hinge slots first, shared with the upper
-    /// arm), then the humerus frame node's translation and rotation (6).
+    /// The condensed segments: what a pose solve needs, owned (to cache or persist).
+    pub fn segments(&self) -> &CondensedSegments {
+        &self.segments
+    }
+
+    /// The condensed segments, without the factorisations (which only field recovery needs).
+    pub fn into_segments(self) -> CondensedSegments {
+        self.segments
+    }
+
+    /// Solves one pose and load case ([`CondensedSegments::solve`]), keeping the retained
+    /// displacements for recovering fields.
     pub fn solve(
         &self,
         aperture_deg: f64,
         group: MuscleGroup,
         load_n: f64,
     ) -> Result<(PoseSolution, CondensedPose), ModelError> {
-        let elbow = self.elbow;
-        let rotation = elbow.kin.rotation(flexion_rad(aperture_deg));
-        let n_f = self.interface.len();
-        let frame = 3 * n_f;
-        let n = frame + 6;
-        let (mut k, mut f) = (DMatrix::<f64>::zeros(n, n), DMatrix::<f64>::zeros(n, 2));
-        self.add_upper(&mut k, &mut f, frame);
-        self.add_forearm(&mut k, &mut f, &rotation);
-        let wrist_slot = self.slot(elbow.spiders.wrist);
-        let direction = load_direction(group);
-        for i in 0..3 {
-            f[(3 * wrist_slot + i, 1)] += direction[i];
-        }
-        // A rod pulls its forearm spider B toward its humerus point A, which moves with the
-        // humerus frame W: F = k·(e·u_B − e·u_A), u_A = u_W + θ_W × (A − x_W). As a vector c
-        // over the unknowns: e at B, −e at u_W, e × (A − x_W) at θ_W; stiffness k·c·cᵀ.
-        let x_w = Vector3::from(elbow.upper.fem.nodes[elbow.spiders.humerus_frame]);
-        let paths = elbow.paths(aperture_deg, group);
-        let rods: Vec<DenseRod> = paths
-            .iter()
-            .map(|p| {
-                let b = self.slot(elbow.spiders.insertion[&p.id]);
-                let e = (p.line_to - p.line_from).normalize();
-                let arm = e.cross(&(p.line_from.coords - x_w));
-                let mut c = Vec::with_capacity(9);
-                for i in 0..3 {
-                    c.push((3 * b + i, e[i]));
-                    c.push((frame + i, -e[i]));
-                    c.push((frame + 3 + i, arm[i]));
-                }
-                let stiffness = elbow.file.rod.young_mpa * elbow.file.rod.area_mm2 / p.length_mm;
-                (c, stiffness)
-            })
-            .collect();
-        let mut dense = DensePose {
-            k: &k,
-            f: &f,
-            rods: &rods,
-            options: &self.options,
-            aperture_deg,
-            group,
-        };
-        let tension = solve_tension_only(&mut dense, paths.len(), load_n)?;
-        let record = tension_record(&paths, &tension);
-        let TensionOnly {
-            solved: DenseSolve { u, residual },
-            slack,
-            forces,
-            ..
-        } = tension;
-        let muscles = muscle_forces(&paths, &slack, |i| forces[i], load_n);
-        let uc: Vec<f64> = (0..n).map(|i| u[(i, 0)] + load_n * u[(i, 1)]).collect();
-        let joint = self.hinge_reaction(&uc, &rotation);
-        let wrist_u = [
-            uc[3 * wrist_slot],
-            uc[3 * wrist_slot + 1],
-            uc[3 * wrist_slot + 2],
-        ];
-        let solution = elbow.pose_solution(
-            aperture_deg,
-            group,
-            load_n,
-            muscles,
-            joint,
-            wrist_u,
-            residual,
-            record,
-        );
-        let forearm_retained: Vec<f64> = (0..n_f)
-            .flat_map(|a| {
-                let local =
-                    rotation.inverse() * Vector3::new(uc[3 * a], uc[3 * a + 1], uc[3 * a + 2]);
-                [local.x, local.y, local.z]
-            })
-            .collect();
-        let n_hinge = 3 * elbow.spiders.upper_hinges.len();
-        let upper_retained = uc[..n_hinge].iter().chain(&uc[frame..]).copied().collect();
+        let (solution, retained) = self.segments.solve_retained(aperture_deg, group, load_n)?;
         let pose = CondensedPose {
             aperture_deg,
             load_case: group,
             load_n,
-            upper_retained,
-            forearm_retained,
+            upper_retained: retained.upper,
+            forearm_retained: retained.forearm,
         };
         Ok((solution, pose))
-    }
-
-    /// The upper arm's condensed stiffness and gravity (world frame): its hinge rows land on
-    /// the shared hinge slots, its frame-node rows on the last six unknowns.
-    fn add_upper(&self, k: &mut DMatrix<f64>, f: &mut DMatrix<f64>, frame: usize) {
-        let n_hinge = 3 * self.elbow.spiders.upper_hinges.len();
-        let nu = n_hinge + 6;
-        let place = |i: usize| {
-            if i < n_hinge {
-                i
-            } else {
-                frame + (i - n_hinge)
-            }
-        };
-        for i in 0..nu {
-            for j in 0..nu {
-                k[(place(i), place(j))] += self.upper.stiffness[i * nu + j];
-            }
-            f[(place(i), 0)] += self.upper.loads[0][i];
-        }
-    }
-
-    /// The forearm's condensed stiffness rotated to the pose (K_world = R·K_F·Rᵀ per 3×3
-    /// block) and its gravity, combined from the three unit-direction cases.
-    fn add_forearm(&self, k: &mut DMatrix<f64>, f: &mut DMatrix<f64>, rotation: &Rotation3<f64>) {
-        let elbow = self.elbow;
-        let n_f = self.interface.len();
-        let nf = 3 * n_f;
-        let r = rotation.matrix();
-        let g_f = rotation.inverse() * elbow.gravity();
-        let g_norm = elbow.gravity().norm();
-        for a in 0..n_f {
-            for b in 0..n_f {
-                let block = nalgebra::Matrix3::from_fn(|i, j| {
-                    self.forearm.stiffness[(3 * a + i) * nf + 3 * b + j]
-                });
-                let world = r * block * r.transpose();
-                for i in 0..3 {
-                    for j in 0..3 {
-                        k[(3 * a + i, 3 * b + j)] += world[(i, j)];
-                    }
-                }
-            }
-            let local = Vector3::from_fn(|i, _| {
-                (0..3)
-                    .map(|axis| g_f[axis] / g_norm * self.forearm.loads[axis][3 * a + i])
-                    .sum()
-            });
-            let world = r * local;
-            for i in 0..3 {
-                f[(3 * a + i, 0)] += world[i];
-            }
-        }
-    }
-
-    fn slot(&self, forearm_node: usize) -> usize {
-        self.interface
-            .iter()
-            .position(|&n| n == forearm_node)
-            .expect("interface node")
-    }
-
-    /// Force and moment (about the elbow centre) that the humerus applies to the forearm at
-    /// the hinge spiders: minus what the forearm's condensed equilibrium leaves there.
-    fn hinge_reaction(&self, u_world: &[f64], rotation: &Rotation3<f64>) -> fem::recover::Wrench {
-        let elbow = self.elbow;
-        let n = 3 * self.interface.len();
-        let r = rotation.matrix();
-        let g_f = rotation.inverse() * elbow.gravity();
-        let g_norm = elbow.gravity().norm();
-        let u_f: Vec<f64> = (0..self.interface.len())
-            .flat_map(|a| {
-                let l = rotation.inverse()
-                    * Vector3::new(u_world[3 * a], u_world[3 * a + 1], u_world[3 * a + 2]);
-                [l.x, l.y, l.z]
-            })
-            .collect();
-        let c = elbow.kin.centre;
-        let mut w = fem::recover::Wrench {
-            about: [c.x, c.y, c.z],
-            ..Default::default()
-        };
-        for (slot, &node) in elbow.spiders.forearm_hinges.iter().enumerate() {
-            debug_assert_eq!(self.interface[slot], node);
-            // External force on the forearm at this node: K*u − f* (forearm frame), to world.
-            let local = Vector3::from_fn(|i, _| {
-                let row = 3 * slot + i;
-                let ku: f64 = (0..n)
-                    .map(|j| self.forearm.stiffness[row * n + j] * u_f[j])
-                    .sum();
-                let fg: f64 = (0..3)
-                    .map(|axis| g_f[axis] / g_norm * self.forearm.loads[axis][row])
-                    .sum();
-                ku - fg
-            });
-            let force = r * local;
-            let at = c + r * Vector3::from(elbow.forearm.fem.nodes[node]);
-            w.add([at.x, at.y, at.z], arr(force), [0.0; 3]);
-        }
-        w
     }
 
     /// Full displacement fields of solved poses and the largest von Mises stress per body

@@ -100,14 +100,74 @@ impl ElbowFe {
     /// The external moment (flexing positive, negated: what muscles and joint must supply) of
     /// a wrist load `load_n` in `group`'s direction plus the forearm's weight, at an aperture.
     pub fn external_moment_nmm(&self, aperture_deg: f64, group: MuscleGroup, load_n: f64) -> f64 {
+        self.statics()
+            .external_moment_nmm(aperture_deg, group, load_n)
+    }
+
+    /// What the statics of a pose need of this model (shared with the condensed segments,
+    /// which keep it without the meshes).
+    pub(super) fn statics(&self) -> Statics {
+        Statics {
+            kin: self.kin,
+            wrist_f: p3(self.file.wrist_f),
+            forearm_com_f: self.forearm.centre_of_mass,
+            forearm_mass_kg: self.forearm.mass_kg,
+            gravity: self.gravity(),
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn pose_solution(
+        &self,
+        aperture_deg: f64,
+        group: MuscleGroup,
+        load_n: f64,
+        muscles: Vec<MuscleForce>,
+        joint: fem::recover::Wrench,
+        wrist_displacement_mm: [f64; 3],
+        relative_residual: f64,
+        tension_only: TensionRecord,
+    ) -> PoseSolution {
+        self.statics().pose_solution(
+            aperture_deg,
+            group,
+            load_n,
+            muscles,
+            joint,
+            wrist_displacement_mm,
+            relative_residual,
+            tension_only,
+        )
+    }
+}
+
+/// The rigid-body statics of a pose: the kinematics, the wrist point and the forearm's mass and
+/// centre of mass (frame F), and gravity — the external moment and the balance of a solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Statics {
+    pub(super) kin: Kinematics,
+    pub(super) wrist_f: Point3<f64>,
+    pub(super) forearm_com_f: Point3<f64>,
+    pub(super) forearm_mass_kg: f64,
+    /// World gravity, mm/s².
+    pub(super) gravity: Vector3<f64>,
+}
+
+impl Statics {
+    /// The external moment (flexing positive, negated: what muscles and joint must supply) of
+    /// a wrist load `load_n` in `group`'s direction plus the forearm's weight, at an aperture.
+    pub(super) fn external_moment_nmm(
+        &self,
+        aperture_deg: f64,
+        group: MuscleGroup,
+        load_n: f64,
+    ) -> f64 {
         let theta = flexion_rad(aperture_deg);
         let a = self.kin.axis.into_inner();
         let c = self.kin.centre;
-        let wrist = self.kin.forearm_to_world(p3(self.file.wrist_f), theta);
-        let com = self
-            .kin
-            .forearm_to_world(self.forearm.centre_of_mass, theta);
-        let weight = self.gravity() * (self.forearm.mass_kg * 1e-3);
+        let wrist = self.kin.forearm_to_world(self.wrist_f, theta);
+        let com = self.kin.forearm_to_world(self.forearm_com_f, theta);
+        let weight = self.gravity * (self.forearm_mass_kg * 1e-3);
         let load = load_direction(group) * load_n;
         let moment = a.dot(&((wrist - c).cross(&load))) + a.dot(&((com - c).cross(&weight)));
         -moment

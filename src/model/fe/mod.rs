@@ -29,8 +29,11 @@
 //!   the segments' interfaces ([`crate::model::elbow::SegmentInterfaces`]); [`vtu`] — ParaView
 //!   bytes.
 //! - [`elbow_fe`] — [`ElbowFe`], the equipped elbow both strategies start from.
+//! - [`condensed_segments`] — [`CondensedSegments`], the condensed segments as owned data that
+//!   solve poses (what the service caches and persists).
 //! - [`full`] — the full strategy; [`condensed`] — the condensed strategy (hinge joint), which
-//!   writes its ParaView file from the full strategy's assembled model.
+//!   solves its poses through [`CondensedSegments`] and writes its ParaView file from the full
+//!   strategy's assembled model.
 //! - [`linearity`] — the elbow's own verification cases (`elbow-effort verify`): direct solves
 //!   at other loads against the split F = F_g + w·F_u.
 //!
@@ -39,6 +42,7 @@
 //! jobs, datasets or the sweep.
 
 pub mod condensed;
+pub mod condensed_segments;
 pub mod elbow_fe;
 pub mod full;
 pub mod linearity;
@@ -50,6 +54,7 @@ pub mod vtu;
 
 pub use crate::model::elbow::HUMERUS_FRAME_BAND_MM;
 pub use condensed::{CondensedElbow, CondensedPose};
+pub use condensed_segments::{CondensedSegments, MeshFacts, SegmentsData};
 pub use elbow_fe::ElbowFe;
 pub use full::{FullModel, FullPose};
 pub use segment::SegmentFe;
