@@ -10,12 +10,14 @@
 //! load part the geometry gives exactly. So those two components are recovered from the rows by
 //! least squares (2 unknowns, one equation per solve: 26 for the built-in sweep) — and tests hold
 //! every row, and the meshed model's own moment at other angles, to it. Depends on: `model` (the
-//! model file, posing, the load directions), `sweep` (the result it reads) and `muscles`.
+//! model file, posing, the load directions), `sweep` (the result it reads) and `muscles`; and
+//! the cache's request type (`dataset::segments_cache`).
 
 use std::sync::Arc;
 
 use nalgebra::{Point3, Vector3};
 
+use super::segments_cache::SegmentsSpec;
 use crate::model::fe::load_direction;
 use crate::model::pose::{flexion_rad, Kinematics};
 use crate::model::ModelFile;
@@ -33,6 +35,9 @@ pub struct Geometry {
     /// The forearm's centre of mass in frame F, mm, without its component along the elbow
     /// axis (which no moment about the axis depends on).
     pub forearm_com_f_mm: [f64; 3],
+    /// The model, mesh size and joint the sweep ran, as the cache of condensed segments is
+    /// asked for them (the FE answers of `method=fe`).
+    pub segments: SegmentsSpec,
 }
 
 impl Geometry {
@@ -47,6 +52,11 @@ impl Geometry {
             kinematics: Kinematics::new(file),
             forearm_mass_kg: sweep.forearm_mass_kg,
             forearm_com_f_mm: [0.0; 3],
+            segments: SegmentsSpec::new(
+                Arc::new(file.clone()),
+                sweep.settings.h_mm,
+                sweep.settings.joint,
+            ),
         };
         let rows: Vec<(f64, f64)> = sweep
             .solves

@@ -19,6 +19,7 @@ pub mod load_model;
 pub mod paper;
 pub mod query;
 pub mod registry;
+pub mod segments_cache;
 
 use std::collections::BTreeMap;
 
@@ -31,6 +32,7 @@ pub use geometry::Geometry;
 pub use load_model::LoadModel;
 pub use query::{Effort, EffortQuery, Method, QueryError};
 pub use registry::DatasetRegistry;
+pub use segments_cache::{SegmentsCache, SegmentsSpec};
 
 /// Where a dataset's numbers came from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
