@@ -50,6 +50,13 @@ pub enum AppError {
     /// Starting up: nothing to answer from yet.
     #[error("{0}")]
     NotReady(String),
+    /// What the answer needs is being computed (a model's condensed segments, for an FE
+    /// answer); it is likely there in `retry_after_secs`.
+    #[error("{detail}")]
+    Warming {
+        detail: String,
+        retry_after_secs: u64,
+    },
     /// The job queue is full; a slot is likely free in `retry_after_secs`.
     #[error("{detail}")]
     QueueFull {

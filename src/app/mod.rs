@@ -4,6 +4,8 @@
 //! what comes back (problem+json and a status, or a message and an exit code).
 //!
 //! - [`effort`] — an effort question: [`effort::EffortInput`] → validated request → answer.
+//! - [`fe_effort`] — `method=fe`: the FE's own answer at any pose, from the cache of condensed
+//!   segments, with what the fit costs there.
 //! - [`batch`] — many effort questions in one call (`POST /effort/batch`, `batch`), each
 //!   answered by [`effort`]'s rules; JSON and CSV in, CSV out.
 //! - [`limits`], [`capacity`] — the safe angle ranges at a load, and the largest load at an
@@ -25,6 +27,7 @@ pub mod compare;
 pub mod datasets;
 pub mod effort;
 pub mod error;
+pub mod fe_effort;
 pub mod jobs;
 pub mod limits;
 pub mod plots;

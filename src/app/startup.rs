@@ -16,7 +16,8 @@ use crate::app::jobs::output::SWEEP_ARTIFACT;
 use crate::app::jobs::runner::{FeJob, SweepJob};
 use crate::dataset::fe::{self, FE_FIXTURE_JSON};
 use crate::dataset::paper::paper_dataset;
-use crate::dataset::DatasetRegistry;
+use crate::dataset::segments_cache::Lookup;
+use crate::dataset::{DatasetRegistry, SegmentsCache, SegmentsSpec};
 use crate::jobs::{JobQueue, JobState};
 use crate::model::ModelFile;
 use crate::sweep::{SweepResult, SweepSettings};
@@ -71,6 +72,24 @@ pub fn load_startup_datasets(registry: &DatasetRegistry, data_dir: &Path) -> Res
         "start-up datasets loaded"
     );
     Ok(())
+}
+
+/// The default model's condensed segments, as the `fe` dataset's geometry asks the cache for
+/// them (its sweep's mesh size and joint are the model file's own).
+pub fn default_segments() -> SegmentsSpec {
+    let file = ModelFile::default_model();
+    let settings = SweepSettings::of_model(&file);
+    SegmentsSpec::new(Arc::new(file), settings.h_mm, settings.joint)
+}
+
+/// Starts the default model's condensed segments in the background — read back from the
+/// cache's directory, else computed (about 3 s) and written there — without waiting for them.
+pub fn warm_default_segments(cache: &SegmentsCache) -> SegmentsSpec {
+    let spec = default_segments();
+    if let Lookup::Failed(why) = cache.lookup(&spec) {
+        tracing::error!(error = %why, "the default model's condensed segments cannot be built");
+    }
+    spec
 }
 
 /// Registers the datasets of every sweep job that succeeded before (restarts lose no

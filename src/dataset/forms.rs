@@ -65,7 +65,9 @@ impl Dataset {
         let gravity = fit.response.column_polynomial(0);
         let per_newton = fit.response.column_polynomial(1);
         let polynomials: Vec<Polynomial> = match q.method {
-            Method::Curve => {
+            // `fe` has no closed form here (the application root-finds on the FE itself); asked
+            // of the dataset it is the curve it is compared with.
+            Method::Curve | Method::Fe => {
                 let weight = if q.include_forearm { 1.0 } else { 0.0 };
                 vec![Polynomial::combine(weight, &gravity, q.load_n, &per_newton)
                     .add_constant(-q.limit_n)]
@@ -138,7 +140,8 @@ impl Dataset {
         let gravity = fit.response.column_value(angle_deg, 0);
         let per_newton = fit.response.column_value(angle_deg, 1);
         Ok(match method {
-            Method::Curve => LoadResponse {
+            // `fe`: see `crossing_candidates`.
+            Method::Curve | Method::Fe => LoadResponse {
                 offset_n: if include_forearm { gravity } else { 0.0 },
                 per_newton,
                 slack_up_to_n: None,

@@ -35,15 +35,23 @@ pub enum Method {
     Curve,
     /// Eq. 12 surface f(α, W).
     Surface,
+    /// The FE itself: the rod forces of the requested pose of the dataset's model (posing,
+    /// the condensed segments' dense interface solve, tension only), no fit. Gravity acts on
+    /// the meshed bodies as in a solve, so `include_forearm` has no effect; the band is the FE's
+    /// (zero width: a deterministic solve, exact to its relative residual, ≤ 1e-6 by the
+    /// solver's limit). Answered by the application layer (`app::fe_effort`), which reports
+    /// the curve's answer minus this one as `fit_error_n`.
+    Fe,
 }
 
 impl Method {
-    pub const NAMES: [&'static str; 2] = ["curve", "surface"];
+    pub const NAMES: [&'static str; 3] = ["curve", "surface", "fe"];
 
     pub fn name(self) -> &'static str {
         match self {
             Self::Curve => "curve",
             Self::Surface => "surface",
+            Self::Fe => "fe",
         }
     }
 
@@ -51,6 +59,7 @@ impl Method {
         match name {
             "curve" => Some(Self::Curve),
             "surface" => Some(Self::Surface),
+            "fe" => Some(Self::Fe),
             _ => None,
         }
     }
@@ -181,6 +190,14 @@ pub struct Effort {
     /// weight leaves the extensors slack): effort is then 0.
     pub slack: bool,
     pub units: Units,
+    /// `method=fe` only: the curve's answer (Eq. 4 through the load model, the forearm's weight
+    /// included) minus the FE's, N — what the fit costs at this pose.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fit_error_n: Option<f64>,
+    /// `method=fe` only: what the FE answer is and is not (gravity on the meshed bodies,
+    /// `include_forearm` without effect, the band of a deterministic solve).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub note: Option<&'static str>,
 }
 
 impl Dataset {
@@ -273,7 +290,9 @@ impl Dataset {
         let weights = [if query.include_forearm { 1.0 } else { 0.0 }, query.load_n];
         let w = self.wrist_equivalent_n(gravity, per_newton, muscle, query);
         let (value, ci, pi, outside_loads) = match query.method {
-            Method::Curve => {
+            // `fe` is answered above this layer from the FE itself; what it asks of the dataset
+            // is the curve's answer, to compare with.
+            Method::Curve | Method::Fe => {
                 let value = weights[0] * gravity + weights[1] * per_newton;
                 let uncertainty = response.uncertainty(angle, &weights);
                 (
@@ -328,6 +347,8 @@ impl Dataset {
             extrapolated: outside_angles || outside_loads,
             slack,
             units: UNITS,
+            fit_error_n: None,
+            note: None,
         })
     }
 }

@@ -80,6 +80,13 @@ pub enum ApiError {
         detail: String,
         retry_after_secs: u64,
     },
+    /// 503 with Retry-After: what the answer needs (an FE model's condensed segments) is being
+    /// computed.
+    #[error("{detail}")]
+    Warming {
+        detail: String,
+        retry_after_secs: u64,
+    },
     /// 503: the service is starting and has no dataset yet.
     #[error("{0}")]
     NotReady(String),
@@ -130,7 +137,10 @@ impl ApiError {
             Self::Conflict(_) => StatusCode::CONFLICT,
             Self::PayloadTooLarge(_) => StatusCode::PAYLOAD_TOO_LARGE,
             Self::UnsupportedMediaType(_) => StatusCode::UNSUPPORTED_MEDIA_TYPE,
-            Self::NotReady(_) | Self::Overloaded(_) | Self::QueueFull { .. } => {
+            Self::NotReady(_)
+            | Self::Overloaded(_)
+            | Self::QueueFull { .. }
+            | Self::Warming { .. } => {
                 StatusCode::SERVICE_UNAVAILABLE
             }
             Self::Internal(_) => StatusCode::INTERNAL_SERVER_ERROR,
@@ -150,6 +160,7 @@ impl ApiError {
             Self::PayloadTooLarge(_) => "urn:elbow-effort:problem:too-large",
             Self::UnsupportedMediaType(_) => "urn:elbow-effort:problem:unsupported-media-type",
             Self::QueueFull { .. } => "urn:elbow-effort:problem:queue-full",
+            Self::Warming { .. } => "urn:elbow-effort:problem:warming",
             Self::Internal(_) => "urn:elbow-effort:problem:internal",
         }
     }
@@ -191,6 +202,9 @@ impl IntoResponse for ApiError {
         }
         let mut response = problem_response(self.status(), &self.to_problem());
         if let Self::QueueFull {
+            retry_after_secs, ..
+        }
+        | Self::Warming {
             retry_after_secs, ..
         } = &self
         {
@@ -243,6 +257,13 @@ impl From<AppError> for ApiError {
                 detail,
                 retry_after_secs,
             } => ApiError::QueueFull {
+                detail,
+                retry_after_secs,
+            },
+            AppError::Warming {
+                detail,
+                retry_after_secs,
+            } => ApiError::Warming {
                 detail,
                 retry_after_secs,
             },

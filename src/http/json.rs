@@ -121,6 +121,14 @@ fn write_effort_fields(out: &mut Vec<u8>, e: &Effort) -> serde_json::Result<()> 
     } else {
         serde_json::to_writer(&mut *out, &e.units)?;
     }
+    if let Some(error) = e.fit_error_n {
+        out.extend_from_slice(br#","fit_error_n":"#);
+        number(out, error)?;
+    }
+    if let Some(note) = e.note {
+        out.extend_from_slice(br#","note":"#);
+        serde_json::to_writer(&mut *out, note)?;
+    }
     Ok(())
 }
 

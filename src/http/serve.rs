@@ -15,9 +15,12 @@ use std::time::Duration;
 use tokio::net::TcpListener;
 
 use crate::app::jobs::{FeHooks, FeRunner, JobLimits};
-use crate::app::startup::{jobs_dir, load_startup_datasets, register_finished_sweeps};
+use crate::app::startup::{
+    jobs_dir, load_startup_datasets, register_finished_sweeps, warm_default_segments,
+};
 use crate::app::AppError;
-use crate::dataset::DatasetRegistry;
+use crate::dataset::segments_cache::DEFAULT_CAPACITY;
+use crate::dataset::{DatasetRegistry, SegmentsCache};
 use crate::http::signals::StopSignals;
 use crate::http::{router_with, AppState, HttpPolicy};
 use crate::jobs::{default_workers, JobError, JobQueue, PoolConfig, QueueConfig, WorkerPool};
@@ -101,7 +104,16 @@ async fn run_service(settings: ServiceSettings, signals: StopSignals) -> Result<
     .map_err(ServeError::JobStore)?;
     let recovery = queue.recovery().clone();
     tracing::info!(?recovery, "job store open");
-    let state = AppState::new(Arc::clone(&registry)).with_jobs(queue.clone(), limits);
+    // The default model's condensed segments start at once, on a thread of their own: readiness
+    // does not wait for them (`/readyz` says whether they are warm).
+    let fe_cache = SegmentsCache::new(
+        Some(SegmentsCache::dir_of(&settings.data_dir)),
+        DEFAULT_CAPACITY,
+    );
+    let default_segments = warm_default_segments(&fe_cache);
+    let state = AppState::new(Arc::clone(&registry))
+        .with_jobs(queue.clone(), limits)
+        .with_fe_cache(fe_cache.clone(), Some(default_segments));
     let listener = TcpListener::bind((settings.bind, settings.port))
         .await
         .map_err(|source| ServeError::Listen {

@@ -1,12 +1,14 @@
 //! What every handler shares: the dataset registry, readiness, the job queue with its limits,
-//! and the rendered OpenAPI document (YAML to serve, JSON for the explorer).
+//! the cache of condensed segments, and the rendered OpenAPI document (YAML to serve, JSON for
+//! the explorer).
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
 use crate::app::datasets::dataset;
 use crate::app::jobs::JobLimits;
-use crate::dataset::{Dataset, DatasetRegistry};
+use crate::dataset::segments_cache::DEFAULT_CAPACITY;
+use crate::dataset::{Dataset, DatasetRegistry, SegmentsCache, SegmentsSpec};
 use crate::jobs::JobQueue;
 
 use super::error::ApiError;
@@ -22,6 +24,10 @@ pub struct AppState {
     pub(crate) openapi_json: Arc<serde_json::Value>,
     /// The background job queue (absent in a service built without one).
     pub jobs: Option<JobsState>,
+    /// The condensed segments behind `method=fe` and immediate `/solve`s.
+    pub fe_cache: SegmentsCache,
+    /// The default model's segments, which `/readyz` reports warm or not (none: not known).
+    pub default_segments: Option<SegmentsSpec>,
 }
 
 /// What the job routes need.
@@ -39,7 +45,17 @@ impl AppState {
             openapi_yaml: Arc::from(""),
             openapi_json: Arc::new(serde_json::Value::Null),
             jobs: None,
+            fe_cache: SegmentsCache::new(None, DEFAULT_CAPACITY),
+            default_segments: None,
         }
+    }
+
+    /// The same state with this cache of condensed segments, whose `default` entry `/readyz`
+    /// reports.
+    pub fn with_fe_cache(mut self, cache: SegmentsCache, default: Option<SegmentsSpec>) -> Self {
+        self.fe_cache = cache;
+        self.default_segments = default;
+        self
     }
 
     /// The same state with a job queue.

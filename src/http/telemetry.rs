@@ -92,6 +92,30 @@ fn describe() {
     metrics::describe_gauge!("job_queue_depth", "Jobs waiting to be claimed by a worker");
     metrics::describe_gauge!("job_queue_capacity", "Most jobs that may wait at once");
     metrics::describe_gauge!("jobs", "Jobs in the store, by state");
+    metrics::describe_gauge!(
+        "fe_cache_entries",
+        "Condensed FE segments in memory (method=fe, immediate /solve)"
+    );
+    metrics::describe_gauge!(
+        "fe_cache_capacity",
+        "Most condensed FE segments kept in memory"
+    );
+    metrics::describe_gauge!(
+        "fe_cache_bytes",
+        "Heap size of the condensed FE segments in memory, bytes"
+    );
+    metrics::describe_gauge!(
+        "fe_cache_building",
+        "Condensed FE segments being read or computed"
+    );
+    metrics::describe_gauge!(
+        "fe_cache_computed",
+        "Condensed FE segments computed (meshed and factorised) by this process"
+    );
+    metrics::describe_gauge!(
+        "fe_cache_loaded",
+        "Condensed FE segments read back from the data dir by this process"
+    );
     metrics::describe_histogram!(
         "job_duration_seconds",
         metrics::Unit::Seconds,
@@ -113,6 +137,17 @@ pub fn set_job_gauges(stats: &crate::jobs::QueueStats, capacity: usize) {
     for (state, count) in stats.by_state() {
         metrics::gauge!("jobs", "state" => state.as_str()).set(count as f64);
     }
+}
+
+/// The cache of condensed segments' sizes, read at scrape time.
+pub fn set_fe_cache_gauges(stats: &crate::dataset::segments_cache::CacheStats) {
+    handle();
+    metrics::gauge!("fe_cache_entries").set(stats.entries as f64);
+    metrics::gauge!("fe_cache_capacity").set(stats.capacity as f64);
+    metrics::gauge!("fe_cache_bytes").set(stats.bytes as f64);
+    metrics::gauge!("fe_cache_building").set(stats.building as f64);
+    metrics::gauge!("fe_cache_computed").set(stats.computed as f64);
+    metrics::gauge!("fe_cache_loaded").set(stats.loaded as f64);
 }
 
 /// Records count and latency of every request under its route template (never the raw path,

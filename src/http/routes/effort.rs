@@ -11,6 +11,7 @@ use utoipa::openapi::{RefOr, Required};
 use utoipa::{IntoParams, PartialSchema, ToSchema};
 
 use crate::app::effort::{evaluate, parse_method, EffortInput, EffortRequest, EffortResponse};
+use crate::app::fe_effort::evaluate_fe;
 use crate::dataset::Method;
 use crate::http::error::{ApiError, Problem};
 use crate::http::json;
@@ -52,12 +53,19 @@ pub struct EffortQueryFields {
     #[schema(min_length = 1, example = "paper")]
     #[serde(default)]
     dataset: String,
-    /// `curve` (Eq. 4 scaled by W/150, Eq. 8) or `surface` (Eq. 12).
+    /// `curve` (Eq. 4 scaled by W/150, Eq. 8), `surface` (Eq. 12), or `fe`: the FE's own rod
+    /// forces at this pose for the dataset's model (FE and job-made datasets; `paper` has none:
+    /// 422), no fit. With `fe`, gravity acts on the meshed bodies as in a solve, so
+    /// `include_forearm` has no effect; the band is the FE's (zero width: a deterministic
+    /// solve); the answer adds `fit_error_n` = the curve's answer minus the FE's, and a `note`.
+    /// While the model's condensed segments are built (once, a few seconds), 503 with
+    /// `Retry-After`.
     #[schema(default = "curve")]
     #[serde(default)]
     method: Method,
     /// Add the forearm's own weight as W_s' = m·g·a/b at the wrist (Eq. 10–11). With `false`,
-    /// `load` already is the equivalent wrist load W.
+    /// `load` already is the equivalent wrist load W. No effect with `method=fe` (the FE always
+    /// has gravity on its bodies).
     #[schema(default = true)]
     #[serde(default)]
     include_forearm: bool,
@@ -196,13 +204,13 @@ pub const EFFORT_PARAMETERS: [&str; 9] = [
         (status = 400, description = "A parameter is missing, repeated, unknown or malformed", body = Problem, content_type = "application/problem+json"),
         (status = 404, description = "Unknown muscle or dataset, or a muscle the dataset has no data for; `valid` lists the ids", body = Problem, content_type = "application/problem+json"),
         (status = 422, description = "Angle outside the dataset's range (without extrapolate), or a negative, non-finite or absurd load", body = Problem, content_type = "application/problem+json"),
-        (status = 503, description = "No dataset loaded yet", body = Problem, content_type = "application/problem+json"),
+        (status = 503, description = "No dataset loaded yet, or (`method=fe`) the dataset's FE model is being condensed: retry after `Retry-After` seconds", body = Problem, content_type = "application/problem+json"),
     )
 )]
 pub async fn get_effort(State(state): State<AppState>, uri: Uri) -> Result<Response, ApiError> {
     // The URI, not `RawQuery`: the query is borrowed from it rather than copied.
     let request = parse_query(uri.query())?;
-    let answer = evaluate(&state.registry, &request)?;
+    let answer = answer(&state, &request).await?;
     let (dataset, count) = match &answer {
         EffortResponse::One(e) => (e.dataset.as_str(), 1),
         EffortResponse::Group(g) => (
@@ -212,6 +220,23 @@ pub async fn get_effort(State(state): State<AppState>, uri: Uri) -> Result<Respo
     };
     crate::http::telemetry::count_efforts(dataset, request.query.method.name(), count);
     Ok(json::effort_response(&answer))
+}
+
+/// The answer to a validated request: the fits on the runtime (microseconds), the FE
+/// (`method=fe`, a dense solve per load case) on a blocking thread.
+pub async fn answer(state: &AppState, request: &EffortRequest) -> Result<EffortResponse, ApiError> {
+    if request.query.method != Method::Fe {
+        return Ok(evaluate(&state.registry, request)?);
+    }
+    let (registry, cache, request) = (
+        state.registry.clone(),
+        state.fe_cache.clone(),
+        request.clone(),
+    );
+    let answer = tokio::task::spawn_blocking(move || evaluate_fe(&registry, &cache, &request))
+        .await
+        .map_err(ApiError::internal)??;
+    Ok(answer)
 }
 
 /// Parses `/effort`'s query string (400 for malformed text) and checks it with the

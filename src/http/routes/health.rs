@@ -18,6 +18,11 @@ pub struct Health {
     /// Loaded datasets (readiness only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub datasets: Option<Vec<String>>,
+    /// Readiness only: whether the default model's condensed FE segments are in memory, so
+    /// that `method=fe` on `fe` answers at once (`false`: still building in the background;
+    /// such requests answer 503 with `Retry-After` meanwhile). Readiness does not wait for it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fe_warm: Option<bool>,
 }
 
 /// Liveness
@@ -27,6 +32,7 @@ pub async fn healthz() -> Json<Health> {
     Json(Health {
         status: "ok",
         datasets: None,
+        fe_warm: None,
     })
 }
 
@@ -45,6 +51,10 @@ pub async fn readyz(State(state): State<AppState>) -> Result<Json<Health>, ApiEr
     Ok(Json(Health {
         status: "ready",
         datasets: Some(state.registry.ids()),
+        fe_warm: state
+            .default_segments
+            .as_ref()
+            .map(|spec| state.fe_cache.is_warm(spec)),
     }))
 }
 
@@ -65,8 +75,9 @@ pub async fn openapi_yaml(State(state): State<AppState>, headers: HeaderMap) -> 
 
 /// Prometheus metrics
 ///
-/// Request counts and latency histograms per route and status, effort evaluations, and (with the
-/// job queue) queue depth, jobs by state, job durations and FE stage timings.
+/// Request counts and latency histograms per route and status, effort evaluations, the cache of
+/// condensed FE segments (`fe_cache_entries`, `fe_cache_bytes`, …), and (with the job queue)
+/// queue depth, jobs by state, job durations and FE stage timings.
 #[utoipa::path(get, path = "/metrics", tag = "operations",
     responses((status = 200, description = "Prometheus text exposition format 0.0.4", body = String, content_type = "text/plain")))]
 pub async fn metrics(State(state): State<AppState>) -> Response {
@@ -83,6 +94,7 @@ pub async fn metrics(State(state): State<AppState>) -> Response {
             Err(err) => tracing::warn!(%err, "job count task failed"),
         }
     }
+    crate::http::telemetry::set_fe_cache_gauges(&state.fe_cache.stats());
     let mut response = crate::http::telemetry::handle().render().into_response();
     response.headers_mut().insert(
         header::CONTENT_TYPE,

@@ -1,0 +1,200 @@
+//! The FE answers of the effort use cases (`method=fe`): for a dataset that has a model (FE
+//! and job-made sweeps), the rod forces of the requested pose itself — the model posed at the
+//! angle, the condensed segments' dense interface solve with the wrist load and gravity on the
+//! meshed bodies, tension only — from the cache of condensed segments, with no fit. Each answer
+//! keeps the curve's fields where they mean the same (angle, moment, Fmax) and carries
+//! `fit_error_n`, the curve's answer (forearm's weight included, as the FE has it) minus the
+//! FE's: what Eq. 4 costs at this pose.
+//!
+//! A model whose segments are not in memory yet is built in the background and the question
+//! answered [`AppError::Warming`] (503 with `Retry-After` over HTTP): never a multi-second
+//! request. Callers run these functions off the async runtime: a pose is a dense solve.
+//!
+//! Depends on: `dataset` (the registry, queries, the cache of condensed segments, the model
+//! geometry), `model` (a pose's solution, the load cases), `muscles`, `app::datasets` (finding
+//! the dataset), `app::effort` (the request and answer types) and `app::error`.
+
+use std::sync::Arc;
+
+use crate::app::datasets::dataset;
+use crate::app::effort::{EffortGroup, EffortRequest, EffortResponse};
+use crate::app::error::AppError;
+use crate::dataset::query::PER_NEWTON_FLOOR;
+use crate::dataset::segments_cache::{Lookup, RETRY_AFTER_SECS};
+use crate::dataset::{Dataset, DatasetRegistry, Effort, EffortQuery, Method, SegmentsCache};
+use crate::model::fe::{CondensedSegments, PoseSolution};
+use crate::muscles::{Muscle, MuscleGroup, MuscleSelection};
+
+/// What every FE answer says of itself (`note`).
+pub const FE_NOTE: &str = "method=fe: the FE's own rod force at this pose (condensed segments, dense interface solve, tension only; no fit). Gravity acts on the meshed bodies as in a solve, so include_forearm has no effect. The band is the FE's: zero width, a deterministic solve exact to its relative residual. fit_error_n = the curve's answer (forearm included) minus this one.";
+
+/// A dataset's model, ready for FE answers.
+pub struct FeModel {
+    pub dataset: Arc<Dataset>,
+    pub segments: Arc<CondensedSegments>,
+}
+
+/// The condensed segments of `dataset`'s model from `cache`: 422 for a dataset without a model
+/// (`paper`), [`AppError::Warming`] while they build.
+pub fn fe_model(dataset: Arc<Dataset>, cache: &SegmentsCache) -> Result<FeModel, AppError> {
+    let Some(geometry) = &dataset.geometry else {
+        return Err(AppError::out_of_range(
+            "method",
+            format!(
+                "dataset '{}' has no FE model (it is not an FE sweep of a known model file), so method=fe cannot answer from it; use method=curve or surface, or an FE dataset such as 'fe'",
+                dataset.id()
+            ),
+        ));
+    };
+    match cache.lookup(&geometry.segments) {
+        Lookup::Ready(segments) => Ok(FeModel {
+            dataset: Arc::clone(&dataset),
+            segments,
+        }),
+        Lookup::Building => Err(AppError::Warming {
+            detail: format!(
+                "the FE model of dataset '{}' is being condensed (mesh and factorisation, a few seconds once); retry in {RETRY_AFTER_SECS} s",
+                dataset.id()
+            ),
+            retry_after_secs: RETRY_AFTER_SECS,
+        }),
+        Lookup::Failed(why) => Err(AppError::out_of_range(
+            "method",
+            format!(
+                "dataset '{}' cannot answer method=fe: {why}",
+                dataset.id()
+            ),
+        )),
+    }
+}
+
+/// Answers a validated `method=fe` request from the registry and the cache.
+pub fn evaluate_fe(
+    registry: &DatasetRegistry,
+    cache: &SegmentsCache,
+    request: &EffortRequest,
+) -> Result<EffortResponse, AppError> {
+    let model = fe_model(dataset(registry, request.dataset.as_deref())?, cache)?;
+    let mut results = model.efforts(request.selection, &request.query)?;
+    if request.selection.is_single() {
+        if let Some(one) = results.pop() {
+            return Ok(EffortResponse::One(one));
+        }
+    }
+    Ok(EffortResponse::Group(EffortGroup { results }))
+}
+
+impl FeModel {
+    /// The FE efforts of every muscle of `selection` that the dataset has (as
+    /// [`Dataset::efforts`] selects them), one pose solve per load case involved.
+    pub fn efforts(
+        &self,
+        selection: MuscleSelection,
+        query: &EffortQuery,
+    ) -> Result<Vec<Effort>, AppError> {
+        let curves = self.dataset.efforts(selection, &curve_query(query))?;
+        let mut poses: Vec<(MuscleGroup, Option<PoseSolution>)> = Vec::with_capacity(2);
+        curves
+            .into_iter()
+            .map(|curve| {
+                let group = curve.group;
+                let pose = match poses.iter().find(|(g, _)| *g == group) {
+                    Some((_, pose)) => pose.clone(),
+                    None => {
+                        let pose = self.pose(query.angle_deg, group, query.load_n)?;
+                        poses.push((group, pose.clone()));
+                        pose
+                    }
+                };
+                fe_effort(curve, pose.as_ref())
+            })
+            .collect()
+    }
+
+    /// The FE effort of one muscle.
+    pub fn effort(&self, muscle: Muscle, query: &EffortQuery) -> Result<Effort, AppError> {
+        let curve = self.dataset.effort(muscle, &curve_query(query))?;
+        let pose = self.pose(query.angle_deg, muscle.group(), query.load_n)?;
+        fe_effort(curve, pose.as_ref())
+    }
+
+    /// The pose of a load case; `None` when the load case's muscles need not pull at all (the
+    /// external moment asks the other group: no tension-only equilibrium with these rods).
+    pub fn pose(
+        &self,
+        angle_deg: f64,
+        group: MuscleGroup,
+        load_n: f64,
+    ) -> Result<Option<PoseSolution>, AppError> {
+        match self.segments.solve(angle_deg, group, load_n) {
+            Ok(pose) => Ok(Some(pose)),
+            Err(e) if !self.group_must_pull(angle_deg, group, load_n) => {
+                tracing::debug!(error = %e, angle_deg, %group, load_n, "no tension-only pose: the group is slack");
+                Ok(None)
+            }
+            Err(e) => Err(AppError::internal(e)),
+        }
+    }
+
+    /// Whether the external moment (load and forearm weight) is one the group's muscles
+    /// supply: flexing (positive) for the flexors, extending for the extensors.
+    fn group_must_pull(&self, angle_deg: f64, group: MuscleGroup, load_n: f64) -> bool {
+        let Some(geometry) = &self.dataset.geometry else {
+            return true;
+        };
+        let moment = geometry.external_moment_nmm(angle_deg, group, load_n, true);
+        match group {
+            MuscleGroup::Flexors => moment > 0.0,
+            MuscleGroup::Extensors => moment < 0.0,
+        }
+    }
+}
+
+/// The curve question an FE answer is compared with: the same angle and load, the forearm's
+/// weight included (the FE always has gravity).
+fn curve_query(query: &EffortQuery) -> EffortQuery {
+    EffortQuery {
+        method: Method::Curve,
+        include_forearm: true,
+        ..*query
+    }
+}
+
+/// The FE answer of one muscle from the curve's answer and the pose (`None`: its group slack).
+fn fe_effort(curve: Effort, pose: Option<&PoseSolution>) -> Result<Effort, AppError> {
+    let (force_n, gravity_n, per_newton, slack) = match pose {
+        None => (0.0, 0.0, 0.0, true),
+        Some(pose) => {
+            let m = pose
+                .muscles
+                .iter()
+                .find(|m| m.muscle == curve.muscle)
+                .ok_or_else(|| {
+                    AppError::internal(format!(
+                        "the FE pose at {}° has no rod for {}",
+                        curve.angle_deg, curve.muscle
+                    ))
+                })?;
+            (m.force_n, m.gravity_n, m.per_newton, m.slack)
+        }
+    };
+    let effort_n = force_n.max(0.0);
+    // W = load + W_s' with the FE's own F_g/F_u where the muscle resists the load.
+    let wrist_equivalent_load_n = if per_newton.abs() > PER_NEWTON_FLOOR {
+        curve.load_n + gravity_n / per_newton
+    } else {
+        curve.wrist_equivalent_load_n
+    };
+    Ok(Effort {
+        wrist_equivalent_load_n,
+        effort_n,
+        ci95_n: [effort_n, effort_n],
+        pi95_n: None,
+        utilization: effort_n / curve.fmax_n,
+        method: Method::Fe,
+        slack: slack || force_n <= 0.0,
+        fit_error_n: Some(curve.effort_n - effort_n),
+        note: Some(FE_NOTE),
+        ..curve
+    })
+}
