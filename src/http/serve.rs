@@ -139,7 +139,10 @@ async fn run_service(settings: ServiceSettings, signals: StopSignals) -> Result<
     // FE work runs on the pool's own threads, never on the async runtime.
     let pool = WorkerPool::start(
         &queue,
-        Arc::new(FeRunner { limits }),
+        Arc::new(FeRunner {
+            limits,
+            cache: Some(fe_cache),
+        }),
         Arc::new(FeHooks {
             registry: Arc::clone(&registry),
         }),

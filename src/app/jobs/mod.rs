@@ -26,4 +26,7 @@ pub use request::{
     RequestError, SolveRequest, MAX_ANGLES, MAX_APERTURE_DEG, MAX_JOB_LOAD_N, MIN_SWEEP_ANGLES,
     SCALE_RANGE,
 };
-pub use runner::{fe_job, kind_names, solve_now, FeJob, FeRunner, SolveJob, SweepJob, FE_JOBS};
+pub use runner::{
+    fe_job, kind_names, run_plan, solve_from_cache, solve_now, FeJob, FeRunner, SolveJob,
+    SweepJob, FE_JOBS,
+};

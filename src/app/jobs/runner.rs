@@ -4,15 +4,21 @@
 //!
 //! One engine: a solve is a sweep over the requested angles and load cases at the requested
 //! load ([`sweep::run_with_field`]), so a `/solve` of the default model at a paper angle gives
-//! the `fe` dataset's forces exactly. Depends on: `jobs`, `sweep`, the request rules and outputs
-//! beside it (`super::request`, `super::output`) and [`app::error`](crate::app::error); never
-//! on axum or tokio (runners run on the worker pool's threads).
+//! the `fe` dataset's forces exactly. A solve or sweep without fields runs on the cache of
+//! condensed segments ([`run_plan`]); a solve without fields on a cached model needs no job at
+//! all ([`solve_from_cache`]). Depends on: `jobs`, `sweep`, `dataset` (the cache of condensed
+//! segments), `model` (the joint), the request rules and outputs beside it
+//! (`app::jobs::request`, `app::jobs::output`) and `app::error`; never on axum or tokio
+//! (runners run on the worker pool's threads).
 
 use std::sync::Mutex;
 
 use crate::app::error::AppError;
 use crate::app::jobs::output::{solve_output, solve_result, sweep_output, SolveResult};
-use crate::app::jobs::request::{AngleRule, JobLimits, SolveRequest};
+use crate::app::jobs::request::{AngleRule, JobLimits, Plan, SolveRequest};
+use crate::dataset::segments_cache::Lookup;
+use crate::dataset::{SegmentsCache, SegmentsSpec};
+use crate::model::file::JointModel;
 use crate::jobs::{
     Interrupted, JobContext, JobFailure, JobKind, JobOutput, JobRecord, JobRunner, NewJob,
 };
@@ -126,6 +132,9 @@ pub fn fe_job(kind: &JobKind) -> Option<&'static dyn FeJob> {
 /// Runs every kind of [`FE_JOBS`] on the FE engine.
 pub struct FeRunner {
     pub limits: JobLimits,
+    /// The cache of condensed segments the jobs share with `method=fe`: a hinge job without
+    /// fields runs on its entry, and a job that condenses a model anyway leaves it there.
+    pub cache: Option<SegmentsCache>,
 }
 
 impl JobRunner for FeRunner {
@@ -147,8 +156,12 @@ impl JobRunner for FeRunner {
                 text
             })
         };
-        let outcome =
-            sweep::run_with_field(&plan.file, &plan.settings, &progress, fe_job.keeps_field());
+        let outcome = run_plan(
+            &plan,
+            &progress,
+            fe_job.keeps_field(),
+            self.cache.as_ref(),
+        );
         if let Some(why) = interrupted.lock().unwrap_or_else(|e| e.into_inner()).take() {
             return Err(JobFailure::Interrupted(why));
         }
@@ -156,6 +169,69 @@ impl JobRunner for FeRunner {
         ctx.step("storing", 1.0)?;
         fe_job.output(&job.id, result, field)
     }
+}
+
+/// The cache's request for a plan's model (hinge joint only: the others do not condense).
+fn segments_of(plan: &Plan) -> Option<SegmentsSpec> {
+    (plan.settings.joint == JointModel::Hinge).then(|| {
+        SegmentsSpec::new(
+            std::sync::Arc::new(plan.file.clone()),
+            plan.settings.h_mm,
+            plan.settings.joint,
+        )
+    })
+}
+
+/// Runs a plan on the engine, through `cache` when there is one: a hinge plan without fields
+/// on the cache's entry (waiting for it to be read or built), any other hinge plan in full,
+/// its condensation then left in the cache.
+pub fn run_plan(
+    plan: &Plan,
+    progress: &dyn sweep::Progress,
+    vtu: bool,
+    cache: Option<&SegmentsCache>,
+) -> Result<(SweepResult, Option<Vec<u8>>), sweep::SweepError> {
+    let spec = cache.zip(segments_of(plan));
+    if let (Some((cache, spec)), false) = (&spec, plan.settings.fields) {
+        progress
+            .report("condensing", 0.0)
+            .map_err(|reason| sweep::SweepError::Interrupted {
+                stage: "condensing".into(),
+                reason,
+            })?;
+        let segments = cache.wait(spec).map_err(sweep::SweepError::Settings)?;
+        let result = sweep::run_on_segments(&plan.file, &segments, &plan.settings, progress)?;
+        return Ok((result, None));
+    }
+    let (result, field, segments) =
+        sweep::run_keeping_segments(&plan.file, &plan.settings, progress, vtu)?;
+    if let (Some((cache, spec)), Some(segments)) = (spec, segments) {
+        cache.insert(&spec, segments);
+    }
+    Ok((result, field))
+}
+
+/// A solve without fields answered at once from the cache (`POST /solve` with
+/// `"fields": false`): `None` when the request asks for fields, its model does not condense
+/// (cartilage ties) or its segments are not in memory yet — whose build this then starts —
+/// so the caller queues it as a job instead.
+pub fn solve_from_cache(
+    request: &SolveRequest,
+    limits: &JobLimits,
+    cache: &SegmentsCache,
+) -> Result<Option<SolveResult>, AppError> {
+    if request.fields != Some(false) {
+        return Ok(None);
+    }
+    let plan = request.plan(SolveJob.angle_rule(), limits)?;
+    let Some(spec) = segments_of(&plan) else {
+        return Ok(None);
+    };
+    let Lookup::Ready(segments) = cache.lookup(&spec) else {
+        return Ok(None);
+    };
+    let result = sweep::run_on_segments(&plan.file, &segments, &plan.settings, &sweep::Silent)?;
+    Ok(Some(solve_result(result)))
 }
 
 /// Runs a solve in the foreground (the `solve` subcommand): the same rules, engine and result

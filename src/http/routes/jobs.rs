@@ -16,7 +16,10 @@ use utoipa::openapi::schema::{ObjectBuilder, Schema, Type};
 use utoipa::openapi::RefOr;
 use utoipa::{IntoParams, PartialSchema, ToSchema};
 
-use crate::app::jobs::{kind_names, FeJob, SolveJob, SolveRequest, SweepJob, VTU_ARTIFACT};
+use crate::app::jobs::{
+    kind_names, solve_from_cache, FeJob, SolveJob, SolveRequest, SolveResult, SweepJob,
+    VTU_ARTIFACT,
+};
 use crate::http::error::{ApiError, Problem};
 use crate::http::negotiate;
 use crate::http::params::QueryParams;
@@ -118,6 +121,22 @@ pub struct JobWithResult {
     pub result: Option<serde_json::Value>,
 }
 
+/// A solve answered at once, without a job: `"fields": false` on a model whose condensed
+/// segments are cached (forces, balance and statics; no stresses, no `.vtu`).
+#[derive(Debug, Serialize, ToSchema)]
+pub struct ImmediateSolve {
+    /// What a solve job's result holds (`GET /jobs/{id}/result`), `vtu` null.
+    pub result: SolveResult,
+}
+
+/// `POST /solve`'s 200: a finished job with its result, or a solve answered at once.
+#[derive(Debug, Serialize, ToSchema)]
+#[serde(untagged)]
+pub enum SolveAnswer {
+    Job(JobWithResult),
+    Immediate(ImmediateSolve),
+}
+
 /// `?wait=` of the submit routes.
 #[derive(Debug, IntoParams)]
 #[into_params(parameter_in = Query)]
@@ -144,11 +163,16 @@ pub struct IdempotencyHeader {
 /// Angle(s), load, direction and model overrides; answers 202 with `Location: /jobs/{id}`.
 /// The result carries the sweep's rows and balance for the configuration(s), with per-bone peak
 /// von Mises stress, joint reaction and wrist displacement; `result.vtu` the first one's field.
+///
+/// With `"fields": false` (forces, balance and statics only) on a hinge model whose condensed
+/// segments are cached (the default model's are, once warm: `/readyz` `fe_warm`), the answer is
+/// 200 at once with `{"result": …}` and no job; otherwise it is queued as usual (and the
+/// model's segments start building, so the next such request is immediate).
 #[utoipa::path(post, path = "/solve", tag = "jobs",
     params(WaitParams, IdempotencyHeader),
     request_body(content = SolveBody, description = "What to solve", content_type = "application/json"),
     responses(
-        (status = 200, description = "Finished within `wait`: the job with its result", body = JobWithResult,
+        (status = 200, description = "Finished within `wait`: the job with its result; or, `fields: false` on a cached model, the result at once without a job (`ImmediateSolve`, no `Location`)", body = SolveAnswer,
             headers(("Location" = String, description = "/jobs/{id}")),
             links(
                 ("job" = (operation_id = "get_job", parameters(("id" = "$response.body#/id")), description = "The job's state")),
@@ -232,6 +256,17 @@ async fn submit(
     check_json_content_type(&headers)?;
     let request = parse_body(&body)?;
     let jobs = state.jobs()?.clone();
+    if fe_job.name() == SolveJob::NAME && request.fields == Some(false) {
+        let (limits, cache, asked) = (jobs.limits, state.fe_cache.clone(), request.clone());
+        let immediate = tokio::task::spawn_blocking(move || {
+            solve_from_cache(&asked, &limits, &cache)
+        })
+        .await
+        .map_err(ApiError::internal)??;
+        if let Some(result) = immediate {
+            return Ok((StatusCode::OK, Json(ImmediateSolve { result })).into_response());
+        }
+    }
     let mut job = fe_job.new_job(&request, &jobs.limits)?;
     if let Some(key) = idempotency_key(&headers)? {
         job = job.with_idempotency_key(key);
