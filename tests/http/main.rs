@@ -11,6 +11,7 @@ mod batch;
 mod common;
 mod contract;
 mod errors;
+mod fe;
 mod limits;
 mod middleware;
 mod openapi;
