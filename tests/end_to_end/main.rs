@@ -7,5 +7,6 @@ mod browser;
 mod cli;
 #[path = "../common/mod.rs"]
 mod common;
+mod fe_cache;
 mod jobs;
 mod service;
