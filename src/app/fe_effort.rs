@@ -68,6 +68,23 @@ pub fn fe_model(dataset: Arc<Dataset>, cache: &SegmentsCache) -> Result<FeModel,
     }
 }
 
+/// Waits until the FE model of the named (or default) dataset is in `cache` — building it
+/// if need be — for callers that may block for it (the command line; about 3 s cold). A
+/// dataset without a model is left to [`fe_model`] to refuse.
+pub fn wait_for_fe_model(
+    registry: &DatasetRegistry,
+    cache: &SegmentsCache,
+    dataset_id: Option<&str>,
+) -> Result<(), AppError> {
+    let dataset = dataset(registry, dataset_id)?;
+    if let Some(geometry) = &dataset.geometry {
+        cache
+            .wait(&geometry.segments)
+            .map_err(|why| AppError::out_of_range("method", why))?;
+    }
+    Ok(())
+}
+
 /// Answers a validated `method=fe` request from the registry and the cache.
 pub fn evaluate_fe(
     registry: &DatasetRegistry,

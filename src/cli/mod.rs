@@ -22,6 +22,7 @@ use crate::app::capacity::{capacity as capacity_of, CapacityInput};
 use crate::app::compare::{compare_with_paper, load_sweep};
 use crate::app::datasets::{coefficients_of, dataset};
 use crate::app::effort::{evaluate, parse_method, EffortInput};
+use crate::app::fe_effort::{evaluate_fe, wait_for_fe_model};
 use crate::app::jobs::{solve_now, Direction, JobLimits, ModelOverrides, SolveRequest};
 use crate::app::limits::{limits as limits_of, LimitsInput};
 use crate::app::startup::offline_registry;
@@ -31,6 +32,7 @@ use crate::config::{
     BatchArgs, CapacityArgs, CompareArgs, EffortArgs, FitArgs, HealthcheckArgs, JointArg,
     LimitsArgs, SolveArgs, SweepArgs, VerifyArgs,
 };
+use crate::dataset::{Method, SegmentsCache};
 use crate::model::file::JointModel;
 
 pub use error::{CliError, UsageError};
@@ -49,7 +51,15 @@ pub fn effort(args: &EffortArgs) -> Result<String, CliError> {
         include_forearm: !args.no_forearm,
         extrapolate: args.extrapolate,
     };
-    let answer = evaluate(&registry, &input.validate()?)?;
+    let request = input.validate()?;
+    let answer = if request.query.method == Method::Fe {
+        // The FE's answer needs the model condensed: once per call offline (about 3 s).
+        let cache = SegmentsCache::new(None, 1);
+        wait_for_fe_model(&registry, &cache, request.dataset.as_deref())?;
+        evaluate_fe(&registry, &cache, &request)?
+    } else {
+        evaluate(&registry, &request)?
+    };
     if args.json {
         return Ok(serde_json::to_string_pretty(&answer)?);
     }
@@ -89,7 +99,11 @@ pub fn batch(args: &BatchArgs) -> Result<String, CliError> {
         BatchInput::Csv(&text)
     };
     let registry = offline_registry()?;
-    let batch = read_batch(&registry, flags, body)?;
+    let cache = SegmentsCache::new(None, 1);
+    if flags.method == Some(Method::Fe) {
+        wait_for_fe_model(&registry, &cache, flags.dataset.as_deref())?;
+    }
+    let batch = read_batch(&registry, flags, body)?.with_fe_cache(&cache)?;
     if args.json {
         return Ok(render::batch_json(batch.answers())?);
     }

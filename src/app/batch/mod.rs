@@ -18,8 +18,11 @@
 //! from the body: 100 000 points are read, answered and written in tens of milliseconds
 //! (docs/PERFORMANCE.md).
 //!
-//! Depends on: `app::datasets` (finding the dataset), `app::effort`, `app::error`, `dataset`
-//! and `muscles`.
+//! A `method=fe` batch is answered by the FE itself (`app::fe_effort`), from the cache the edge
+//! hands over ([`Batch::with_fe_cache`]): found once for the batch, like the dataset.
+//!
+//! Depends on: `app::datasets` (finding the dataset), `app::effort`, `app::fe_effort`,
+//! `app::error`, `dataset` and `muscles`.
 
 pub mod point;
 pub mod read;
@@ -32,7 +35,8 @@ use write::{write_csv_header, write_csv_rows, CSV_ROW_BYTES};
 use crate::app::datasets::dataset;
 use crate::app::effort::{EffortGroup, EffortRequest, EffortResponse};
 use crate::app::error::AppError;
-use crate::dataset::{Dataset, DatasetRegistry, Method};
+use crate::app::fe_effort::{fe_model, FeModel};
+use crate::dataset::{Dataset, DatasetRegistry, Method, SegmentsCache};
 use crate::muscles::MuscleSelection;
 
 pub use point::{
@@ -139,6 +143,8 @@ pub struct Batch<'a> {
     dataset: Arc<Dataset>,
     settings: BatchSettings,
     points: Vec<BatchPoint<'a>>,
+    /// The dataset's FE model, for a `method=fe` batch.
+    fe: Option<FeModel>,
 }
 
 impl<'a> Batch<'a> {
@@ -159,7 +165,17 @@ impl<'a> Batch<'a> {
             dataset,
             settings,
             points,
+            fe: None,
         })
+    }
+
+    /// The batch with the FE model its `method=fe` points are answered from (found in `cache`:
+    /// 422 without a model, [`AppError::Warming`] while it builds); other methods unchanged.
+    pub fn with_fe_cache(mut self, cache: &SegmentsCache) -> Result<Self, AppError> {
+        if self.settings.method == Method::Fe {
+            self.fe = Some(fe_model(Arc::clone(&self.dataset), cache)?);
+        }
+        Ok(self)
     }
 
     pub fn len(&self) -> usize {
@@ -186,9 +202,10 @@ impl<'a> Batch<'a> {
             dataset,
             settings,
             points,
+            fe,
         } = self;
         points.into_iter().map(move |mut point| {
-            let outcome = answer(&dataset, &settings, &mut point);
+            let outcome = answer(&dataset, fe.as_ref(), &settings, &mut point);
             (point, outcome)
         })
     }
@@ -196,12 +213,33 @@ impl<'a> Batch<'a> {
 
 /// One point's answer: its reading problem if it had one, else `/effort`'s validation and
 /// evaluation of the same question.
-fn answer(dataset: &Dataset, settings: &BatchSettings, point: &mut BatchPoint<'_>) -> PointOutcome {
+fn answer(
+    dataset: &Dataset,
+    fe: Option<&FeModel>,
+    settings: &BatchSettings,
+    point: &mut BatchPoint<'_>,
+) -> PointOutcome {
     if let Some(problem) = point.problem.take() {
         return Err(*problem);
     }
     let request = point.effort_input(settings)?.validate()?;
+    if request.query.method == Method::Fe {
+        return fe_evaluate_on(fe, &request);
+    }
     evaluate_on(dataset, &request)
+}
+
+/// `app::fe_effort::evaluate_fe` on a model already found.
+fn fe_evaluate_on(fe: Option<&FeModel>, request: &EffortRequest) -> PointOutcome {
+    let fe = fe.ok_or_else(|| {
+        AppError::internal("a method=fe batch was answered without its FE model")
+    })?;
+    match request.selection {
+        MuscleSelection::One(muscle) => Ok(EffortResponse::One(fe.effort(muscle, &request.query)?)),
+        group => Ok(EffortResponse::Group(EffortGroup {
+            results: fe.efforts(group, &request.query)?,
+        })),
+    }
 }
 
 /// `app::effort::evaluate` on a dataset already found: the same answer for the same request.

@@ -23,7 +23,7 @@ use crate::app::batch::{
 };
 use crate::app::effort::parse_method;
 use crate::dataset::query::Effort;
-use crate::dataset::{DatasetRegistry, Method};
+use crate::dataset::{DatasetRegistry, Method, SegmentsCache};
 use crate::http::error::{ApiError, Problem};
 use crate::http::json::BatchJson;
 use crate::http::params::QueryParams;
@@ -268,11 +268,15 @@ pub async fn post_effort_batch(
             ))
         }
     };
-    let registry = state.registry.clone();
+    let (registry, cache) = (state.registry.clone(), state.fe_cache.clone());
     let (head_tx, head_rx) = tokio::sync::oneshot::channel();
     let (chunk_tx, chunk_rx) = tokio::sync::mpsc::channel(CHUNKS_IN_FLIGHT);
     tokio::task::spawn_blocking(move || {
-        answer(&registry, format, query, &bytes, csv, head_tx, chunk_tx)
+        let sources = Sources {
+            registry: &registry,
+            cache: &cache,
+        };
+        answer(sources, format, query, &bytes, csv, head_tx, chunk_tx)
     });
     // The status is known once the batch is read (what all its points share is checked); the
     // answer follows as it is written.
@@ -392,12 +396,19 @@ fn is_length_limit(err: &axum::Error) -> bool {
     false
 }
 
+/// Where a batch's answers come from: the datasets, and the FE's condensed segments.
+#[derive(Clone, Copy)]
+struct Sources<'a> {
+    registry: &'a DatasetRegistry,
+    cache: &'a SegmentsCache,
+}
+
 /// Reads, answers and writes the batch (on the blocking pool): `app::batch`'s use case, the
 /// one `elbow-effort batch` calls. Whether the batch reads goes to `head` (with the answer's
 /// media type), then the answer to `chunks`, CSV or JSON with each point's problem; a client
 /// that hangs up stops the work.
 fn answer(
-    registry: &DatasetRegistry,
+    sources: Sources<'_>,
     format: BodyFormat,
     query: SettingsGiven,
     body: &[u8],
@@ -409,7 +420,9 @@ fn answer(
         BodyFormat::Json => BatchInput::Json(body),
         BodyFormat::Csv => BatchInput::Csv(body),
     };
-    let batch = match read_batch(registry, query, body) {
+    let batch = match read_batch(sources.registry, query, body)
+        .and_then(|batch| batch.with_fe_cache(sources.cache))
+    {
         Ok(batch) => batch,
         Err(err) => {
             let _ = head.send(Err(err.into()));
