@@ -137,6 +137,7 @@ pub fn capacity(
     registry: &DatasetRegistry,
     request: &CapacityRequest,
 ) -> Result<CapacityAnswer, AppError> {
+    refuse_fe(request.method)?;
     let dataset = dataset(registry, request.dataset.as_deref())?;
     let answers = members(&dataset, request.selection)?
         .into_iter()
@@ -284,4 +285,16 @@ mod tests {
             Some(MAX_LOAD_N)
         );
     }
+}
+
+/// `method=fe` is not answered here yet: its closed forms are the fits', and the FE's own
+/// root-finding is still to come — refused, rather than the curve's answer labelled `fe`.
+fn refuse_fe(method: crate::dataset::Method) -> Result<(), AppError> {
+    if method == crate::dataset::Method::Fe {
+        return Err(AppError::out_of_range(
+            "method",
+            "method=fe is answered by /effort, /effort/batch and POST /solve; this route does not root-find on the FE yet: use method=curve or surface",
+        ));
+    }
+    Ok(())
 }

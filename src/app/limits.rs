@@ -250,6 +250,7 @@ pub fn limits(
     registry: &crate::dataset::DatasetRegistry,
     request: &LimitsRequest,
 ) -> Result<LimitsAnswer, AppError> {
+    refuse_fe(request.method)?;
     let dataset = dataset(registry, request.dataset.as_deref())?;
     let range = if request.extrapolate {
         [MIN_ANGLE_DEG, MAX_ANGLE_DEG]
@@ -427,4 +428,16 @@ mod tests {
         );
         assert_eq!(complement(&[], [44.0, 164.0]), vec![[44.0, 164.0]]);
     }
+}
+
+/// `method=fe` is not answered here yet: its closed forms are the fits', and the FE's own
+/// root-finding is still to come — refused, rather than the curve's answer labelled `fe`.
+fn refuse_fe(method: crate::dataset::Method) -> Result<(), AppError> {
+    if method == crate::dataset::Method::Fe {
+        return Err(AppError::out_of_range(
+            "method",
+            "method=fe is answered by /effort, /effort/batch and POST /solve; this route does not root-find on the FE yet: use method=curve or surface",
+        ));
+    }
+    Ok(())
 }

@@ -2,7 +2,7 @@
 //! upper-arm and forearm systems a pose solve needs ([`CondensedSegments`]), keyed by
 //! [`sweep::segments_key`] — in memory, bounded, least recently used first out, and persisted
 //! under a directory so that a restart, or another process on the same data dir, reads them
-//! back instead of meshing and factorising again (about 3 s for the default model).
+//! back (in milliseconds) instead of meshing and factorising again (seconds; docs/PERFORMANCE.md).
 //!
 //! A miss never blocks the caller: [`SegmentsCache::lookup`] starts the entry on a thread of
 //! its own (from the directory if it is there, else computed and then written there) and
@@ -28,7 +28,8 @@ use crate::sweep;
 pub const DEFAULT_CAPACITY: usize = 16;
 
 /// Seconds a client is told to wait (`Retry-After`) while an entry builds: the default model's
-/// cold build takes about 3 s (docs/PERFORMANCE.md, "Cold build").
+/// cold build took 3–8 s on 2 cores (docs/PERFORMANCE.md, "method=fe"), so a client asking
+/// again after this finds it ready or nearly.
 pub const RETRY_AFTER_SECS: u64 = 5;
 
 /// What the cache is asked for: a model at a mesh size and joint, with its key.
