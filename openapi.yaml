@@ -79,7 +79,9 @@ paths:
         example: paper
       - name: method
         in: query
-        description: '`curve` (Eq. 4 scaled by W/150, Eq. 8) or `surface` (Eq. 12); default `curve`.'
+        description: |-
+          `curve` (Eq. 4 scaled by W/150, Eq. 8) or `surface` (Eq. 12); default `curve`. `fe` is
+          refused here (422): this route does not root-find on the FE yet.
         required: false
         schema:
           type: string
@@ -87,6 +89,7 @@ paths:
           enum:
           - curve
           - surface
+          - fe
       - name: include_forearm
         in: query
         description: Add the forearm's own weight (Eq. 10–11); default true.
@@ -324,7 +327,14 @@ paths:
           minLength: 1
       - name: method
         in: query
-        description: '`curve` (Eq. 4 scaled by W/150, Eq. 8) or `surface` (Eq. 12).'
+        description: |-
+          `curve` (Eq. 4 scaled by W/150, Eq. 8), `surface` (Eq. 12), or `fe`: the FE's own rod
+          forces at this pose for the dataset's model (FE and job-made datasets; `paper` has none:
+          422), no fit. With `fe`, gravity acts on the meshed bodies as in a solve, so
+          `include_forearm` has no effect; the band is the FE's (zero width: a deterministic
+          solve); the answer adds `fit_error_n` = the curve's answer minus the FE's, and a `note`.
+          While the model's condensed segments are built (once, a few seconds), 503 with
+          `Retry-After`.
         required: false
         schema:
           $ref: '#/components/schemas/Method'
@@ -333,7 +343,8 @@ paths:
         in: query
         description: |-
           Add the forearm's own weight as W_s' = m·g·a/b at the wrist (Eq. 10–11). With `false`,
-          `load` already is the equivalent wrist load W.
+          `load` already is the equivalent wrist load W. No effect with `method=fe` (the FE always
+          has gravity on its bodies).
         required: false
         schema:
           type: boolean
@@ -371,7 +382,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '503':
-          description: No dataset loaded yet
+          description: 'No dataset loaded yet, or (`method=fe`) the dataset''s FE model is being condensed: retry after `Retry-After` seconds'
           content:
             application/problem+json:
               schema:
@@ -413,6 +424,7 @@ paths:
           enum:
           - curve
           - surface
+          - fe
       - name: include_forearm
         in: query
         description: Add the forearm's own weight at the wrist (Eq. 10–11); default true.
@@ -765,7 +777,9 @@ paths:
         example: paper
       - name: method
         in: query
-        description: '`curve` (Eq. 4 scaled by W/150, Eq. 8) or `surface` (Eq. 12); default `curve`.'
+        description: |-
+          `curve` (Eq. 4 scaled by W/150, Eq. 8) or `surface` (Eq. 12); default `curve`. `fe` is
+          refused here (422): this route does not root-find on the FE yet.
         required: false
         schema:
           type: string
@@ -773,6 +787,7 @@ paths:
           enum:
           - curve
           - surface
+          - fe
       - name: include_forearm
         in: query
         description: |-
@@ -826,8 +841,9 @@ paths:
       - operations
       summary: Prometheus metrics
       description: |-
-        Request counts and latency histograms per route and status, effort evaluations, and (with the
-        job queue) queue depth, jobs by state, job durations and FE stage timings.
+        Request counts and latency histograms per route and status, effort evaluations, the cache of
+        condensed FE segments (`fe_cache_entries`, `fe_cache_bytes`, …), and (with the job queue)
+        queue depth, jobs by state, job durations and FE stage timings.
       operationId: metrics
       responses:
         '200':
@@ -1083,6 +1099,11 @@ paths:
         Angle(s), load, direction and model overrides; answers 202 with `Location: /jobs/{id}`.
         The result carries the sweep's rows and balance for the configuration(s), with per-bone peak
         von Mises stress, joint reaction and wrist displacement; `result.vtu` the first one's field.
+
+        With `"fields": false` (forces, balance and statics only) on a hinge model whose condensed
+        segments are cached (the default model's are, once warm: `/readyz` `fe_warm`), the answer is
+        200 at once with `{"result": …}` and no job; otherwise it is queued as usual (and the
+        model's segments start building, so the next such request is immediate).
       operationId: post_solve
       parameters:
       - name: wait
@@ -1114,7 +1135,7 @@ paths:
         required: true
       responses:
         '200':
-          description: 'Finished within `wait`: the job with its result'
+          description: 'Finished within `wait`: the job with its result; or, `fields: false` on a cached model, the result at once without a job (`ImmediateSolve`, no `Location`)'
           headers:
             Location:
               schema:
@@ -1123,7 +1144,7 @@ paths:
           content:
             application/json:
               schema:
-                $ref: '#/components/schemas/JobWithResult'
+                $ref: '#/components/schemas/SolveAnswer'
           links:
             field:
               operationId: get_vtu
@@ -1451,6 +1472,14 @@ components:
             True when the answer lies outside the data the fit was made on: an angle outside the
             dataset's range (`extrapolate=true`), or for a surface an equivalent load W outside its
             fitted range.
+        fit_error_n:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: |-
+            `method=fe` only: the curve's answer (Eq. 4 through the load model, the forearm's weight
+            included) minus the FE's, N — what the fit costs at this pose.
         flexion_deg:
           type: number
           format: double
@@ -1472,6 +1501,13 @@ components:
           $ref: '#/components/schemas/Method'
         muscle:
           $ref: '#/components/schemas/Muscle'
+        note:
+          type:
+          - string
+          - 'null'
+          description: |-
+            `method=fe` only: what the FE answer is and is not (gravity on the meshed bodies,
+            `include_forearm` without effect, the band of a deterministic solve).
         pi95_n:
           type:
           - array
@@ -1912,6 +1948,14 @@ components:
             True when the answer lies outside the data the fit was made on: an angle outside the
             dataset's range (`extrapolate=true`), or for a surface an equivalent load W outside its
             fitted range.
+        fit_error_n:
+          type:
+          - number
+          - 'null'
+          format: double
+          description: |-
+            `method=fe` only: the curve's answer (Eq. 4 through the load model, the forearm's weight
+            included) minus the FE's, N — what the fit costs at this pose.
         flexion_deg:
           type: number
           format: double
@@ -1930,6 +1974,13 @@ components:
           $ref: '#/components/schemas/Method'
         muscle:
           $ref: '#/components/schemas/Muscle'
+        note:
+          type:
+          - string
+          - 'null'
+          description: |-
+            `method=fe` only: what the FE answer is and is not (gravity on the meshed bodies,
+            `include_forearm` without effect, the band of a deterministic solve).
         pi95_n:
           type:
           - array
@@ -1980,9 +2031,28 @@ components:
           items:
             type: string
           description: Loaded datasets (readiness only).
+        fe_warm:
+          type:
+          - boolean
+          - 'null'
+          description: |-
+            Readiness only: whether the default model's condensed FE segments are in memory, so
+            that `method=fe` on `fe` answers at once (`false`: still building in the background;
+            such requests answer 503 with `Retry-After` meanwhile). Readiness does not wait for it.
         status:
           type: string
           description: '`ok` when the process serves requests; `ready` when it can answer effort queries.'
+    ImmediateSolve:
+      type: object
+      description: |-
+        A solve answered at once, without a job: `"fields": false` on a model whose condensed
+        segments are cached (forces, balance and statics; no stresses, no `.vtu`).
+      required:
+      - result
+      properties:
+        result:
+          $ref: '#/components/schemas/SolveResult'
+          description: What a solve job's result holds (`GET /jobs/{id}/result`), `vtu` null.
     Job:
       type: object
       description: A job as the API shows it.
@@ -2199,6 +2269,7 @@ components:
       enum:
       - curve
       - surface
+      - fe
     ModelOverrides:
       type: object
       description: |-
@@ -2465,6 +2536,11 @@ components:
       - TRImed
       - medium_triceps
       - middle_triceps
+    SolveAnswer:
+      oneOf:
+      - $ref: '#/components/schemas/JobWithResult'
+      - $ref: '#/components/schemas/ImmediateSolve'
+      description: '`POST /solve`''s 200: a finished job with its result, or a solve answered at once.'
     SolveBody:
       type: object
       description: 'What to solve: one configuration at `angle`, or one per entry of `angles` (exactly one of the two).'
@@ -2498,6 +2574,14 @@ components:
           - $ref: '#/components/schemas/Direction'
             description: '`down` (flexors), `up` (extensors) or `both` (default).'
           - type: 'null'
+        fields:
+          type:
+          - boolean
+          - 'null'
+          description: |-
+            Recover the stress fields (peak von Mises per body, and a solve's `.vtu`); default true.
+            With `false` a solve is forces, balance and statics only — and a `/solve` of a model
+            whose condensed segments are cached (hinge joint) answers at once, 200, without a job.
         h:
           type:
           - number
@@ -2543,6 +2627,41 @@ components:
             angles:
               type: 'null'
         description: Exactly one of `angle` and `angles` (null counts as absent).
+    SolveResult:
+      type: object
+      description: |-
+        What a `solve` job stores as its result: the sweep's rows and balance for the solved
+        configuration(s), and the settings they came from.
+      required:
+      - rows
+      - balance
+      - settings
+      - mesh
+      - model_hash
+      - vtu
+      - timings
+      properties:
+        balance:
+          type: array
+          items:
+            type: object
+          description: Statics, joint reaction, wrist displacement and peak von Mises per body of every solve.
+        mesh:
+          type: object
+        model_hash:
+          type: string
+        rows:
+          type: array
+          items:
+            type: object
+          description: One row per angle, load case and muscle, at the requested load (with gravity).
+        settings:
+          type: object
+        timings:
+          type: object
+        vtu:
+          type: object
+          description: Which configuration `result.vtu` holds.
     SurfaceCoefficients:
       type: object
       description: Eq. 12 surface of one muscle, f(α, W), α in degrees and W the equivalent wrist load in N.
@@ -2644,6 +2763,14 @@ components:
           - $ref: '#/components/schemas/Direction'
             description: '`down` (flexors), `up` (extensors) or `both` (default).'
           - type: 'null'
+        fields:
+          type:
+          - boolean
+          - 'null'
+          description: |-
+            Recover the stress fields (peak von Mises per body, and a solve's `.vtu`); default true.
+            With `false` a solve is forces, balance and statics only — and a `/solve` of a model
+            whose condensed segments are cached (hinge joint) answers at once, 200, without a job.
         h:
           type:
           - number

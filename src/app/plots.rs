@@ -103,6 +103,13 @@ pub fn curves(registry: &DatasetRegistry, input: &CurvesInput<'_>) -> Result<Cur
         (None, None) => None,
         (angle, flexion) => Some(aperture_of(angle, flexion)?),
     };
+    if input.method == Method::Fe {
+        // The plots draw the fits; an FE curve would be a solve per pixel, not drawn here yet.
+        return Err(AppError::out_of_range(
+            "method",
+            "the curves plot draws the fits (method=curve or surface); method=fe is answered by /effort",
+        ));
+    }
     // Without an angle, the effort rules are checked at a physical angle that marks nothing.
     let probe_angle = marked.unwrap_or(90.0);
     let request = EffortInput {

@@ -46,7 +46,8 @@ pub struct LimitsParams {
     /// Dataset id (see `/datasets`); default: the best one loaded (`fe`, else `paper`).
     #[param(min_length = 1, example = "paper")]
     dataset: Option<String>,
-    /// `curve` (Eq. 4 scaled by W/150, Eq. 8) or `surface` (Eq. 12); default `curve`.
+    /// `curve` (Eq. 4 scaled by W/150, Eq. 8) or `surface` (Eq. 12); default `curve`. `fe` is
+    /// refused here (422): this route does not root-find on the FE yet.
     #[param(inline)]
     method: Option<Method>,
     /// Add the forearm's own weight (Eq. 10–11); default true. With `false`, `load` already
