@@ -24,8 +24,7 @@ use sha2::{Digest, Sha256};
 
 use crate::fem;
 use crate::model::fe::{
-    CondensedPose, CondensedSegments, ElbowFe, LoadRange, MeshFacts, PoseSolution,
-    REFERENCE_LOAD_N,
+    CondensedPose, CondensedSegments, ElbowFe, LoadRange, MeshFacts, PoseSolution, REFERENCE_LOAD_N,
 };
 use crate::model::file::JointModel;
 use crate::model::{ModelError, ModelFile, MuscleGroup};
@@ -255,6 +254,9 @@ pub fn run_with_field(
     run_keeping_segments(file, settings, progress, vtu).map(|(result, field, _)| (result, field))
 }
 
+/// A sweep's result, its ParaView file (when asked) and its condensed segments (hinge joint).
+pub type SweepWithSegments = (SweepResult, Option<Vec<u8>>, Option<CondensedSegments>);
+
 /// [`run_with_field`], handing back the condensed segments it made (hinge joint), for a cache.
 /// Without [`SweepSettings::fields`] neither stresses nor the `.vtu` are recovered.
 pub fn run_keeping_segments(
@@ -262,7 +264,7 @@ pub fn run_keeping_segments(
     settings: &SweepSettings,
     progress: &dyn Progress,
     vtu: bool,
-) -> Result<(SweepResult, Option<Vec<u8>>, Option<CondensedSegments>), SweepError> {
+) -> Result<SweepWithSegments, SweepError> {
     validate(settings)?;
     let start = Instant::now();
     let mut timings = SweepTimings::default();

@@ -250,6 +250,18 @@ fn largest_load_within(response: &LoadResponse, limit_n: f64) -> Option<f64> {
         .max_by(f64::total_cmp)
 }
 
+/// `method=fe` is not answered here yet: its closed forms are the fits', and the FE's own
+/// root-finding is still to come — refused, rather than the curve's answer labelled `fe`.
+fn refuse_fe(method: crate::dataset::Method) -> Result<(), AppError> {
+    if method == crate::dataset::Method::Fe {
+        return Err(AppError::out_of_range(
+            "method",
+            "method=fe is answered by /effort, /effort/batch and POST /solve; this route does not root-find on the FE yet: use method=curve or surface",
+        ));
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -285,16 +297,4 @@ mod tests {
             Some(MAX_LOAD_N)
         );
     }
-}
-
-/// `method=fe` is not answered here yet: its closed forms are the fits', and the FE's own
-/// root-finding is still to come — refused, rather than the curve's answer labelled `fe`.
-fn refuse_fe(method: crate::dataset::Method) -> Result<(), AppError> {
-    if method == crate::dataset::Method::Fe {
-        return Err(AppError::out_of_range(
-            "method",
-            "method=fe is answered by /effort, /effort/batch and POST /solve; this route does not root-find on the FE yet: use method=curve or surface",
-        ));
-    }
-    Ok(())
 }

@@ -410,6 +410,18 @@ fn complement(within: &[[f64; 2]], range: [f64; 2]) -> Vec<[f64; 2]> {
     out
 }
 
+/// `method=fe` is not answered here yet: its closed forms are the fits', and the FE's own
+/// root-finding is still to come — refused, rather than the curve's answer labelled `fe`.
+fn refuse_fe(method: crate::dataset::Method) -> Result<(), AppError> {
+    if method == crate::dataset::Method::Fe {
+        return Err(AppError::out_of_range(
+            "method",
+            "method=fe is answered by /effort, /effort/batch and POST /solve; this route does not root-find on the FE yet: use method=curve or surface",
+        ));
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -428,16 +440,4 @@ mod tests {
         );
         assert_eq!(complement(&[], [44.0, 164.0]), vec![[44.0, 164.0]]);
     }
-}
-
-/// `method=fe` is not answered here yet: its closed forms are the fits', and the FE's own
-/// root-finding is still to come — refused, rather than the curve's answer labelled `fe`.
-fn refuse_fe(method: crate::dataset::Method) -> Result<(), AppError> {
-    if method == crate::dataset::Method::Fe {
-        return Err(AppError::out_of_range(
-            "method",
-            "method=fe is answered by /effort, /effort/batch and POST /solve; this route does not root-find on the FE yet: use method=curve or surface",
-        ));
-    }
-    Ok(())
 }

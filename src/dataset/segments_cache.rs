@@ -138,10 +138,7 @@ impl SegmentsCache {
     }
 
     fn lock(&self) -> MutexGuard<'_, State> {
-        self.shared
-            .state
-            .lock()
-            .unwrap_or_else(|e| e.into_inner())
+        self.shared.state.lock().unwrap_or_else(|e| e.into_inner())
     }
 
     /// The entry of `spec` if it is in memory (made the most recently used), else whether it is

@@ -140,9 +140,7 @@ impl ApiError {
             Self::NotReady(_)
             | Self::Overloaded(_)
             | Self::QueueFull { .. }
-            | Self::Warming { .. } => {
-                StatusCode::SERVICE_UNAVAILABLE
-            }
+            | Self::Warming { .. } => StatusCode::SERVICE_UNAVAILABLE,
             Self::Internal(_) => StatusCode::INTERNAL_SERVER_ERROR,
         }
     }

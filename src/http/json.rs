@@ -8,7 +8,8 @@
 //! byte for byte to serde_json's rendering of `EffortResponse`. `POST /effort/batch`'s answer
 //! ([`BatchJson`]) is written the same way, each point's answer with these bytes. Depends on:
 //! the answer types of `app::effort` and `dataset::query`, the errors beside it
-//! (`super::error`), and in its tests `app::startup` (real answers) and `muscles`.
+//! (`super::error`), and in its tests `app::startup` (real answers), `app::fe_effort` (the FE
+//! answer's note) and `muscles`.
 
 use std::sync::LazyLock;
 
@@ -275,6 +276,8 @@ mod tests {
             extrapolated: false,
             slack: false,
             units: UNITS,
+            fit_error_n: None,
+            note: None,
         }
     }
 
@@ -297,6 +300,14 @@ mod tests {
         assert_same_as_serde(&EffortResponse::Group(EffortGroup {
             results: Vec::new(),
         }));
+        // A method=fe answer's two extra members.
+        let fe = Effort {
+            method: Method::Fe,
+            fit_error_n: Some(-1.25e-3),
+            note: Some(crate::app::fe_effort::FE_NOTE),
+            ..effort(Muscle::Brachialis)
+        };
+        assert_same_as_serde(&EffortResponse::One(fe));
     }
 
     /// Real answers over a grid of queries: both methods, slack, extrapolated, groups.

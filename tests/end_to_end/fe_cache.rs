@@ -68,6 +68,10 @@ async fn a_restart_on_the_same_data_dir_reads_the_segments_back_without_computin
     assert_eq!(gauge(&second, &client, "fe_cache_loaded").await, 1.0);
     let after = client.get(second.url(question)).send().await.unwrap();
     assert_eq!(after.status(), 200);
-    assert_eq!(after.text().await.unwrap(), before, "the same numbers, read back exactly");
+    assert_eq!(
+        after.text().await.unwrap(),
+        before,
+        "the same numbers, read back exactly"
+    );
     second.terminate();
 }

@@ -62,7 +62,9 @@ fn close(a: f64, b: f64) -> bool {
 /// The `fe` dataset's force of `muscle` at `angle` (the sweep's 150 N with gravity).
 fn fe_row(muscle: &str, angle: f64) -> f64 {
     let registry = offline_registry().unwrap();
-    let fe = registry.get("fe").expect("the shipped fe sweep matches this engine");
+    let fe = registry
+        .get("fe")
+        .expect("the shipped fe sweep matches this engine");
     fe.rows
         .iter()
         .find(|r| r.muscle.id() == muscle && r.angle_deg == angle)
@@ -134,12 +136,17 @@ async fn fe_between_grid_angles_equals_a_foreground_solve() {
             "{muscle}: fe {effort} vs solve {}",
             row.force_n
         );
-        assert_eq!(answer["slack"].as_bool(), Some(row.slack || row.force_n <= 0.0));
+        assert_eq!(
+            answer["slack"].as_bool(),
+            Some(row.slack || row.force_n <= 0.0)
+        );
     }
     // include_forearm has no effect on the FE's answer.
     let without = get(
         &app,
-        &format!("/effort?muscle=long_biceps&angle={angle}&load={load}&method=fe&include_forearm=false"),
+        &format!(
+            "/effort?muscle=long_biceps&angle={angle}&load={load}&method=fe&include_forearm=false"
+        ),
     )
     .await
     .json();
@@ -169,6 +176,9 @@ async fn fe_on_the_paper_dataset_is_refused_with_the_reason() {
     );
 }
 
+// The guard keeps other tests' condensations out while this one's build runs; no task of this
+// test's own (current-thread) runtime takes it, so holding it across its awaits cannot deadlock.
+#[allow(clippy::await_holding_lock)]
 #[tokio::test]
 async fn a_cold_cache_answers_503_with_retry_after_at_once_then_warms() {
     // Its own build runs on the cache's thread: alone, until it is waited for below.
@@ -200,7 +210,11 @@ async fn a_cold_cache_answers_503_with_retry_after_at_once_then_warms() {
         .await
         .unwrap();
     drop(alone);
-    let warm = get(&app, "/effort?muscle=brachialis&angle=120&load=50&method=fe").await;
+    let warm = get(
+        &app,
+        "/effort?muscle=brachialis&angle=120&load=50&method=fe",
+    )
+    .await;
     assert_eq!(warm.status, StatusCode::OK, "{}", warm.text());
     assert_eq!(get(&app, "/readyz").await.json()["fe_warm"], true);
     let metrics = get(&app, "/metrics").await.text();

@@ -231,9 +231,8 @@ fn answer(
 
 /// `app::fe_effort::evaluate_fe` on a model already found.
 fn fe_evaluate_on(fe: Option<&FeModel>, request: &EffortRequest) -> PointOutcome {
-    let fe = fe.ok_or_else(|| {
-        AppError::internal("a method=fe batch was answered without its FE model")
-    })?;
+    let fe = fe
+        .ok_or_else(|| AppError::internal("a method=fe batch was answered without its FE model"))?;
     match request.selection {
         MuscleSelection::One(muscle) => Ok(EffortResponse::One(fe.effort(muscle, &request.query)?)),
         group => Ok(EffortResponse::Group(EffortGroup {

@@ -27,6 +27,6 @@ pub use request::{
     SCALE_RANGE,
 };
 pub use runner::{
-    fe_job, kind_names, run_plan, solve_from_cache, solve_now, FeJob, FeRunner, SolveJob,
-    SweepJob, FE_JOBS,
+    fe_job, kind_names, run_plan, solve_from_cache, solve_now, FeJob, FeRunner, SolveJob, SweepJob,
+    FE_JOBS,
 };

@@ -63,10 +63,14 @@ pub fn dataset_id(job_id: &str) -> String {
 /// A solve's result from the sweep that ran it; `result.vtu` holds the first configuration.
 pub fn solve_result(result: SweepResult) -> SolveResult {
     let fields = result.settings.fields;
-    let vtu = result.solves.first().filter(|_| fields).map(|s| VtuConfiguration {
-        angle_deg: s.angle_deg,
-        load_case: s.load_case,
-    });
+    let vtu = result
+        .solves
+        .first()
+        .filter(|_| fields)
+        .map(|s| VtuConfiguration {
+            angle_deg: s.angle_deg,
+            load_case: s.load_case,
+        });
     SolveResult {
         rows: result.rows,
         balance: result.solves,

@@ -18,10 +18,10 @@ use crate::app::jobs::output::{solve_output, solve_result, sweep_output, SolveRe
 use crate::app::jobs::request::{AngleRule, JobLimits, Plan, SolveRequest};
 use crate::dataset::segments_cache::Lookup;
 use crate::dataset::{SegmentsCache, SegmentsSpec};
-use crate::model::file::JointModel;
 use crate::jobs::{
     Interrupted, JobContext, JobFailure, JobKind, JobOutput, JobRecord, JobRunner, NewJob,
 };
+use crate::model::file::JointModel;
 use crate::sweep::{self, SweepResult};
 
 /// One kind of FE job.
@@ -156,12 +156,7 @@ impl JobRunner for FeRunner {
                 text
             })
         };
-        let outcome = run_plan(
-            &plan,
-            &progress,
-            fe_job.keeps_field(),
-            self.cache.as_ref(),
-        );
+        let outcome = run_plan(&plan, &progress, fe_job.keeps_field(), self.cache.as_ref());
         if let Some(why) = interrupted.lock().unwrap_or_else(|e| e.into_inner()).take() {
             return Err(JobFailure::Interrupted(why));
         }

@@ -258,11 +258,10 @@ async fn submit(
     let jobs = state.jobs()?.clone();
     if fe_job.name() == SolveJob::NAME && request.fields == Some(false) {
         let (limits, cache, asked) = (jobs.limits, state.fe_cache.clone(), request.clone());
-        let immediate = tokio::task::spawn_blocking(move || {
-            solve_from_cache(&asked, &limits, &cache)
-        })
-        .await
-        .map_err(ApiError::internal)??;
+        let immediate =
+            tokio::task::spawn_blocking(move || solve_from_cache(&asked, &limits, &cache))
+                .await
+                .map_err(ApiError::internal)??;
         if let Some(result) = immediate {
             return Ok((StatusCode::OK, Json(ImmediateSolve { result })).into_response());
         }
