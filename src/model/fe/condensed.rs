@@ -10,8 +10,8 @@
 //! Depends on: the equipped elbow (`super::elbow_fe`), the condensed segments
 //! (`super::condensed_segments`), the segment FE models (`super::segment`), the result types
 //! (`super::solution`), the ParaView writer (`super::vtu`), the rest of `model` (file, errors,
-//! muscles, posing) and `fem`. The ParaView file is drawn on the full strategy's assembled
-//! model ([`ElbowFe::full_model`]).
+//! muscles, posing), the muscle groups (`muscles`) and `fem`. The ParaView file is drawn on
+//! the full strategy's assembled model ([`ElbowFe::full_model`]).
 
 use std::collections::BTreeMap;
 
