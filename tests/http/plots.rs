@@ -270,7 +270,7 @@ async fn bad_parameters_get_the_problems_of_effort() {
         "load=1&mass_kg=1",
         "mass_kg=2000",
         "include_forearm=maybe&load=1",
-        "method=fe&load=1",
+        "method=exact&load=1",
         "dataset=nope&load=1",
         "dataset=&load=1",
         "muscle=biceps&load=1",
