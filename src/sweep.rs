@@ -79,9 +79,21 @@ fn hex(bytes: &[u8]) -> String {
     bytes.iter().map(|b| format!("{b:02x}")).collect()
 }
 
+/// Held by every meshing and factorisation of this process, so they run one at a time:
+/// sequential runs are bit-identical, but concurrent ones in one process can get other METIS
+/// orderings (tests/dataset/fe.rs) — seen to move forces by 1.8e-9 relative when the start-up
+/// condensation of the cache overlapped a solve job. One at a time, every result is a
+/// sequential run's to the last bit.
+static FE_BUILD: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn one_build_at_a_time() -> std::sync::MutexGuard<'static, ()> {
+    FE_BUILD.lock().unwrap_or_else(|e| e.into_inner())
+}
+
 /// Meshes and condenses `file` at `h_mm` (hinge joint): the condensed segments a pose solve
 /// needs, without the factorisations.
 pub fn condensed_segments(file: &ModelFile, h_mm: f64) -> Result<CondensedSegments, SweepError> {
+    let _alone = one_build_at_a_time();
     let elbow = ElbowFe::build(file, h_mm, JointModel::Hinge)?;
     Ok(elbow
         .condense(fem::SolverOptions::default())?
@@ -266,6 +278,7 @@ pub fn run_keeping_segments(
     vtu: bool,
 ) -> Result<SweepWithSegments, SweepError> {
     validate(settings)?;
+    let _alone = one_build_at_a_time();
     let start = Instant::now();
     let mut timings = SweepTimings::default();
     step(progress, "meshing", 0.0)?;
