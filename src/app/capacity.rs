@@ -155,6 +155,7 @@ pub fn capacity(
     registry: &DatasetRegistry,
     request: &CapacityRequest,
 ) -> Result<CapacityAnswer, AppError> {
+    refuse_fe(request.method)?;
     let dataset = dataset(registry, request.dataset.as_deref())?;
     let answers = members(&dataset, request.selection, request.without)?
         .into_iter()
@@ -303,6 +304,18 @@ fn largest_load_within(response: &LoadResponse, limit_n: f64) -> Option<f64> {
         .into_iter()
         .filter(|l| l.is_finite() && (0.0..=MAX_LOAD_N).contains(l) && within(*l))
         .max_by(f64::total_cmp)
+}
+
+/// `method=fe` is not answered here yet: its closed forms are the fits', and the FE's own
+/// root-finding is still to come — refused, rather than the curve's answer labelled `fe`.
+fn refuse_fe(method: crate::dataset::Method) -> Result<(), AppError> {
+    if method == crate::dataset::Method::Fe {
+        return Err(AppError::out_of_range(
+            "method",
+            "method=fe is answered by /effort, /effort/batch and POST /solve; this route does not root-find on the FE yet: use method=curve or surface",
+        ));
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -267,6 +267,7 @@ pub fn limits(
     registry: &crate::dataset::DatasetRegistry,
     request: &LimitsRequest,
 ) -> Result<LimitsAnswer, AppError> {
+    refuse_fe(request.method)?;
     let dataset = dataset(registry, request.dataset.as_deref())?;
     let range = if request.extrapolate {
         [MIN_ANGLE_DEG, MAX_ANGLE_DEG]
@@ -457,6 +458,18 @@ fn complement(within: &[[f64; 2]], range: [f64; 2]) -> Vec<[f64; 2]> {
         out.push([from, range[1]]);
     }
     out
+}
+
+/// `method=fe` is not answered here yet: its closed forms are the fits', and the FE's own
+/// root-finding is still to come — refused, rather than the curve's answer labelled `fe`.
+fn refuse_fe(method: crate::dataset::Method) -> Result<(), AppError> {
+    if method == crate::dataset::Method::Fe {
+        return Err(AppError::out_of_range(
+            "method",
+            "method=fe is answered by /effort, /effort/batch and POST /solve; this route does not root-find on the FE yet: use method=curve or surface",
+        ));
+    }
+    Ok(())
 }
 
 #[cfg(test)]

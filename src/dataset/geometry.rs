@@ -15,12 +15,14 @@
 //! work on: each muscle's moment arm and path length at the asked angle itself (from the model's
 //! kinematics and wrap, as the FE poses them), its rod's stiffness E·A/L and its Fmax.
 //! Depends on: `model` (the model file, posing, muscle paths, the load directions), `sweep` (the
-//! result it reads), `muscles` and beside it `dataset::sharing`.
+//! result it reads), `muscles`, and beside it `dataset::sharing` and the cache's request type
+//! (`dataset::segments_cache`).
 
 use std::sync::Arc;
 
 use nalgebra::{Point3, Vector3};
 
+use super::segments_cache::SegmentsSpec;
 use super::sharing::{Lever, MuscleMask};
 use crate::model::fe::load_direction;
 use crate::model::muscle::MuscleSet;
@@ -40,6 +42,9 @@ pub struct Geometry {
     /// The forearm's centre of mass in frame F, mm, without its component along the elbow
     /// axis (which no moment about the axis depends on).
     pub forearm_com_f_mm: [f64; 3],
+    /// The model, mesh size and joint the sweep ran, as the cache of condensed segments is
+    /// asked for them (the FE answers of `method=fe`).
+    pub segments: SegmentsSpec,
     /// The model's muscle paths (made from `model`, so not compared).
     muscle_paths: Arc<MuscleSet>,
 }
@@ -68,6 +73,11 @@ impl Geometry {
             forearm_mass_kg: sweep.forearm_mass_kg,
             forearm_com_f_mm: [0.0; 3],
             muscle_paths: Arc::new(MuscleSet::new(file)),
+            segments: SegmentsSpec::new(
+                Arc::new(file.clone()),
+                sweep.settings.h_mm,
+                sweep.settings.joint,
+            ),
         };
         let rows: Vec<(f64, f64)> = sweep
             .solves

@@ -8,8 +8,8 @@
 //! byte for byte to serde_json's rendering of `EffortResponse`. `POST /effort/batch`'s answer
 //! ([`BatchJson`]) is written the same way, each point's answer with these bytes. Depends on:
 //! the answer types of `app::effort` and `dataset::query`, the errors beside it
-//! (`super::error`), and in its tests `app::startup` (real answers), `dataset::sharing` (the
-//! criteria asked) and `muscles`.
+//! (`super::error`), and in its tests `app::startup` (real answers), `app::fe_effort` (the FE
+//! answer's note), `dataset::sharing` (the criteria asked) and `muscles`.
 
 use std::sync::LazyLock;
 
@@ -137,6 +137,14 @@ fn write_effort_fields(out: &mut Vec<u8>, e: &Effort) -> serde_json::Result<()> 
         out.extend_from_slice(&UNITS_JSON);
     } else {
         serde_json::to_writer(&mut *out, &e.units)?;
+    }
+    if let Some(error) = e.fit_error_n {
+        out.extend_from_slice(br#","fit_error_n":"#);
+        number(out, error)?;
+    }
+    if let Some(note) = e.note {
+        out.extend_from_slice(br#","note":"#);
+        serde_json::to_writer(&mut *out, note)?;
     }
     Ok(())
 }
@@ -287,6 +295,8 @@ mod tests {
             extrapolated: false,
             slack: false,
             units: UNITS,
+            fit_error_n: None,
+            note: None,
         }
     }
 
@@ -309,6 +319,14 @@ mod tests {
         assert_same_as_serde(&EffortResponse::Group(EffortGroup {
             results: Vec::new(),
         }));
+        // A method=fe answer's two extra members.
+        let fe = Effort {
+            method: Method::Fe,
+            fit_error_n: Some(-1.25e-3),
+            note: Some(crate::app::fe_effort::FE_NOTE),
+            ..effort(Muscle::Brachialis)
+        };
+        assert_same_as_serde(&EffortResponse::One(fe));
     }
 
     /// Real answers over a grid of queries: both methods, slack, extrapolated, groups.

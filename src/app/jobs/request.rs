@@ -145,6 +145,11 @@ pub struct SolveRequest {
     /// changes the forces).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub geometry: Option<GeometryChoice>,
+    /// Recover the stress fields (peak von Mises per body, and a solve's `.vtu`); default true.
+    /// With `false` a solve is forces, balance and statics only — and a `/solve` of a model
+    /// whose condensed segments are cached (hinge joint) answers at once, 200, without a job.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fields: Option<bool>,
 }
 
 /// A request that is well-formed but cannot be run; names the field.
@@ -222,6 +227,7 @@ impl SolveRequest {
                 GeometryChoice::Linear => Geometry::Linear,
                 GeometryChoice::Nonlinear => Geometry::Nonlinear,
             },
+            fields: self.fields.unwrap_or(true),
         };
         let estimated_bytes = estimate_bytes(&file, h_mm, settings.joint);
         if estimated_bytes > limits.memory_bytes {
