@@ -29,7 +29,7 @@ use tower::ServiceExt;
 use elbow_effort::app::batch::{csv_answer, read_batch, BatchInput, SettingsGiven};
 use elbow_effort::app::fe_effort::fe_model;
 use elbow_effort::app::startup::{default_segments, offline_registry};
-use elbow_effort::dataset::{EffortQuery, Method, SegmentsCache};
+use elbow_effort::dataset::{EffortQuery, Method, MuscleMask, SegmentsCache, Sharing};
 use elbow_effort::http::{router, AppState};
 use elbow_effort::muscles::{Muscle, MuscleSelection};
 use elbow_effort::sweep::{self, SweepSettings};
@@ -173,6 +173,8 @@ fn main() {
         method: Method::Fe,
         include_forearm: true,
         extrapolate: false,
+        sharing: Sharing::Fe,
+        without: MuscleMask::EMPTY,
     };
     latency("warm method=fe, one muscle (in-process)", samples, |rng| {
         black_box(fe.effort(Muscle::LongBiceps, &query(rng)).unwrap());
