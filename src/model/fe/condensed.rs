@@ -8,7 +8,7 @@
 //! be cached and persisted): this type adds the segments' factorisations, to recover fields.
 //!
 //! Depends on: the equipped elbow (`super::elbow_fe`), the condensed segments
-//! (`super::condensed_segments`), the segment FE models (`super::segment`), the result types
+//! (`super::condensed_segments`), the result types
 //! (`super::solution`), the peak stresses (`super::stress`), the ParaView writer (`super::vtu`), the rest of `model` (file, errors,
 //! muscles, posing), the muscle groups (`muscles`) and `fem`. The ParaView file is drawn on
 //! the full strategy's assembled model ([`ElbowFe::full_model`]).
