@@ -2253,6 +2253,7 @@ components:
         result:
           $ref: '#/components/schemas/SolveResult'
           description: What a solve job's result holds (`GET /jobs/{id}/result`), `vtu` null.
+      additionalProperties: false
     Job:
       type: object
       description: A job as the API shows it.

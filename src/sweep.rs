@@ -383,9 +383,9 @@ pub fn run_on_segments(
     progress: &dyn Progress,
 ) -> Result<SweepResult, SweepError> {
     validate(settings)?;
-    if settings.joint != JointModel::Hinge || settings.fields {
+    if settings.joint != JointModel::Hinge || settings.fields || !settings.geometry.is_linear() {
         return Err(SweepError::Settings(
-            "only a hinge sweep without fields runs on condensed segments".into(),
+            "only a linear hinge sweep without fields runs on condensed segments".into(),
         ));
     }
     let data = segments.data();

@@ -187,7 +187,8 @@ pub fn run_plan(
     cache: Option<&SegmentsCache>,
 ) -> Result<(SweepResult, Option<Vec<u8>>), sweep::SweepError> {
     let spec = cache.zip(segments_of(plan));
-    if let (Some((cache, spec)), false) = (&spec, plan.settings.fields) {
+    let on_cache = !plan.settings.fields && plan.settings.geometry.is_linear();
+    if let (Some((cache, spec)), true) = (&spec, on_cache) {
         progress
             .report("condensing", 0.0)
             .map_err(|reason| sweep::SweepError::Interrupted {
@@ -219,14 +220,22 @@ pub fn solve_from_cache(
         return Ok(None);
     }
     let plan = request.plan(SolveJob.angle_rule(), limits)?;
+    // The cache holds the linear condensation: a nonlinear solve is a job.
+    if !plan.settings.geometry.is_linear() {
+        return Ok(None);
+    }
     let Some(spec) = segments_of(&plan) else {
         return Ok(None);
     };
     let Lookup::Ready(segments) = cache.lookup(&spec) else {
         return Ok(None);
     };
-    let result = sweep::run_on_segments(&plan.file, &segments, &plan.settings, &sweep::Silent)?;
-    Ok(Some(solve_result(result)))
+    // A pose the engine cannot solve (no tension-only equilibrium, a mechanism) is queued as a
+    // job instead, which fails with its reason stored, as any solve job does.
+    match sweep::run_on_segments(&plan.file, &segments, &plan.settings, &sweep::Silent) {
+        Ok(result) => Ok(Some(solve_result(result))),
+        Err(_) => Ok(None),
+    }
 }
 
 /// Runs a solve in the foreground (the `solve` subcommand): the same rules, engine and result

@@ -123,7 +123,10 @@ pub struct JobWithResult {
 
 /// A solve answered at once, without a job: `"fields": false` on a model whose condensed
 /// segments are cached (forces, balance and statics; no stresses, no `.vtu`).
+// `deny_unknown_fields` documents `additionalProperties: false`, which tells this answer from a
+// job with its result (which also has `result`) in `SolveAnswer`'s `oneOf`.
 #[derive(Debug, Serialize, ToSchema)]
+#[serde(deny_unknown_fields)]
 pub struct ImmediateSolve {
     /// What a solve job's result holds (`GET /jobs/{id}/result`), `vtu` null.
     pub result: SolveResult,
