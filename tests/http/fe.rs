@@ -264,3 +264,31 @@ async fn solve_without_fields_on_a_cached_model_answers_at_once() {
     }
     assert!(result["vtu"].is_null());
 }
+
+/// What the cache cannot answer is queued as a job, never a 500 at once: a nonlinear solve (the
+/// cache holds the linear condensation) and a pose with no tension-only equilibrium (fuzzed:
+/// an aperture of 1e-45° under 6.3 kN), whose job then fails with its reason stored.
+#[tokio::test]
+async fn solve_without_fields_that_the_cache_cannot_answer_is_queued() {
+    let app = warm_app();
+    for body in [
+        r#"{"angle": 124, "fields": false, "geometry": "nonlinear"}"#,
+        r#"{"angles": [8.494924746914016, 1.401298464324817e-45], "fields": false, "load": 6328.335270185445}"#,
+    ] {
+        let reply = send(
+            &app,
+            Request::post("/solve")
+                .header("content-type", "application/json")
+                .body(Body::from(body))
+                .unwrap(),
+        )
+        .await;
+        assert_eq!(
+            reply.status,
+            StatusCode::ACCEPTED,
+            "{body}: {}",
+            reply.text()
+        );
+        assert!(reply.json()["id"].is_string(), "a job: {}", reply.text());
+    }
+}
