@@ -255,6 +255,12 @@ impl System {
                 info.min_det_j
             )));
         }
+        self.refactorize_values(model)
+    }
+
+    /// The numeric factorization of the current values on the symbolic analysis: a zero or
+    /// negative diagonal is a singularity naming its DOFs, before any pivot is tried.
+    fn refactorize_values(&mut self, model: &Model) -> Result<(), FemError> {
         let diag = self.diagonal();
         let zero: Vec<usize> = (0..diag.len())
             .filter(|&r| diag[r].is_nan() || diag[r] <= 0.0)
@@ -284,20 +290,7 @@ impl System {
         }
         self.factorized = false;
         self.values.copy_from_slice(values);
-        let diag = self.diagonal();
-        let zero: Vec<usize> = (0..diag.len())
-            .filter(|&r| diag[r].is_nan() || diag[r] <= 0.0)
-            .collect();
-        if !zero.is_empty() {
-            return Err(FemError::Singular {
-                dofs: self.free_dofs(model, &zero),
-            });
-        }
-        let t = Instant::now();
-        self.numeric(model, &diag)?;
-        self.timings.numeric_s = t.elapsed().as_secs_f64();
-        self.factorized = true;
-        Ok(())
+        self.refactorize_values(model)
     }
 
     fn par(&self) -> Par {
