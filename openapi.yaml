@@ -155,7 +155,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '503':
-          description: No dataset loaded yet
+          description: 'No dataset loaded yet, or (`method=fe`) the dataset''s FE model is being condensed: retry after `Retry-After` seconds'
           content:
             application/problem+json:
               schema:
@@ -928,7 +928,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '503':
-          description: No dataset loaded yet
+          description: 'No dataset loaded yet, or (`method=fe`) the dataset''s FE model is being condensed: retry after `Retry-After` seconds'
           content:
             application/problem+json:
               schema:
@@ -1129,7 +1129,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '503':
-          description: No dataset loaded yet
+          description: 'No dataset loaded yet, or (`method=fe`) the dataset''s FE model is being condensed: retry after `Retry-After` seconds'
           content:
             application/problem+json:
               schema:
@@ -1819,7 +1819,7 @@ components:
           type: string
         effort_method:
           $ref: '#/components/schemas/Method'
-          description: 'How the effort is evaluated: `curve` or `surface`, as on `/effort`.'
+          description: 'How the effort is evaluated: `curve`, `surface` or `fe`, as on `/effort`.'
         feasible:
           type: boolean
           description: False when even no load at the wrist exceeds the limit.
@@ -1884,6 +1884,7 @@ components:
       enum:
       - exact_affine_in_load
       - exact_inverse_of_sharing
+      - exact_piecewise_affine_fe
     Coefficients:
       type: object
       description: 'Every muscle''s fits: its Eq. 4 curve and Eq. 12 surface, coefficients of α in degrees.'
@@ -2389,7 +2390,7 @@ components:
           type: string
         effort_method:
           $ref: '#/components/schemas/Method'
-          description: 'How the effort is evaluated: `curve` or `surface`, as on `/effort`.'
+          description: 'How the effort is evaluated: `curve`, `surface` or `fe`, as on `/effort`.'
         exceeded_deg:
           type: array
           items:

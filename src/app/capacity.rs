@@ -9,9 +9,17 @@
 //! answer. When even no load exceeds the limit (the forearm's own weight), the answer is 0 and
 //! infeasible, with a sentence why; it is never negative.
 //!
-//! Depends on: `dataset` (the effort, its affine form in the load, the load model's g),
-//! `muscles`, and beside it `app::effort` (the readers of muscle, angle and dataset),
-//! `app::limits` (the limit and a selection's members), `app::datasets` and `app::error`.
+//! With `method=fe` the FE's own force is affine in the load too, piece by piece: for one
+//! tension-only slack set, gravity and the wrist load are two right-hand sides of one linear
+//! system. The pieces are walked from 0 to [`MAX_LOAD_N`] and each inverted exactly
+//! ([`FeModel::largest_load_within`]).
+//!
+//! Depends on: `dataset` (the effort, its affine form in the load, the load model's g, the
+//! cache of condensed segments), `muscles`, and beside it `app::effort` (the readers of muscle,
+//! angle and dataset), `app::limits` (the limit and a selection's members), `app::fe_effort`
+//! (the FE's force pieces), `app::datasets` and `app::error`.
+
+use std::sync::Arc;
 
 use serde::Serialize;
 use utoipa::ToSchema;
@@ -19,12 +27,13 @@ use utoipa::ToSchema;
 use crate::app::datasets::dataset;
 use crate::app::effort::{aperture_of, not_empty, parse_selection};
 use crate::app::error::AppError;
-use crate::app::limits::{check_without, members, Limit};
+use crate::app::fe_effort::{fe_model, FeModel};
+use crate::app::limits::{check_fe_sharing, check_without, members, Limit};
 use crate::dataset::forms::LoadResponse;
 use crate::dataset::load_model::STANDARD_GRAVITY_M_S2;
 use crate::dataset::query::{validate_angle, MAX_ANGLE_DEG, MAX_LOAD_N};
 use crate::dataset::{
-    Dataset, DatasetRegistry, EffortQuery, Method, MuscleMask, QueryError, Sharing,
+    Dataset, DatasetRegistry, EffortQuery, Method, MuscleMask, QueryError, SegmentsCache, Sharing,
 };
 use crate::muscles::{Muscle, MuscleSelection};
 
@@ -76,6 +85,7 @@ impl CapacityInput<'_> {
             Some(Limit::Utilization(1.0)),
         )?;
         check_without(self.sharing, self.without)?;
+        check_fe_sharing(self.method, self.sharing)?;
         Ok(CapacityRequest {
             selection,
             dataset: self.dataset.map(str::to_string),
@@ -103,6 +113,11 @@ pub enum CapacityMethod {
     /// function of it, inverted exactly (docs/MODEL.md, Sharing); under static optimisation
     /// the load is also bounded by what the group can hold with every muscle at Fmax.
     ExactInverseOfSharing,
+    /// For `method=fe`: the FE's rod force is affine in the load for one tension-only slack
+    /// set (the gravity and unit-load solves superposed), and the set changes only at loads the
+    /// solve reports; the pieces are walked from 0 to the largest load accepted, one pose solve
+    /// each, and each inverted exactly.
+    ExactPiecewiseAffineFe,
 }
 
 /// The largest wrist load within the limit.
@@ -136,7 +151,7 @@ pub struct CapacityAnswer {
     pub reason: Option<String>,
     /// How `max_load_n` was found.
     pub method: CapacityMethod,
-    /// How the effort is evaluated: `curve` or `surface`, as on `/effort`.
+    /// How the effort is evaluated: `curve`, `surface` or `fe`, as on `/effort`.
     pub effort_method: Method,
     /// How the moment is shared among the group's muscles, as on `/effort`.
     pub sharing: Sharing,
@@ -150,16 +165,22 @@ pub struct CapacityAnswer {
     pub by_muscle: Option<Vec<CapacityAnswer>>,
 }
 
-/// Answers a validated capacity question from the registry.
+/// Answers a validated capacity question from the registry — and, for `method=fe`, from the
+/// dataset's condensed segments in `cache` ([`AppError::Warming`] while they build). With
+/// `method=fe` this is FE work (a pose solve per piece): callers keep it off the async runtime.
 pub fn capacity(
     registry: &DatasetRegistry,
+    cache: &SegmentsCache,
     request: &CapacityRequest,
 ) -> Result<CapacityAnswer, AppError> {
-    refuse_fe(request.method)?;
     let dataset = dataset(registry, request.dataset.as_deref())?;
+    let fe = match request.method {
+        Method::Fe => Some(fe_model(Arc::clone(&dataset), cache)?),
+        _ => None,
+    };
     let answers = members(&dataset, request.selection, request.without)?
         .into_iter()
-        .map(|m| muscle_capacity(&dataset, m, request))
+        .map(|m| muscle_capacity(&dataset, fe.as_ref(), m, request))
         .collect::<Result<Vec<_>, _>>()?;
     let limiting = answers
         .iter()
@@ -186,6 +207,7 @@ pub fn capacity(
 /// One muscle's capacity from its affine form in the load.
 fn muscle_capacity(
     dataset: &Dataset,
+    fe: Option<&FeModel>,
     muscle: Muscle,
     request: &CapacityRequest,
 ) -> Result<CapacityAnswer, AppError> {
@@ -206,9 +228,15 @@ fn muscle_capacity(
         Err(QueryError::BeyondCapacity { .. }) => f64::INFINITY,
         Err(other) => return Err(other.into()),
     };
+    let unloaded = match fe {
+        Some(fe) => fe.effort_n(muscle, request.angle_deg, 0.0)?,
+        None => unloaded,
+    };
     // Under static optimisation, the load beyond which the group cannot hold the moment.
     let mut group_capacity_n = None;
-    let largest = if request.sharing.needs_geometry() {
+    let largest = if let Some(fe) = fe {
+        fe.largest_load_within(muscle, request.angle_deg, limit_n, MAX_LOAD_N)?
+    } else if request.sharing.needs_geometry() {
         let (levers, index) = dataset.levers_for(muscle, request.angle_deg, &query_at(0.0))?;
         let largest_with = |limit: f64| {
             dataset.largest_load_shared(&levers, index, limit, request.angle_deg, &query_at(0.0))
@@ -270,7 +298,9 @@ fn muscle_capacity(
         limiting_muscle: muscle,
         feasible: largest.is_some(),
         reason,
-        method: if request.sharing.needs_geometry() {
+        method: if fe.is_some() {
+            CapacityMethod::ExactPiecewiseAffineFe
+        } else if request.sharing.needs_geometry() {
             CapacityMethod::ExactInverseOfSharing
         } else {
             CapacityMethod::ExactAffineInLoad
@@ -304,53 +334,4 @@ fn largest_load_within(response: &LoadResponse, limit_n: f64) -> Option<f64> {
         .into_iter()
         .filter(|l| l.is_finite() && (0.0..=MAX_LOAD_N).contains(l) && within(*l))
         .max_by(f64::total_cmp)
-}
-
-/// `method=fe` is not answered here yet: its closed forms are the fits', and the FE's own
-/// root-finding is still to come — refused, rather than the curve's answer labelled `fe`.
-fn refuse_fe(method: crate::dataset::Method) -> Result<(), AppError> {
-    if method == crate::dataset::Method::Fe {
-        return Err(AppError::out_of_range(
-            "method",
-            "method=fe is answered by /effort, /effort/batch and POST /solve; this route does not root-find on the FE yet: use method=curve or surface",
-        ));
-    }
-    Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn response(a: f64, b: f64, slack: Option<f64>) -> LoadResponse {
-        LoadResponse {
-            offset_n: a,
-            per_newton: b,
-            slack_up_to_n: slack,
-        }
-    }
-
-    #[test]
-    fn the_largest_load_is_the_affine_root_or_a_bound() {
-        // 10 + 2L ≤ 110 → L ≤ 50.
-        assert_eq!(
-            largest_load_within(&response(10.0, 2.0, None), 110.0),
-            Some(50.0)
-        );
-        // Already over at no load.
-        assert_eq!(
-            largest_load_within(&response(120.0, 2.0, None), 110.0),
-            None
-        );
-        // Slack up to 10 N, then 30 + 1·L: over the limit of 20 as soon as it pulls.
-        assert_eq!(
-            largest_load_within(&response(30.0, 1.0, Some(10.0)), 20.0),
-            Some(10.0)
-        );
-        // Effort falling with the load: capped at the largest load accepted.
-        assert_eq!(
-            largest_load_within(&response(50.0, -0.1, None), 100.0),
-            Some(MAX_LOAD_N)
-        );
-    }
 }

@@ -153,6 +153,109 @@ impl FeModel {
         }
     }
 
+    /// `muscle`'s FE effort alone (no curve beside it), N: the rod force of the pose, 0 when
+    /// the rod or its whole group is slack. What `/limits` and `/capacity` classify with, so
+    /// they agree with `/effort?method=fe` at every angle and load they report.
+    pub fn effort_n(&self, muscle: Muscle, angle_deg: f64, load_n: f64) -> Result<f64, AppError> {
+        Ok(self
+            .force_piece(muscle, angle_deg, load_n)?
+            .effort_n(load_n))
+    }
+
+    /// The affine piece of `muscle`'s FE force around the wrist load `load_n` at `angle_deg`:
+    /// with the tension-only slack set of that pose fixed, gravity and the wrist load are two
+    /// right-hand sides of one linear system, so F(w) = F_g + w·F_u exactly over the loads
+    /// where that set stays right (the pose's `valid_loads`). A group that need not pull at
+    /// all (the external moment is the other group's) is a zero piece over the loads where the
+    /// moment keeps that sign — affine in w, so its sign change is exact too.
+    pub fn force_piece(
+        &self,
+        muscle: Muscle,
+        angle_deg: f64,
+        load_n: f64,
+    ) -> Result<ForcePiece, AppError> {
+        let group = muscle.group();
+        let Some(pose) = self.pose(angle_deg, group, load_n)? else {
+            return Ok(self.slack_group_piece(angle_deg, group, load_n));
+        };
+        let force = pose
+            .muscles
+            .iter()
+            .find(|m| m.muscle == muscle)
+            .ok_or_else(|| {
+                AppError::internal(format!(
+                    "the FE pose at {angle_deg}° has no rod for {muscle}"
+                ))
+            })?;
+        let range = pose.tension_only.valid_loads;
+        let (gravity_n, per_newton) = if force.slack {
+            (0.0, 0.0)
+        } else {
+            (force.gravity_n, force.per_newton)
+        };
+        Ok(ForcePiece {
+            gravity_n,
+            per_newton,
+            from_n: range.from_n.min(load_n),
+            to_n: range.to_n.map_or(f64::INFINITY, |to| to.max(load_n)),
+        })
+    }
+
+    /// The zero piece of a group that need not pull at `load_n`: the loads around it where the
+    /// external moment m(w) = m₀ + m₁·w keeps the sign that asks the other group.
+    fn slack_group_piece(&self, angle_deg: f64, group: MuscleGroup, load_n: f64) -> ForcePiece {
+        let (mut from_n, mut to_n) = (0.0, f64::INFINITY);
+        if let Some(geometry) = &self.dataset.geometry {
+            let m0 = geometry.external_moment_nmm(angle_deg, group, 0.0, true);
+            let m1 = geometry.external_moment_nmm(angle_deg, group, 1.0, true) - m0;
+            if m1 != 0.0 {
+                let switch = -m0 / m1;
+                if switch >= load_n {
+                    to_n = switch;
+                } else {
+                    from_n = switch.max(0.0);
+                }
+            }
+        }
+        ForcePiece {
+            gravity_n: 0.0,
+            per_newton: 0.0,
+            from_n: from_n.min(load_n),
+            to_n: to_n.max(load_n),
+        }
+    }
+
+    /// The largest wrist load in [0, `max_load_n`] at which `muscle`'s FE effort stays within
+    /// `limit_n` (> 0), or `None` when even no load does. Exact: the load range is walked piece
+    /// by piece ([`FeModel::force_piece`], one pose solve per piece, a handful in all), and on
+    /// each affine piece the largest load within the limit is an end of the piece or the root
+    /// (limit − F_g)/F_u. Loads in the gap of [`PIECE_STEP_RELATIVE`] between two pieces are
+    /// not examined; the answer is held to 1e-9 relative in force.
+    pub fn largest_load_within(
+        &self,
+        muscle: Muscle,
+        angle_deg: f64,
+        limit_n: f64,
+        max_load_n: f64,
+    ) -> Result<Option<f64>, AppError> {
+        let mut best: Option<f64> = None;
+        let mut load = 0.0_f64;
+        for _ in 0..MAX_FORCE_PIECES {
+            let piece = self.force_piece(muscle, angle_deg, load)?;
+            let end = piece.to_n.min(max_load_n);
+            if let Some(within) = piece.largest_within(load, end, limit_n) {
+                best = Some(best.map_or(within, |b: f64| b.max(within)));
+            }
+            if end >= max_load_n {
+                return Ok(best);
+            }
+            load = end.max(load) * (1.0 + PIECE_STEP_RELATIVE) + PIECE_STEP_RELATIVE;
+        }
+        Err(AppError::internal(format!(
+            "the FE force of {muscle} at {angle_deg}° changed its slack set more than {MAX_FORCE_PIECES} times between 0 and {max_load_n} N"
+        )))
+    }
+
     /// Whether the external moment (load and forearm weight) is one the group's muscles
     /// supply: flexing (positive) for the flexors, extending for the extensors.
     fn group_must_pull(&self, angle_deg: f64, group: MuscleGroup, load_n: f64) -> bool {
@@ -164,6 +267,49 @@ impl FeModel {
             MuscleGroup::Flexors => moment > 0.0,
             MuscleGroup::Extensors => moment < 0.0,
         }
+    }
+}
+
+/// A load range with more tension-only slack sets than this is refused as a solver fault:
+/// an elbow load case has at most one set per muscle switched off or on.
+const MAX_FORCE_PIECES: usize = 64;
+
+/// How far past a piece's end the next piece is solved, relative (and in N near 0 loads): the
+/// set at the end itself is both pieces' (`valid_loads` are closed).
+const PIECE_STEP_RELATIVE: f64 = 1e-9;
+
+/// A muscle's FE force as an exact affine function of the wrist load w over [`from_n`,
+/// `to_n`]: F(w) = `gravity_n` + w·`per_newton`, effort max(0, F).
+///
+/// [`from_n`]: ForcePiece::from_n
+/// [`to_n`]: ForcePiece::to_n
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ForcePiece {
+    pub gravity_n: f64,
+    pub per_newton: f64,
+    pub from_n: f64,
+    /// Infinite when no rod's sign bounds the set above.
+    pub to_n: f64,
+}
+
+impl ForcePiece {
+    /// The effort at wrist load `load_n`, N.
+    pub fn effort_n(&self, load_n: f64) -> f64 {
+        (self.gravity_n + load_n * self.per_newton).max(0.0)
+    }
+
+    /// The largest load in [`lo`, `hi`] whose effort is within `limit_n` (1e-9 relative for
+    /// rounding), if any: `hi` itself, or the root (limit − F_g)/F_u when the effort rises
+    /// through the limit inside.
+    pub fn largest_within(&self, lo: f64, hi: f64, limit_n: f64) -> Option<f64> {
+        let within = |load: f64| self.effort_n(load) <= limit_n * (1.0 + 1e-9);
+        if within(hi) {
+            return Some(hi);
+        }
+        if !within(lo) || self.per_newton <= 0.0 {
+            return None;
+        }
+        Some(((limit_n - self.gravity_n) / self.per_newton).clamp(lo, hi))
     }
 }
 

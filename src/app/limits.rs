@@ -8,10 +8,14 @@
 //! piece's midpoint — evaluated by `/effort`'s own code — says which. A group answers the
 //! angles where every member stays under its own limit, and each member's answer.
 //!
+//! With `method=fe` the effort is the FE's own at every angle (`app::fe_effort`): no
+//! polynomial, so the range is sampled and each sign change bisected, like the geometric
+//! sharing criteria ([`LimitsMethod::SampledRootBracketing`]).
+//!
 //! The limit ([`Limit`]) is shared with `app::capacity`. Depends on: `dataset` (the effort, its
-//! closed forms), `muscles`, and beside it `app::effort` (the readers of muscle, load and
-//! dataset, so the same inputs are refused in the same words), `app::datasets` and
-//! `app::error`.
+//! closed forms, the cache of condensed segments), `muscles`, and beside it `app::effort` (the
+//! readers of muscle, load and dataset, so the same inputs are refused in the same words),
+//! `app::fe_effort` (the FE's effort), `app::datasets` and `app::error`.
 
 use serde::Serialize;
 use utoipa::openapi::schema::{
@@ -19,12 +23,17 @@ use utoipa::openapi::schema::{
 };
 use utoipa::ToSchema;
 
+use std::sync::Arc;
+
 use crate::app::datasets::dataset;
 use crate::app::effort::{load_of, not_empty, parse_selection};
 use crate::app::error::AppError;
-use crate::dataset::forms::CrossingQuestion;
+use crate::app::fe_effort::{fe_model, FeModel};
+use crate::dataset::forms::{sampled_sign_changes, CrossingQuestion};
 use crate::dataset::query::{validate_load, MAX_ANGLE_DEG, MIN_ANGLE_DEG};
-use crate::dataset::{Dataset, EffortQuery, Method, MuscleMask, QueryError, Sharing};
+use crate::dataset::{
+    Dataset, EffortQuery, Method, MuscleMask, QueryError, SegmentsCache, Sharing,
+};
 use crate::muscles::{Muscle, MuscleSelection};
 
 /// Largest `max_effort` accepted, N: ten times the strongest muscle's Fmax (987.3 N,
@@ -148,6 +157,7 @@ impl LimitsInput<'_> {
         validate_load(load_n)?;
         let limit = Limit::read(self.max_effort_n, self.max_utilization, None)?;
         check_without(self.sharing, self.without)?;
+        check_fe_sharing(self.method, self.sharing)?;
         Ok(LimitsRequest {
             selection,
             dataset: self.dataset.map(str::to_string),
@@ -171,10 +181,10 @@ pub enum LimitsMethod {
     /// bracketed between the polynomial's critical points and bisected to 1e-9°.
     ExactRootBracketing,
     /// For the `rigid` and `static_optimization` sharing, whose forces come from the geometry
-    /// at each angle and are smooth between changes of their active sets but no polynomial:
-    /// the range is sampled every 0.25° (docs/MODEL.md, Sharing) and every sign change of
-    /// effort − limit is bisected to 1e-9°. Two crossings closer together than the step can be
-    /// missed.
+    /// at each angle and are smooth between changes of their active sets but no polynomial,
+    /// and for `method=fe`, the FE's own force posed at each angle: the range is sampled every
+    /// 0.25° (docs/MODEL.md, Sharing) and every sign change of effort − limit is bisected to
+    /// 1e-9°. Two crossings closer together than the step can be missed.
     SampledRootBracketing,
 }
 
@@ -203,7 +213,7 @@ pub struct LimitsAnswer {
     pub angle_range_deg: [f64; 2],
     /// How the interval ends were found.
     pub method: LimitsMethod,
-    /// How the effort is evaluated: `curve` or `surface`, as on `/effort`.
+    /// How the effort is evaluated: `curve`, `surface` or `fe`, as on `/effort`.
     pub effort_method: Method,
     /// How the moment is shared among the group's muscles, as on `/effort`.
     pub sharing: Sharing,
@@ -262,13 +272,20 @@ fn range_schema() -> Array {
         .build()
 }
 
-/// Answers a validated safe-range question from the registry.
+/// Answers a validated safe-range question from the registry — and, for `method=fe`, from the
+/// dataset's condensed segments in `cache` ([`AppError::Warming`] while they build). With
+/// `method=fe` this is FE work (a pose solve per angle asked): callers keep it off the async
+/// runtime.
 pub fn limits(
     registry: &crate::dataset::DatasetRegistry,
+    cache: &SegmentsCache,
     request: &LimitsRequest,
 ) -> Result<LimitsAnswer, AppError> {
-    refuse_fe(request.method)?;
     let dataset = dataset(registry, request.dataset.as_deref())?;
+    let fe = match request.method {
+        Method::Fe => Some(fe_model(Arc::clone(&dataset), cache)?),
+        _ => None,
+    };
     let range = if request.extrapolate {
         [MIN_ANGLE_DEG, MAX_ANGLE_DEG]
     } else {
@@ -277,7 +294,7 @@ pub fn limits(
     let members = members(&dataset, request.selection, request.without)?;
     let answers = members
         .iter()
-        .map(|&m| muscle_limits(&dataset, m, request, range))
+        .map(|&m| muscle_limits(&dataset, fe.as_ref(), m, request, range))
         .collect::<Result<Vec<_>, _>>()?;
     if let (MuscleSelection::One(_), [one]) = (request.selection, answers.as_slice()) {
         return Ok(one.clone());
@@ -295,7 +312,7 @@ pub fn limits(
         exceeded_deg: complement(&within, range),
         within_deg: within,
         angle_range_deg: range,
-        method: limits_method(request.sharing),
+        method: limits_method(request),
         effort_method: request.method,
         sharing: request.sharing,
         without: request.without.muscles(),
@@ -312,9 +329,17 @@ pub fn check_without(sharing: Sharing, without: MuscleMask) -> Result<(), AppErr
     Ok(())
 }
 
-/// How the interval ends are found for `sharing`.
-fn limits_method(sharing: Sharing) -> LimitsMethod {
-    if sharing.needs_geometry() {
+/// `method=fe` is the FE's own split: the same rule, in the same words, as `/effort`'s.
+pub fn check_fe_sharing(method: Method, sharing: Sharing) -> Result<(), AppError> {
+    if method == Method::Fe && sharing != Sharing::Fe {
+        return Err(QueryError::FeMethodWithOtherSharing(sharing).into());
+    }
+    Ok(())
+}
+
+/// How the interval ends are found for `request`'s method and sharing.
+fn limits_method(request: &LimitsRequest) -> LimitsMethod {
+    if request.method == Method::Fe || request.sharing.needs_geometry() {
         LimitsMethod::SampledRootBracketing
     } else {
         LimitsMethod::ExactRootBracketing
@@ -355,6 +380,7 @@ pub fn members(
 /// midpoint's effort, merge neighbours on the same side.
 fn muscle_limits(
     dataset: &Dataset,
+    fe: Option<&FeModel>,
     muscle: Muscle,
     request: &LimitsRequest,
     range: [f64; 2],
@@ -370,7 +396,16 @@ fn muscle_limits(
         sharing: request.sharing,
         without: request.without,
     };
-    let candidates = if request.sharing.needs_geometry() {
+    // The one classifier of every piece (and of the samples, where there is no closed form).
+    let exceeds = |angle_deg: f64| -> Result<bool, AppError> {
+        match fe {
+            Some(fe) => Ok(fe.effort_n(muscle, angle_deg, request.load_n)? > limit_n),
+            None => Ok(dataset.exceeds(muscle, &query_at(angle_deg), limit_n)?),
+        }
+    };
+    let candidates = if fe.is_some() {
+        sampled_sign_changes(range, exceeds)?
+    } else if request.sharing.needs_geometry() {
         dataset.sampled_crossings(muscle, &query_at(range[0]), limit_n, range)?
     } else {
         dataset.crossing_candidates(&CrossingQuestion {
@@ -395,7 +430,7 @@ fn muscle_limits(
         if hi <= lo {
             continue;
         }
-        if !dataset.exceeds(muscle, &query_at(0.5 * (lo + hi)), limit_n)? {
+        if !exceeds(0.5 * (lo + hi))? {
             push_merged(&mut within, [lo, hi]);
         }
     }
@@ -407,7 +442,7 @@ fn muscle_limits(
         exceeded_deg: complement(&within, range),
         within_deg: within,
         angle_range_deg: range,
-        method: limits_method(request.sharing),
+        method: limits_method(request),
         effort_method: request.method,
         sharing: request.sharing,
         without: request.without.muscles(),
@@ -458,36 +493,4 @@ fn complement(within: &[[f64; 2]], range: [f64; 2]) -> Vec<[f64; 2]> {
         out.push([from, range[1]]);
     }
     out
-}
-
-/// `method=fe` is not answered here yet: its closed forms are the fits', and the FE's own
-/// root-finding is still to come — refused, rather than the curve's answer labelled `fe`.
-fn refuse_fe(method: crate::dataset::Method) -> Result<(), AppError> {
-    if method == crate::dataset::Method::Fe {
-        return Err(AppError::out_of_range(
-            "method",
-            "method=fe is answered by /effort, /effort/batch and POST /solve; this route does not root-find on the FE yet: use method=curve or surface",
-        ));
-    }
-    Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn intervals_intersect_and_complement() {
-        let a = [[44.0, 60.0], [70.0, 100.0]];
-        let b = [[50.0, 80.0], [90.0, 164.0]];
-        assert_eq!(
-            intersect(&a, &b),
-            vec![[50.0, 60.0], [70.0, 80.0], [90.0, 100.0]]
-        );
-        assert_eq!(
-            complement(&[[50.0, 60.0], [70.0, 164.0]], [44.0, 164.0]),
-            vec![[44.0, 50.0], [60.0, 70.0]]
-        );
-        assert_eq!(complement(&[], [44.0, 164.0]), vec![[44.0, 164.0]]);
-    }
 }

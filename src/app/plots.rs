@@ -8,15 +8,25 @@
 //! With a limit to shade, the curves also carry the angle intervals where the effort exceeds it,
 //! found by `app::limits` itself, so the shading and a `/limits` answer cannot differ.
 //!
-//! Depends on: `dataset` (its fits and sweep rows, effort queries), `muscles`, `app::effort`
-//! (the input, its validation, the muscle names), `app::limits` (the intervals shaded),
-//! `app::datasets` (finding the dataset) and `app::error`.
+//! With `method=fe` the curve is the FE's own effort posed at each sample angle (`app::fe_effort`,
+//! a pose solve per sample and load case: FE work, kept off the async runtime by the callers),
+//! its band of zero width; the points are the sweep's rows as for the fits.
+//!
+//! Depends on: `dataset` (its fits and sweep rows, effort queries, the cache of condensed
+//! segments), `muscles`, `app::effort` (the input, its validation, the muscle names),
+//! `app::limits` (the intervals shaded), `app::fe_effort` (the FE's effort), `app::datasets`
+//! (finding the dataset) and `app::error`.
+
+use std::sync::Arc;
 
 use crate::app::datasets::dataset;
 use crate::app::effort::{aperture_of, parse_selection, EffortInput, EffortRequest};
 use crate::app::error::AppError;
+use crate::app::fe_effort::{fe_model, FeModel};
 use crate::app::limits::{limits, Limit, LimitsRequest, MAX_EFFORT_LIMIT_N};
-use crate::dataset::{Dataset, DatasetRegistry, Effort, EffortQuery, Method, MuscleMask, Sharing};
+use crate::dataset::{
+    Dataset, DatasetRegistry, Effort, EffortQuery, Method, MuscleMask, SegmentsCache, Sharing,
+};
 use crate::muscles::{Muscle, MuscleSelection};
 
 /// Points on each fitted curve: 121 over the built-in 44–164° range is one per degree, finer
@@ -99,20 +109,18 @@ pub struct Curves {
     pub shading: Option<Shading>,
 }
 
-/// The muscles of `input`, their curves, and the answer at the marked angle.
-pub fn curves(registry: &DatasetRegistry, input: &CurvesInput<'_>) -> Result<Curves, AppError> {
+/// The muscles of `input`, their curves, and the answer at the marked angle — for `method=fe`
+/// from the dataset's condensed segments in `cache` ([`AppError::Warming`] while they build).
+pub fn curves(
+    registry: &DatasetRegistry,
+    cache: &SegmentsCache,
+    input: &CurvesInput<'_>,
+) -> Result<Curves, AppError> {
     // The marked angle, read by `/effort`'s own rule (exactly one of the two, when any).
     let marked = match (input.angle_deg, input.flexion_deg) {
         (None, None) => None,
         (angle, flexion) => Some(aperture_of(angle, flexion)?),
     };
-    if input.method == Method::Fe {
-        // The plots draw the fits; an FE curve would be a solve per pixel, not drawn here yet.
-        return Err(AppError::out_of_range(
-            "method",
-            "the curves plot draws the fits (method=curve or surface); method=fe is answered by /effort",
-        ));
-    }
     // Without an angle, the effort rules are checked at a physical angle that marks nothing.
     let probe_angle = marked.unwrap_or(90.0);
     let request = EffortInput {
@@ -130,10 +138,15 @@ pub fn curves(registry: &DatasetRegistry, input: &CurvesInput<'_>) -> Result<Cur
     }
     .validate()?;
     let dataset = dataset(registry, request.dataset.as_deref())?;
+    let fe = match request.query.method {
+        Method::Fe => Some(fe_model(Arc::clone(&dataset), cache)?),
+        _ => None,
+    };
     let [lo, hi] = dataset.info.angle_range_deg;
-    let answer = match marked {
-        Some(_) => Some(dataset.efforts(request.selection, &request.query)?),
-        None => None,
+    let answer = match (marked, &fe) {
+        (Some(_), Some(fe)) => Some(fe.efforts(request.selection, &request.query)?),
+        (Some(_), None) => Some(dataset.efforts(request.selection, &request.query)?),
+        (None, _) => None,
     };
     // The muscles drawn: those of the selection the dataset has (the same refusal as /effort
     // when it has none), asked at an angle inside its range.
@@ -152,17 +165,23 @@ pub fn curves(registry: &DatasetRegistry, input: &CurvesInput<'_>) -> Result<Cur
     };
     let curves = muscles
         .into_iter()
-        .map(|muscle| muscle_curve(&dataset, muscle, &request.query, range))
+        .map(|muscle| muscle_curve(&dataset, fe.as_ref(), muscle, &request.query, range))
         .collect::<Result<_, _>>()?;
     let shading = match input.shade_max_effort_n {
-        Some(limit_n) => Some(shading(registry, &request, &dataset.info.id, limit_n)?),
+        Some(limit_n) => Some(shading(
+            registry,
+            cache,
+            &request,
+            &dataset.info.id,
+            limit_n,
+        )?),
         None => None,
     };
     Ok(Curves {
         dataset: dataset.info.id.clone(),
         load_n: request.query.load_n,
         method: request.query.method,
-        include_forearm: request.query.include_forearm,
+        include_forearm: request.query.include_forearm || fe.is_some(),
         angle_range_deg: range,
         curves,
         answer,
@@ -173,6 +192,7 @@ pub fn curves(registry: &DatasetRegistry, input: &CurvesInput<'_>) -> Result<Cur
 /// `/limits`' answer for the plot's selection, load and method held to `limit_n`.
 fn shading(
     registry: &DatasetRegistry,
+    cache: &SegmentsCache,
     request: &EffortRequest,
     dataset_id: &str,
     limit_n: f64,
@@ -197,7 +217,7 @@ fn shading(
         sharing: request.query.sharing,
         without: request.query.without,
     };
-    let answer = limits(registry, &question)?;
+    let answer = limits(registry, cache, &question)?;
     Ok(Shading {
         limit_n,
         exceeded_deg: answer.exceeded_deg,
@@ -206,6 +226,7 @@ fn shading(
 
 fn muscle_curve(
     dataset: &Dataset,
+    fe: Option<&FeModel>,
     muscle: Muscle,
     query: &EffortQuery,
     [lo, hi]: [f64; 2],
@@ -220,6 +241,14 @@ fn muscle_curve(
                 extrapolate: true,
                 ..*query
             };
+            if let Some(fe) = fe {
+                let effort_n = fe.effort_n(muscle, angle_deg, query.load_n)?;
+                return Ok(CurveSample {
+                    angle_deg,
+                    effort_n,
+                    band_n: [effort_n, effort_n],
+                });
+            }
             let effort = dataset.effort(muscle, &at)?;
             Ok(CurveSample {
                 angle_deg,
@@ -228,7 +257,12 @@ fn muscle_curve(
             })
         })
         .collect::<Result<_, AppError>>()?;
-    let forearm = if query.include_forearm { 1.0 } else { 0.0 };
+    // The FE always has gravity on the meshed bodies: its points include F_g too.
+    let forearm = if query.include_forearm || fe.is_some() {
+        1.0
+    } else {
+        0.0
+    };
     let points = dataset
         .rows
         .iter()

@@ -70,6 +70,20 @@ pub fn effort(args: &EffortArgs) -> Result<String, CliError> {
     Ok(render::effort_table(answer))
 }
 
+/// A cache of condensed segments for one offline answer: with `method=fe`, the dataset's model
+/// condensed into it first (about 3 s; the command line may wait), else empty.
+fn fe_cache_for(
+    registry: &crate::dataset::DatasetRegistry,
+    method: Method,
+    dataset_id: Option<&str>,
+) -> Result<SegmentsCache, CliError> {
+    let cache = SegmentsCache::new(None, 1);
+    if method == Method::Fe {
+        wait_for_fe_model(registry, &cache, dataset_id)?;
+    }
+    Ok(cache)
+}
+
 /// `--without`'s muscles (none when absent), by `without=`'s rule.
 fn without_flag(text: Option<&str>) -> Result<crate::dataset::MuscleMask, CliError> {
     Ok(text.map(parse_without).transpose()?.unwrap_or_default())
@@ -140,7 +154,9 @@ pub fn limits(args: &LimitsArgs) -> Result<String, CliError> {
         sharing: parse_sharing(&args.sharing)?,
         without: without_flag(args.without.as_deref())?,
     };
-    let answer = limits_of(&registry, &input.validate()?)?;
+    let request = input.validate()?;
+    let cache = fe_cache_for(&registry, request.method, request.dataset.as_deref())?;
+    let answer = limits_of(&registry, &cache, &request)?;
     if args.json {
         return Ok(serde_json::to_string_pretty(&answer)?);
     }
@@ -163,7 +179,9 @@ pub fn capacity(args: &CapacityArgs) -> Result<String, CliError> {
         sharing: parse_sharing(&args.sharing)?,
         without: without_flag(args.without.as_deref())?,
     };
-    let answer = capacity_of(&registry, &input.validate()?)?;
+    let request = input.validate()?;
+    let cache = fe_cache_for(&registry, request.method, request.dataset.as_deref())?;
+    let answer = capacity_of(&registry, &cache, &request)?;
     if args.json {
         return Ok(serde_json::to_string_pretty(&answer)?);
     }

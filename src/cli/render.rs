@@ -206,6 +206,9 @@ pub fn capacity_table(answer: &CapacityAnswer) -> String {
     let exact = match answer.method {
         CapacityMethod::ExactAffineInLoad => "exact (effort affine in the load)",
         CapacityMethod::ExactInverseOfSharing => "exact (the sharing inverted in the load)",
+        CapacityMethod::ExactPiecewiseAffineFe => {
+            "exact (the FE force affine in the load per tension-only set)"
+        }
     };
     let _ = write!(
         out,

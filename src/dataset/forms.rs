@@ -122,8 +122,7 @@ impl Dataset {
         limit_n: f64,
         range_deg: [f64; 2],
     ) -> Result<Vec<f64>, QueryError> {
-        let [lo, hi] = range_deg;
-        let over = |angle_deg: f64| {
+        sampled_sign_changes(range_deg, |angle_deg| {
             self.exceeds(
                 muscle,
                 &EffortQuery {
@@ -132,28 +131,7 @@ impl Dataset {
                 },
                 limit_n,
             )
-        };
-        let steps = ((hi - lo) / SAMPLING_STEP_DEG).ceil().max(1.0) as usize;
-        let mut crossings = Vec::new();
-        let mut previous = (lo, over(lo)?);
-        for k in 1..=steps {
-            let angle = (lo + (hi - lo) * k as f64 / steps as f64).min(hi);
-            let side = over(angle)?;
-            if side != previous.1 {
-                let (mut a, mut b) = (previous.0, angle);
-                while b - a > CROSSING_TOLERANCE_DEG {
-                    let mid = 0.5 * (a + b);
-                    if over(mid)? == previous.1 {
-                        a = mid;
-                    } else {
-                        b = mid;
-                    }
-                }
-                crossings.push(0.5 * (a + b));
-            }
-            previous = (angle, side);
-        }
-        Ok(crossings)
+        })
     }
 
     /// The surface's candidate polynomials, in the curve family's scaled angle. Without the
@@ -250,4 +228,36 @@ fn surface_in(surface: &PolynomialSurface, axis: &ScaledAxis) -> Option<(Polynom
         a.substitute_affine(offset, slope),
         b.substitute_affine(offset, slope),
     ))
+}
+
+/// The angles in `range_deg` where the side `over` reports changes: `over` sampled every
+/// [`SAMPLING_STEP_DEG`] (or finer, so the steps divide the range), each change bisected to
+/// [`CROSSING_TOLERANCE_DEG`]. For efforts with no closed form in the angle (the geometric
+/// sharing criteria, the FE itself); two changes closer together than one step can be missed.
+pub fn sampled_sign_changes<E>(
+    range_deg: [f64; 2],
+    mut over: impl FnMut(f64) -> Result<bool, E>,
+) -> Result<Vec<f64>, E> {
+    let [lo, hi] = range_deg;
+    let steps = ((hi - lo) / SAMPLING_STEP_DEG).ceil().max(1.0) as usize;
+    let mut crossings = Vec::new();
+    let mut previous = (lo, over(lo)?);
+    for k in 1..=steps {
+        let angle = (lo + (hi - lo) * k as f64 / steps as f64).min(hi);
+        let side = over(angle)?;
+        if side != previous.1 {
+            let (mut a, mut b) = (previous.0, angle);
+            while b - a > CROSSING_TOLERANCE_DEG {
+                let mid = 0.5 * (a + b);
+                if over(mid)? == previous.1 {
+                    a = mid;
+                } else {
+                    b = mid;
+                }
+            }
+            crossings.push(0.5 * (a + b));
+        }
+        previous = (angle, side);
+    }
+    Ok(crossings)
 }

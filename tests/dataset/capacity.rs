@@ -7,7 +7,7 @@ use elbow_effort::dataset::query::MAX_LOAD_N;
 use elbow_effort::dataset::{Method, MuscleMask, Sharing};
 use elbow_effort::muscles::Muscle;
 
-use crate::support::{effort_n, Seeded, Setting, DATASETS, METHODS, REGISTRY};
+use crate::support::{effort_n, Seeded, Setting, DATASETS, METHODS, NO_FE, REGISTRY};
 
 fn input<'a>(muscle: &'a str, angle_deg: f64, setting: Setting) -> CapacityInput<'a> {
     CapacityInput {
@@ -26,7 +26,12 @@ fn input<'a>(muscle: &'a str, angle_deg: f64, setting: Setting) -> CapacityInput
 }
 
 fn answer(input: CapacityInput) -> CapacityAnswer {
-    capacity(&REGISTRY, &input.validate().expect("a valid question")).expect("an answer")
+    capacity(
+        &REGISTRY,
+        &NO_FE,
+        &input.validate().expect("a valid question"),
+    )
+    .expect("an answer")
 }
 
 /// On the paper's dataset without the forearm the effort is W·F₁₅₀(α)/150 (Eq. 8), so the

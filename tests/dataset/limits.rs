@@ -6,10 +6,15 @@ use elbow_effort::app::limits::{limits, LimitsAnswer, LimitsInput};
 use elbow_effort::dataset::{Method, MuscleMask, Sharing};
 use elbow_effort::muscles::Muscle;
 
-use crate::support::{effort_n, Seeded, Setting, DATASETS, METHODS, REGISTRY};
+use crate::support::{effort_n, Seeded, Setting, DATASETS, METHODS, NO_FE, REGISTRY};
 
 fn answer(input: LimitsInput) -> LimitsAnswer {
-    limits(&REGISTRY, &input.validate().expect("a valid question")).expect("an answer")
+    limits(
+        &REGISTRY,
+        &NO_FE,
+        &input.validate().expect("a valid question"),
+    )
+    .expect("an answer")
 }
 
 fn input<'a>(muscle: &'a str, load_n: f64, max_effort_n: f64, setting: Setting) -> LimitsInput<'a> {

@@ -6,10 +6,14 @@ use std::sync::{Arc, LazyLock};
 
 use elbow_effort::app::effort::{evaluate, EffortInput, EffortResponse};
 use elbow_effort::app::startup::offline_registry;
-use elbow_effort::dataset::{DatasetRegistry, Method, MuscleMask, Sharing};
+use elbow_effort::dataset::{DatasetRegistry, Method, MuscleMask, SegmentsCache, Sharing};
 
 pub static REGISTRY: LazyLock<Arc<DatasetRegistry>> =
     LazyLock::new(|| offline_registry().expect("the offline datasets build"));
+
+/// An empty cache of condensed segments: the questions of these tests are the fits' (the FE's
+/// own answers are tested in tests/http/fe.rs, beside a warm cache).
+pub static NO_FE: LazyLock<SegmentsCache> = LazyLock::new(|| SegmentsCache::new(None, 1));
 
 /// The settings an effort is evaluated with, apart from angle and load.
 #[derive(Debug, Clone, Copy)]

@@ -292,3 +292,166 @@ async fn solve_without_fields_that_the_cache_cannot_answer_is_queued() {
         assert!(reply.json()["id"].is_string(), "a job: {}", reply.text());
     }
 }
+
+/// The `fe` dataset's row of `muscle` at `angle`: (F_g, F_u), the split of the sweep's solve.
+fn fe_split(muscle: &str, angle: f64) -> (f64, f64) {
+    let registry = offline_registry().unwrap();
+    let fe = registry.get("fe").expect("the shipped fe sweep");
+    let row = fe
+        .rows
+        .iter()
+        .find(|r| r.muscle.id() == muscle && r.angle_deg == angle)
+        .unwrap_or_else(|| panic!("no fe row for {muscle} at {angle}"));
+    (row.gravity_n, row.per_newton)
+}
+
+/// `/effort?method=fe`'s effort of one muscle, N.
+async fn fe_effort(app: &Router, muscle: &str, angle: f64, load: f64) -> f64 {
+    let uri =
+        format!("/effort?muscle={muscle}&angle={angle}&load={load}&method=fe&extrapolate=true");
+    let reply = get(app, &uri).await;
+    assert_eq!(reply.status, StatusCode::OK, "{uri}: {}", reply.text());
+    reply.json()["effort_n"].as_f64().unwrap()
+}
+
+/// At a sweep angle the FE force is F_g + L·F_u of the sweep's own row for as long as its
+/// slack set holds, so the largest load within Fmax is (Fmax − F_g)/F_u from the shipped rows —
+/// derived without the capacity's walk over pieces. Every muscle at 94°, both groups: the
+/// extensors' pieces start where gravity stops asking the flexors, so a walk that lost a piece
+/// or inverted the wrong one would miss. 1e-9 relative. At the answer, `/effort?method=fe`
+/// reaches the limit (1e-9) and just beyond it (+1e-6 relative) exceeds it.
+#[tokio::test]
+async fn fe_capacity_at_a_sweep_angle_inverts_the_fe_rows() {
+    let app = warm_app();
+    let reply = get(&app, "/capacity?muscle=all&angle=94&method=fe").await;
+    assert_eq!(reply.status, StatusCode::OK, "{}", reply.text());
+    let answer = reply.json();
+    assert_eq!(answer["method"], "exact_piecewise_affine_fe");
+    assert_eq!(answer["effort_method"], "fe");
+    let members = answer["by_muscle"].as_array().unwrap();
+    assert_eq!(members.len(), 7);
+    let mut smallest = f64::INFINITY;
+    for member in members {
+        let muscle = member["muscle"].as_str().unwrap();
+        let fmax = member["limit_n"].as_f64().unwrap();
+        let (gravity, per_newton) = fe_split(muscle, 94.0);
+        let expected = ((fmax - gravity) / per_newton).min(10_000.0);
+        let got = member["max_load_n"].as_f64().unwrap();
+        assert!(
+            close(got, expected),
+            "{muscle}: {got} N vs rows {expected} N"
+        );
+        let at = fe_effort(&app, muscle, 94.0, got).await;
+        assert!(
+            close(at, fmax),
+            "{muscle}: {at} N at the capacity, limit {fmax} N"
+        );
+        let beyond = fe_effort(&app, muscle, 94.0, got * (1.0 + 1e-6)).await;
+        assert!(
+            beyond > fmax,
+            "{muscle}: {beyond} N just beyond the capacity"
+        );
+        smallest = smallest.min(got);
+    }
+    assert_eq!(answer["max_load_n"].as_f64(), Some(smallest));
+}
+
+/// `/limits?method=fe` against the FE itself: at every interior end the effort of
+/// `/effort?method=fe` is on one side of the limit 1e-6° before it and on the other 1e-6°
+/// after (the ends are bisected to 1e-9°); and a scan every 1° (not the route's 0.25° grid)
+/// finds every sample inside `within_deg` at or under the limit and every one in
+/// `exceeded_deg` over it. The long triceps at 100 N and 30 % of Fmax is over its limit in the
+/// middle of the range only: two interior ends, which a monotone shortcut would miss.
+#[tokio::test]
+async fn fe_limits_ends_are_where_the_fe_effort_crosses_the_limit() {
+    let app = warm_app();
+    let reply = get(
+        &app,
+        "/limits?muscle=long_triceps&load=100&max_utilization=0.3&method=fe",
+    )
+    .await;
+    assert_eq!(reply.status, StatusCode::OK, "{}", reply.text());
+    let answer = reply.json();
+    assert_eq!(answer["method"], "sampled_root_bracketing");
+    assert_eq!(answer["effort_method"], "fe");
+    let limit = answer["limit_n"].as_f64().unwrap();
+    let intervals = |key: &str| -> Vec<[f64; 2]> {
+        answer[key]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|i| [i[0].as_f64().unwrap(), i[1].as_f64().unwrap()])
+            .collect()
+    };
+    let (within, exceeded) = (intervals("within_deg"), intervals("exceeded_deg"));
+    let [lo, hi] = [44.0, 164.0];
+    let interior: Vec<f64> = exceeded
+        .iter()
+        .flatten()
+        .copied()
+        .filter(|&a| a > lo && a < hi)
+        .collect();
+    assert_eq!(
+        interior.len(),
+        2,
+        "two crossings: {within:?} / {exceeded:?}"
+    );
+    for end in interior {
+        let before = fe_effort(&app, "long_triceps", end - 1e-6, 100.0).await;
+        let after = fe_effort(&app, "long_triceps", end + 1e-6, 100.0).await;
+        assert!(
+            (before - limit) * (after - limit) < 0.0,
+            "{end}°: {before} and {after} N around the limit {limit} N"
+        );
+    }
+    let inside = |set: &[[f64; 2]], a: f64| set.iter().any(|[l, h]| a > l + 1e-6 && a < h - 1e-6);
+    for step in 0..=120 {
+        let angle = lo + step as f64;
+        let effort = fe_effort(&app, "long_triceps", angle, 100.0).await;
+        if inside(&within, angle) {
+            assert!(effort <= limit, "{angle}°: {effort} N inside within_deg");
+        }
+        if inside(&exceeded, angle) {
+            assert!(effort > limit, "{angle}°: {effort} N inside exceeded_deg");
+        }
+    }
+}
+
+/// The curves plot draws the FE itself with `method=fe` (it used to refuse it): the title names
+/// the method, and the plot's own dataset and the shading (`/limits?method=fe`) are answered.
+#[tokio::test]
+async fn the_curves_plot_draws_the_fe_with_method_fe() {
+    let app = warm_app();
+    let reply = get(
+        &app,
+        "/plots/curves.svg?muscle=flexors&load=150&method=fe&shade_max_effort=300",
+    )
+    .await;
+    assert_eq!(reply.status, StatusCode::OK, "{}", reply.text());
+    let svg = reply.text();
+    assert!(svg.contains("dataset fe, method fe"), "{svg}");
+}
+
+/// The page's limits form offers `method=fe` and answers it with `/limits`' own FE answer: its
+/// sentence names the route's interval ends (rounded as the page rounds) and its provenance the
+/// method.
+#[tokio::test]
+async fn the_page_answers_the_limits_form_with_the_fe() {
+    let app = warm_app();
+    let query = "muscle=long_triceps&load=100&max_utilization=0.3&method=fe";
+    let route = get(&app, &format!("/limits?{query}")).await.json();
+    let page = get(&app, &format!("/?op=limits&{query}")).await;
+    assert_eq!(page.status, StatusCode::OK, "{}", page.text());
+    let html = page.text();
+    assert!(html.contains("<option value=\"fe\" selected>"), "{html}");
+    assert!(html.contains("sharing fe, method fe"), "{html}");
+    for end in route["exceeded_deg"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|i| i.as_array().unwrap())
+    {
+        let shown = format!("{:.1}", end.as_f64().unwrap());
+        assert!(html.contains(&shown), "{shown} not on the page: {html}");
+    }
+}

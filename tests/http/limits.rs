@@ -9,7 +9,7 @@ use serde_json::Value;
 use elbow_effort::app::capacity::{capacity, CapacityInput};
 use elbow_effort::app::limits::{limits, LimitsInput};
 use elbow_effort::app::startup::offline_registry;
-use elbow_effort::dataset::{Method, MuscleMask, Sharing};
+use elbow_effort::dataset::{Method, MuscleMask, SegmentsCache, Sharing};
 use elbow_effort::http::routes::capacity::CAPACITY_PARAMETERS;
 use elbow_effort::http::routes::limits::LIMITS_PARAMETERS;
 
@@ -63,7 +63,9 @@ async fn limits_answers_the_applications_answer() {
     }
     .validate()
     .unwrap();
-    let expected = serde_json::to_value(limits(&registry, &request).unwrap()).unwrap();
+    let expected =
+        serde_json::to_value(limits(&registry, &SegmentsCache::new(None, 1), &request).unwrap())
+            .unwrap();
     assert_eq!(body, expected);
     let group = get(
         &app(),
@@ -124,7 +126,9 @@ async fn capacity_answers_the_applications_answer() {
     }
     .validate()
     .unwrap();
-    let expected = serde_json::to_value(capacity(&registry, &request).unwrap()).unwrap();
+    let expected =
+        serde_json::to_value(capacity(&registry, &SegmentsCache::new(None, 1), &request).unwrap())
+            .unwrap();
     assert_eq!(body, expected);
 }
 

@@ -8,7 +8,7 @@ use serde_json::Value;
 
 use elbow_effort::app::plots::{curves, surface, CurvesInput, SurfaceInput, CURVE_SAMPLES};
 use elbow_effort::app::startup::offline_registry;
-use elbow_effort::dataset::{Method, MuscleMask, Sharing};
+use elbow_effort::dataset::{Method, MuscleMask, SegmentsCache, Sharing};
 use elbow_effort::muscles::Muscle;
 
 use crate::common;
@@ -124,6 +124,7 @@ fn curves_points_at_150_n_are_the_papers_table_2() {
     let registry = offline_registry().unwrap();
     let data = curves(
         &registry,
+        &SegmentsCache::new(None, 1),
         &CurvesInput {
             muscle: None,
             angle_deg: None,
@@ -180,6 +181,7 @@ async fn curve_samples_are_the_effort_answers() {
     let registry = offline_registry().unwrap();
     let data = curves(
         &registry,
+        &SegmentsCache::new(None, 1),
         &CurvesInput {
             muscle: Some("extensors"),
             angle_deg: Some(100.0),

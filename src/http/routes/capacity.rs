@@ -100,7 +100,7 @@ pub const CAPACITY_PARAMETERS: [&str; 11] = [
         (status = 400, description = "A parameter is missing, repeated, unknown or malformed; not exactly one of `angle`/`flexion_deg`, or both `max_effort` and `max_utilization`", body = Problem, content_type = "application/problem+json"),
         (status = 404, description = "Unknown muscle or dataset, or a muscle the dataset has no data for; `valid` lists the ids", body = Problem, content_type = "application/problem+json"),
         (status = 422, description = "Angle outside the dataset's range (without extrapolate), or a limit out of its range", body = Problem, content_type = "application/problem+json"),
-        (status = 503, description = "No dataset loaded yet", body = Problem, content_type = "application/problem+json"),
+        (status = 503, description = "No dataset loaded yet, or (`method=fe`) the dataset's FE model is being condensed: retry after `Retry-After` seconds", body = Problem, content_type = "application/problem+json"),
     )
 )]
 pub async fn get_capacity(
@@ -108,7 +108,23 @@ pub async fn get_capacity(
     uri: Uri,
 ) -> Result<Json<CapacityAnswer>, ApiError> {
     let request = parse_query(uri.query())?;
-    Ok(Json(capacity(&state.registry, &request)?))
+    Ok(Json(answer(&state, request).await?))
+}
+
+/// The answer to a validated request: the fits' closed forms on the runtime (microseconds),
+/// the FE (`method=fe`, a pose solve per piece of the load range) on a blocking thread.
+pub async fn answer(
+    state: &AppState,
+    request: CapacityRequest,
+) -> Result<CapacityAnswer, ApiError> {
+    if request.method != Method::Fe {
+        return Ok(capacity(&state.registry, &state.fe_cache, &request)?);
+    }
+    let (registry, cache) = (state.registry.clone(), state.fe_cache.clone());
+    let answer = tokio::task::spawn_blocking(move || capacity(&registry, &cache, &request))
+        .await
+        .map_err(ApiError::internal)??;
+    Ok(answer)
 }
 
 /// Parses `/capacity`'s query string (400 for malformed text) and checks it with the

@@ -102,7 +102,7 @@ pub const LIMITS_PARAMETERS: [&str; 11] = [
         (status = 400, description = "A parameter is missing, repeated, unknown or malformed; not exactly one of `load`/`mass_kg` or of `max_effort`/`max_utilization`", body = Problem, content_type = "application/problem+json"),
         (status = 404, description = "Unknown muscle or dataset, or a muscle the dataset has no data for; `valid` lists the ids", body = Problem, content_type = "application/problem+json"),
         (status = 422, description = "A negative, non-finite or absurd load, or a limit out of its range", body = Problem, content_type = "application/problem+json"),
-        (status = 503, description = "No dataset loaded yet", body = Problem, content_type = "application/problem+json"),
+        (status = 503, description = "No dataset loaded yet, or (`method=fe`) the dataset's FE model is being condensed: retry after `Retry-After` seconds", body = Problem, content_type = "application/problem+json"),
     )
 )]
 pub async fn get_limits(
@@ -110,7 +110,20 @@ pub async fn get_limits(
     uri: Uri,
 ) -> Result<Json<LimitsAnswer>, ApiError> {
     let request = parse_query(uri.query())?;
-    Ok(Json(limits(&state.registry, &request)?))
+    Ok(Json(answer(&state, request).await?))
+}
+
+/// The answer to a validated request: the fits' closed forms on the runtime (microseconds),
+/// the FE (`method=fe`, a pose solve per angle sampled) on a blocking thread.
+pub async fn answer(state: &AppState, request: LimitsRequest) -> Result<LimitsAnswer, ApiError> {
+    if request.method != Method::Fe {
+        return Ok(limits(&state.registry, &state.fe_cache, &request)?);
+    }
+    let (registry, cache) = (state.registry.clone(), state.fe_cache.clone());
+    let answer = tokio::task::spawn_blocking(move || limits(&registry, &cache, &request))
+        .await
+        .map_err(ApiError::internal)??;
+    Ok(answer)
 }
 
 /// Parses `/limits`'s query string (400 for malformed text) and checks it with the

@@ -177,7 +177,7 @@ impl ToSchema for SingleMuscleName {
         (status = 400, description = "A parameter is missing, repeated, unknown or malformed", body = Problem, content_type = "application/problem+json"),
         (status = 404, description = "Unknown muscle or dataset, or a muscle the dataset has no data for", body = Problem, content_type = "application/problem+json"),
         (status = 422, description = "Angle outside the dataset's range (without extrapolate), or a load out of range", body = Problem, content_type = "application/problem+json"),
-        (status = 503, description = "No dataset loaded yet", body = Problem, content_type = "application/problem+json"),
+        (status = 503, description = "No dataset loaded yet, or (`method=fe`) the dataset's FE model is being condensed: retry after `Retry-After` seconds", body = Problem, content_type = "application/problem+json"),
     )
 )]
 pub async fn get_curves(
@@ -186,8 +186,34 @@ pub async fn get_curves(
     headers: HeaderMap,
 ) -> Result<Response, ApiError> {
     let params = QueryParams::parse(uri.query(), &CURVES_PARAMETERS)?;
-    let settings = EvaluationParams::read(&params)?;
-    let input = CurvesInput {
+    let input = curves_input(&params)?;
+    let data = if input.method == Method::Fe {
+        // The FE's curves are a pose solve per sample: off the runtime. `CurvesInput` borrows
+        // the query string, so the blocking thread reads it again.
+        let (registry, cache, raw) = (
+            state.registry.clone(),
+            state.fe_cache.clone(),
+            uri.query().map(str::to_string),
+        );
+        tokio::task::spawn_blocking(move || -> Result<_, ApiError> {
+            let params = QueryParams::parse(raw.as_deref(), &CURVES_PARAMETERS)?;
+            Ok(curves(&registry, &cache, &curves_input(&params)?)?)
+        })
+        .await
+        .map_err(ApiError::internal)??
+    } else {
+        curves(&state.registry, &state.fe_cache, &input)?
+    };
+    Ok(svg_response(
+        curves_svg(&data).map_err(ApiError::internal)?,
+        &headers,
+    ))
+}
+
+/// The curves plot's question from its parsed query string.
+fn curves_input<'a>(params: &'a QueryParams<'_>) -> Result<CurvesInput<'a>, ApiError> {
+    let settings = EvaluationParams::read(params)?;
+    Ok(CurvesInput {
         muscle: params.text("muscle")?,
         angle_deg: params.number("angle")?,
         flexion_deg: params.number("flexion_deg")?,
@@ -200,12 +226,7 @@ pub async fn get_curves(
         sharing: settings.sharing,
         without: settings.without,
         shade_max_effort_n: params.number("shade_max_effort")?,
-    };
-    let data = curves(&state.registry, &input)?;
-    Ok(svg_response(
-        curves_svg(&data).map_err(ApiError::internal)?,
-        &headers,
-    ))
+    })
 }
 
 /// A muscle's Eq. 12 surface over angle × load

@@ -47,6 +47,7 @@ pub fn router() -> Router<AppState> {
 }
 
 /// The page's query as given, in order (for refilling the forms and for the route asked).
+#[derive(Clone)]
 struct FormValues(Vec<(String, String)>);
 
 impl FormValues {
@@ -86,7 +87,19 @@ struct Outcome {
 /// problem's status).
 async fn index(State(state): State<AppState>, uri: Uri) -> Response {
     let values = FormValues::read(uri.query());
-    let outcome = (!values.0.is_empty()).then(|| ask(&state, &values));
+    let outcome = if values.0.is_empty() {
+        None
+    } else {
+        // An answer may be FE work (`method=fe`: pose solves): asked off the runtime.
+        let (asking, asked) = (state.clone(), values.clone());
+        match tokio::task::spawn_blocking(move || ask(&asking, &asked)).await {
+            Ok(outcome) => Some(outcome),
+            Err(e) => Some(Outcome {
+                operation: None,
+                answer: Err(ApiError::internal(e)),
+            }),
+        }
+    };
     let status = match &outcome {
         Some(Outcome { answer: Err(e), .. }) => e.status(),
         _ => StatusCode::OK,

@@ -11,8 +11,9 @@
 
 use crate::app::capacity::{capacity, CapacityAnswer};
 use crate::app::effort::{evaluate, EffortResponse};
+use crate::app::fe_effort::evaluate_fe;
 use crate::app::limits::{limits, LimitsAnswer};
-use crate::dataset::{Effort, MuscleMask, Sharing};
+use crate::dataset::{Effort, Method, MuscleMask, Sharing};
 use crate::http::error::ApiError;
 use crate::http::routes::effort::parse_query;
 use crate::http::routes::{capacity as capacity_route, limits as limits_route};
@@ -125,10 +126,7 @@ const EFFORT: PageOperation = PageOperation {
         Field {
             name: "method",
             label: "Method",
-            input: Input::Choice(&[
-                ("curve", "curve (Eq. 4 scaled by the load, Eq. 8)"),
-                ("surface", "surface (Eq. 12)"),
-            ]),
+            input: METHOD_CHOICES,
             default: "curve",
             help: None,
         },
@@ -151,7 +149,11 @@ const EFFORT: PageOperation = PageOperation {
 /// `/effort`'s answer: a sentence per muscle; the curves plot rings each at the angle.
 fn effort_answer(state: &AppState, query: Option<&str>) -> Result<Answered, ApiError> {
     let request = parse_query(query)?;
-    let response = evaluate(&state.registry, &request)?;
+    let response = if request.query.method == Method::Fe {
+        evaluate_fe(&state.registry, &state.fe_cache, &request)?
+    } else {
+        evaluate(&state.registry, &request)?
+    };
     let efforts: Vec<&Effort> = match &response {
         EffortResponse::One(e) => vec![e],
         EffortResponse::Group(g) => g.results.iter().collect(),
@@ -223,13 +225,16 @@ const DATASET_FIELD: Field = Field {
     default: "",
     help: None,
 };
+/// The methods every form offers: the two fits, and the FE itself at the pose asked.
+const METHOD_CHOICES: Input = Input::Choice(&[
+    ("curve", "curve (Eq. 4 scaled by the load, Eq. 8)"),
+    ("surface", "surface (Eq. 12)"),
+    ("fe", "fe: the FE itself at this pose (no fit; sharing fe)"),
+]);
 const METHOD_FIELD: Field = Field {
     name: "method",
     label: "Method",
-    input: Input::Choice(&[
-        ("curve", "curve (Eq. 4 scaled by the load, Eq. 8)"),
-        ("surface", "surface (Eq. 12)"),
-    ]),
+    input: METHOD_CHOICES,
     default: "curve",
     help: None,
 };
@@ -401,7 +406,7 @@ fn sharing_marks(sharing: Sharing, without: MuscleMask) -> Vec<(&'static str, St
 /// tints the angles over it.
 fn limits_answer(state: &AppState, query: Option<&str>) -> Result<Answered, ApiError> {
     let request = limits_route::parse_query(query)?;
-    let answer = limits(&state.registry, &request)?;
+    let answer = limits(&state.registry, &state.fe_cache, &request)?;
     let mut sentences = vec![limits_in_words(&answer)];
     if let Some(members) = &answer.by_muscle {
         sentences.extend(members.iter().map(limits_in_words));
@@ -467,7 +472,7 @@ fn limits_in_words(a: &LimitsAnswer) -> String {
 /// the efforts at that load and angle.
 fn capacity_answer(state: &AppState, query: Option<&str>) -> Result<Answered, ApiError> {
     let request = capacity_route::parse_query(query)?;
-    let answer = capacity(&state.registry, &request)?;
+    let answer = capacity(&state.registry, &state.fe_cache, &request)?;
     let mut sentences = vec![capacity_in_words(&answer)];
     if let Some(members) = &answer.by_muscle {
         sentences.extend(members.iter().map(capacity_in_words));
