@@ -105,6 +105,11 @@ pub struct ServeConfig {
     /// Memory one FE job may use, GiB; requests estimated above it (too small h) get 422.
     #[arg(long, env = "ELBOW_EFFORT_JOB_MEMORY_GIB", default_value_t = 12.0)]
     pub job_memory_gib: f64,
+    /// Models whose condensed FE segments are kept in memory for `method=fe` and immediate
+    /// `/solve`s (least recently used dropped beyond it; each about 5 kB, docs/PERFORMANCE.md);
+    /// dropped ones are read back from the data dir.
+    #[arg(long, env = "ELBOW_EFFORT_FE_CACHE_ENTRIES", default_value_t = crate::dataset::segments_cache::DEFAULT_CAPACITY as u64, value_parser = clap::value_parser!(u64).range(1..=4096))]
+    pub fe_cache_entries: u64,
 }
 
 impl ServeConfig {
@@ -118,6 +123,7 @@ impl ServeConfig {
             queue_capacity: self.queue_capacity,
             job_time_limit: std::time::Duration::from_secs(self.job_time_limit_secs),
             job_memory_gib: self.job_memory_gib,
+            fe_cache_entries: self.fe_cache_entries as usize,
             shutdown_grace: std::time::Duration::from_secs(self.shutdown_grace_secs),
             policy: self.http_policy(),
         }

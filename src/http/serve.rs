@@ -19,7 +19,6 @@ use crate::app::startup::{
     jobs_dir, load_startup_datasets, register_finished_sweeps, warm_default_segments,
 };
 use crate::app::AppError;
-use crate::dataset::segments_cache::DEFAULT_CAPACITY;
 use crate::dataset::{DatasetRegistry, SegmentsCache};
 use crate::http::signals::StopSignals;
 use crate::http::{router_with, AppState, HttpPolicy};
@@ -38,6 +37,8 @@ pub struct ServiceSettings {
     pub job_time_limit: Duration,
     /// Memory one job may use, GiB.
     pub job_memory_gib: f64,
+    /// Models kept in the in-memory cache of condensed segments (at least 1).
+    pub fe_cache_entries: usize,
     /// How long in-flight requests may still take after the stop signal.
     pub shutdown_grace: Duration,
     pub policy: HttpPolicy,
@@ -108,7 +109,7 @@ async fn run_service(settings: ServiceSettings, signals: StopSignals) -> Result<
     // does not wait for them (`/readyz` says whether they are warm).
     let fe_cache = SegmentsCache::new(
         Some(SegmentsCache::dir_of(&settings.data_dir)),
-        DEFAULT_CAPACITY,
+        settings.fe_cache_entries.max(1),
     );
     let default_segments = warm_default_segments(&fe_cache);
     let state = AppState::new(Arc::clone(&registry))

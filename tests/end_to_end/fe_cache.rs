@@ -51,6 +51,8 @@ async fn a_restart_on_the_same_data_dir_reads_the_segments_back_without_computin
     warm(&first, &client).await;
     assert_eq!(gauge(&first, &client, "fe_cache_computed").await, 1.0);
     assert_eq!(gauge(&first, &client, "fe_cache_loaded").await, 0.0);
+    // 16 models by default (`--fe-cache-entries`).
+    assert_eq!(gauge(&first, &client, "fe_cache_capacity").await, 16.0);
     let before = client.get(first.url(question)).send().await.unwrap();
     assert_eq!(before.status(), 200);
     let before = before.text().await.unwrap();
@@ -62,8 +64,10 @@ async fn a_restart_on_the_same_data_dir_reads_the_segments_back_without_computin
         .collect();
     assert_eq!(stored.len(), 1, "one entry persisted");
 
-    let mut second = Server::start(dir.path(), &[]);
+    // The second service is also told a cache size of its own: the gauge reports it.
+    let mut second = Server::start(dir.path(), &["--fe-cache-entries", "3"]);
     warm(&second, &client).await;
+    assert_eq!(gauge(&second, &client, "fe_cache_capacity").await, 3.0);
     assert_eq!(gauge(&second, &client, "fe_cache_computed").await, 0.0);
     assert_eq!(gauge(&second, &client, "fe_cache_loaded").await, 1.0);
     let after = client.get(second.url(question)).send().await.unwrap();
