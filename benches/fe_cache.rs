@@ -4,8 +4,10 @@
 //!   entry back from a data dir (what a restart does);
 //! - warm in-process latency of one muscle and of `muscle=all` (two load cases), p50 and p99
 //!   over random apertures 44–164° and loads 0–300 N;
-//! - HTTP throughput through the router (in-process `oneshot`, one request at a time) of
-//!   `method=fe` and `method=curve` in the same run, and their ratio;
+//! - HTTP throughput of `method=fe` and `method=curve` in the same run, and their ratio: through
+//!   the router in-process (`oneshot`: no sockets, so the blocking pool's hand-off is all the
+//!   difference) and over real HTTP on loopback TCP (`axum::serve` and `reqwest` clients with
+//!   keep-alive, one and several at once: what a client sees);
 //! - a 100 000-point `method=fe` batch through `app::batch` (read, answer, CSV);
 //! - a warm sweep without fields (the model's 13 angles × 2 load cases on the entry).
 //!
@@ -86,6 +88,35 @@ async fn throughput(app: &axum::Router, method: &str, requests: usize) -> f64 {
         black_box(response.into_body().collect().await.unwrap().to_bytes());
     }
     requests as f64 / start.elapsed().as_secs_f64()
+}
+
+/// Requests per second over real HTTP/1.1 on loopback TCP (`axum::serve`, one keep-alive
+/// connection per client), `streams` clients at once: what a client of the service sees.
+async fn tcp_throughput(base: &str, method: &'static str, requests: usize, streams: usize) -> f64 {
+    let start = Instant::now();
+    let tasks: Vec<_> = (0..streams)
+        .map(|stream| {
+            let base = base.to_string();
+            tokio::spawn(async move {
+                let client = reqwest::Client::new();
+                let mut rng = Lcg(7 + stream as u64);
+                for _ in 0..requests / streams {
+                    let url = format!(
+                        "{base}/effort?muscle=long_biceps&angle={:.3}&load={:.1}&method={method}",
+                        44.0 + 120.0 * rng.next(),
+                        300.0 * rng.next()
+                    );
+                    let response = client.get(url).send().await.unwrap();
+                    assert_eq!(response.status(), 200);
+                    black_box(response.bytes().await.unwrap());
+                }
+            })
+        })
+        .collect();
+    for task in tasks {
+        task.await.unwrap();
+    }
+    (requests / streams * streams) as f64 / start.elapsed().as_secs_f64()
 }
 
 /// Requests per second with `streams` clients at once on the multi-threaded runtime (what the
@@ -207,6 +238,26 @@ fn main() {
         "HTTP (router oneshot, {streams} concurrent clients): fe {fe_rps:.0} req/s, curve {curve_rps:.0} req/s, fe/curve {:.0}%",
         100.0 * fe_rps / curve_rps
     );
+
+    let base = runtime.block_on(async {
+        let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+        let base = format!("http://{}", listener.local_addr().unwrap());
+        let app = app.clone();
+        tokio::spawn(async move { axum::serve(listener, app).await.unwrap() });
+        base
+    });
+    for clients in [1, streams] {
+        let (fe_rps, curve_rps) = runtime.block_on(async {
+            tcp_throughput(&base, "fe", 200, clients).await; // warm-up: connections, pool
+            let fe = tcp_throughput(&base, "fe", 2 * samples, clients).await;
+            let curve = tcp_throughput(&base, "curve", 2 * samples, clients).await;
+            (fe, curve)
+        });
+        println!(
+            "HTTP over loopback TCP, {clients} keep-alive client(s): fe {fe_rps:.0} req/s, curve {curve_rps:.0} req/s, fe/curve {:.0}%",
+            100.0 * fe_rps / curve_rps
+        );
+    }
 
     let body = batch_body(points);
     let t = Instant::now();

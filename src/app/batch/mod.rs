@@ -196,7 +196,10 @@ impl<'a> Batch<'a> {
     }
 
     /// Every point with its answer, in order, evaluated as the iterator is drained (a writer
-    /// renders each answer as it comes rather than holding all of them).
+    /// renders each answer as it comes rather than holding all of them). A `method=fe` batch is
+    /// answered [`FE_CHUNK_POINTS`] points at a time, split over the machine's cores: a pose
+    /// solve per point (microseconds each) is the whole cost there, and the points are
+    /// independent. The fits answer on the calling thread: a point costs less than a hand-off.
     pub fn answers(self) -> impl Iterator<Item = (BatchPoint<'a>, PointOutcome)> {
         let Batch {
             dataset,
@@ -204,11 +207,67 @@ impl<'a> Batch<'a> {
             points,
             fe,
         } = self;
-        points.into_iter().map(move |mut point| {
-            let outcome = answer(&dataset, fe.as_ref(), &settings, &mut point);
-            (point, outcome)
+        let threads = match fe {
+            Some(_) => std::thread::available_parallelism().map_or(1, |n| n.get()),
+            None => 1,
+        };
+        let mut points = points.into_iter();
+        std::iter::from_fn(move || {
+            let chunk: Vec<BatchPoint<'a>> = points.by_ref().take(FE_CHUNK_POINTS).collect();
+            (!chunk.is_empty())
+                .then(|| answer_chunk(&dataset, fe.as_ref(), &settings, chunk, threads))
         })
+        .flatten()
     }
+}
+
+/// Points of a `method=fe` batch answered together (split over the cores) before the writer
+/// renders them: about 10 ms of pose solves per core, and a bounded amount held at once.
+pub const FE_CHUNK_POINTS: usize = 4096;
+
+/// `chunk`'s answers in its order, on `threads` scoped threads (the calling one alone for 1).
+fn answer_chunk<'a>(
+    dataset: &Dataset,
+    fe: Option<&FeModel>,
+    settings: &BatchSettings,
+    chunk: Vec<BatchPoint<'a>>,
+    threads: usize,
+) -> Vec<(BatchPoint<'a>, PointOutcome)> {
+    let answer_all = |part: Vec<BatchPoint<'a>>| -> Vec<(BatchPoint<'a>, PointOutcome)> {
+        part.into_iter()
+            .map(|mut point| {
+                let outcome = answer(dataset, fe, settings, &mut point);
+                (point, outcome)
+            })
+            .collect()
+    };
+    if threads <= 1 || chunk.len() < 2 * threads {
+        return answer_all(chunk);
+    }
+    let per_thread = chunk.len().div_ceil(threads);
+    let mut parts: Vec<Vec<BatchPoint<'a>>> = Vec::with_capacity(threads);
+    let mut rest = chunk.into_iter();
+    loop {
+        let part: Vec<BatchPoint<'a>> = rest.by_ref().take(per_thread).collect();
+        if part.is_empty() {
+            break;
+        }
+        parts.push(part);
+    }
+    std::thread::scope(|scope| {
+        let workers: Vec<_> = parts
+            .into_iter()
+            .map(|part| scope.spawn(|| answer_all(part)))
+            .collect();
+        workers
+            .into_iter()
+            .flat_map(|worker| {
+                worker
+                    .join()
+                    .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+            })
+            .collect()
+    })
 }
 
 /// One point's answer: its reading problem if it had one, else `/effort`'s validation and
