@@ -3,7 +3,8 @@
 //! Each variant's doc names the HTTP status the service should answer with, so the HTTP layer
 //! has one obvious match; this module itself knows nothing of HTTP. The backend's own error is
 //! boxed in [`JobError::Store`], so the [`JobStore`](super::JobStore) trait does not tie other
-//! backends to rusqlite.
+//! backends to rusqlite; a lost PostgreSQL connection is [`JobError::StoreUnavailable`], which
+//! the edge answers 503 with Retry-After.
 
 use std::path::PathBuf;
 
@@ -74,6 +75,20 @@ pub enum JobError {
         supported: i64,
     },
 
+    /// 500 at start-up: the database was migrated by a newer build.
+    #[error("the job database has schema version {found}; this build knows up to {supported}")]
+    DatabaseSchemaTooNew { found: i64, supported: i64 },
+
+    /// 503 with `Retry-After: retry_after_secs`: the shared store cannot be reached (the
+    /// database is down, restarting, or the connection was lost). Nothing was changed, or the
+    /// database rolled it back; the request may be repeated.
+    #[error("the job store is unreachable ({source}); retry in about {retry_after_secs} s")]
+    StoreUnavailable {
+        retry_after_secs: u64,
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
+
     /// 500: the data dir cannot be created or read.
     #[error("job store directory {path}: {source}")]
     Io {
@@ -100,6 +115,9 @@ impl JobError {
     pub fn retry_after_secs(&self) -> Option<u64> {
         match self {
             Self::QueueFull {
+                retry_after_secs, ..
+            }
+            | Self::StoreUnavailable {
                 retry_after_secs, ..
             } => Some(*retry_after_secs),
             _ => None,

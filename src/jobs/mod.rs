@@ -6,6 +6,8 @@
 //! - [`record`] — kinds, states, the job record, outputs, list queries, statistics.
 //! - [`store`] — the [`JobStore`] trait: every state change as one atomic operation.
 //! - [`sqlite`] — [`SqliteJobStore`], the embedded store (`jobs.sqlite3` under the data dir).
+//! - [`postgres`] — [`PostgresJobStore`], the store several replicas share (leases, fencing,
+//!   `LISTEN/NOTIFY`; `docs/SCALING.md`).
 //! - [`queue`] — [`JobQueue`], what the HTTP layer holds: submit with back-pressure and
 //!   idempotency, get, list, cancel, wait, results, statistics; start-up recovery.
 //! - [`worker`] — [`WorkerPool`] of std threads calling a [`JobRunner`] with a [`JobContext`]
@@ -18,12 +20,13 @@
 //! cancel). A graceful shutdown puts running jobs back in the queue; a crash leaves them
 //! running, and the next start's [`JobQueue::open`] queues them again.
 //!
-//! The dependency rule: std, rusqlite, serde, serde_json, sha2, humantime, uuid, thiserror and
+//! The dependency rule: std, rusqlite, postgres, serde, serde_json, sha2, humantime, uuid, thiserror and
 //! tracing. Depends on: nothing in the crate. Never axum or tokio (workers are plain threads, so
 //! long work never lands on the async runtime), never `fem`, `model`, `sweep` or `dataset`:
 //! what a job computes is plugged in from above as a [`JobRunner`].
 
 pub mod error;
+pub mod postgres;
 pub mod queue;
 pub mod record;
 pub mod sqlite;
@@ -31,6 +34,7 @@ pub mod store;
 pub mod worker;
 
 pub use error::JobError;
+pub use postgres::{PostgresJobStore, PostgresOptions, PG_SCHEMA_VERSION};
 pub use queue::{JobQueue, QueueConfig};
 pub use record::{
     now_timestamp, parse_timestamp, ArtifactInfo, InvalidKind, JobKind, JobOutput, JobPage,
@@ -38,7 +42,7 @@ pub use record::{
     UnknownName, MAX_KIND_LEN, MAX_LIST_LIMIT, RECENT_RUNS,
 };
 pub use sqlite::{SqliteJobStore, SqliteOptions, DB_FILE, SCHEMA_VERSION};
-pub use store::{JobStore, Outcome, Submission};
+pub use store::{JobStore, Outcome, StoreEvent, Submission};
 pub use worker::{
     default_workers, Interrupted, JobContext, JobFailure, JobHooks, JobRunner, NoHooks, PoolConfig,
     RunSummary, ShutdownReport, WorkerPool,

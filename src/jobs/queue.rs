@@ -20,7 +20,11 @@ use super::record::{
     Submitted,
 };
 use super::sqlite::SqliteJobStore;
-use super::store::{JobStore, Submission};
+use super::store::{JobStore, StoreEvent, Submission};
+
+/// Told the id of every job that reached a final state, here or — with a shared store — on
+/// another replica ([`JobQueue::on_finished`]); `None` after a resync, when any job may have.
+pub type FinishedObserver = Arc<dyn Fn(Option<&str>) + Send + Sync>;
 
 /// Limits and timings of a queue.
 #[derive(Debug, Clone, PartialEq)]
@@ -68,6 +72,7 @@ struct Inner {
     signals: Mutex<Generations>,
     work: Condvar,
     finished: Condvar,
+    observers: Mutex<Vec<FinishedObserver>>,
 }
 
 /// Counters bumped on every wake-up; a waiter sleeps while the one it read is unchanged, so a
@@ -100,7 +105,7 @@ impl JobQueue {
                 "recovered jobs left running by a previous process"
             );
         }
-        Ok(Self {
+        let queue = Self {
             inner: Arc::new(Inner {
                 store,
                 config,
@@ -110,8 +115,88 @@ impl JobQueue {
                 signals: Mutex::new(Generations::default()),
                 work: Condvar::new(),
                 finished: Condvar::new(),
+                observers: Mutex::new(Vec::new()),
             }),
-        })
+        };
+        // Weak: the store's listener thread must not keep the queue (and so the store) alive.
+        let weak = Arc::downgrade(&queue.inner);
+        let sink = move |event: StoreEvent| {
+            if let Some(inner) = weak.upgrade() {
+                JobQueue { inner }.on_store_event(event);
+            }
+        };
+        if queue.inner.store.subscribe(Box::new(sink))? {
+            tracing::debug!("listening to the job store's changes");
+        }
+        Ok(queue)
+    }
+
+    /// What a shared store's listener reports, turned into the same wake-ups as local changes.
+    fn on_store_event(&self, event: StoreEvent) {
+        match event {
+            StoreEvent::Queued => self.wake_workers(),
+            StoreEvent::Finished(id) => {
+                self.notify_finished();
+                self.tell_observers(Some(&id));
+            }
+            StoreEvent::CancelRequested(id) => {
+                if let Some(flag) = self.running().get(&id) {
+                    flag.store(true, Ordering::SeqCst);
+                }
+            }
+            StoreEvent::Resync => {
+                self.wake_workers();
+                self.notify_finished();
+                self.tell_observers(None);
+            }
+        }
+    }
+
+    /// Calls `observer` with the id of every job a shared store reports finished from now on —
+    /// on whichever replica it ran — so a replica learns of datasets made elsewhere. It runs on
+    /// the store's listener thread: keep it short. (A store without a feed reports nothing:
+    /// its jobs finish in this process, whose [`JobHooks`](super::JobHooks) see them.)
+    pub fn on_finished(&self, observer: FinishedObserver) {
+        self.observers().push(observer);
+    }
+
+    fn tell_observers(&self, id: Option<&str>) {
+        let observers = self.observers().clone();
+        for observer in observers {
+            observer(id);
+        }
+    }
+
+    fn observers(&self) -> MutexGuard<'_, Vec<FinishedObserver>> {
+        self.inner
+            .observers
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+    }
+
+    /// Takes back the jobs whose worker is gone ([`JobStore::requeue_running`]): called by the
+    /// pool every lease period when the store is shared, so a replica that died is recovered
+    /// by the others without any restart. Wakes the workers when something was queued again.
+    pub fn recover_expired(&self) -> Result<Recovery, JobError> {
+        let recovery = self.inner.store.requeue_running(self.inner.config.max_attempts)?;
+        if !recovery.requeued.is_empty() {
+            tracing::warn!(jobs = ?recovery.requeued, "jobs whose lease expired queued again");
+            self.wake_workers();
+        }
+        if !recovery.given_up.is_empty() || !recovery.cancelled.is_empty() {
+            tracing::warn!(given_up = ?recovery.given_up, cancelled = ?recovery.cancelled,
+                "jobs whose lease expired ended");
+            self.notify_finished();
+        }
+        Ok(recovery)
+    }
+
+    /// The in-process cancel flag of a job this process runs (the pool's lease renewal sets it
+    /// when the store says a cancel was requested elsewhere).
+    pub(crate) fn flag_cancel(&self, id: &str) {
+        if let Some(flag) = self.running().get(id) {
+            flag.store(true, Ordering::SeqCst);
+        }
     }
 
     /// [`Self::open`] over a [`SqliteJobStore`] in `data_dir`.

@@ -700,7 +700,7 @@ impl JobStore for SqliteJobStore {
 
 /// The sequence number a cursor stands for: a positive decimal integer, as `next_cursor` writes
 /// it — no sign, no leading zero, at most 18 digits (the API documents exactly this pattern).
-fn cursor_seq(text: &str) -> Option<i64> {
+pub(crate) fn cursor_seq(text: &str) -> Option<i64> {
     let well_formed = (1..=18).contains(&text.len())
         && text.bytes().all(|b| b.is_ascii_digit())
         && !text.starts_with('0');

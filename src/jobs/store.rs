@@ -8,6 +8,8 @@
 //! [`WorkerPool`](super::WorkerPool), not here. Depends on: `super::record` and `super::error`
 //! only.
 
+use std::time::Duration;
+
 use super::error::JobError;
 use super::record::{
     JobOutput, JobPage, JobRecord, JobResult, ListQuery, NewJob, QueueStats, Recovery,
@@ -22,6 +24,20 @@ pub enum Submission {
     Existing(JobRecord),
     /// Refused: `queued` jobs already wait, which is at least the capacity. Nothing was written.
     QueueFull { queued: u64 },
+}
+
+/// A change another process made to a shared store, as its listener reports it
+/// ([`JobStore::subscribe`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum StoreEvent {
+    /// A job was queued (submitted, released, or re-queued after its lease expired).
+    Queued,
+    /// The job reached a final state.
+    Finished(String),
+    /// A cancel was requested for the running job.
+    CancelRequested(String),
+    /// The listener (re)connected: changes may have been missed, so re-read what matters.
+    Resync,
 }
 
 /// How a run ended, as [`JobStore::finish`] records it.
@@ -100,6 +116,21 @@ pub trait JobStore: Send + Sync {
 
     /// Counts by state and recent run times.
     fn stats(&self) -> Result<QueueStats, JobError>;
+
+    /// How long a claim lasts without a heartbeat, for stores shared by several processes;
+    /// `None` for a store one process owns. With a lease, [`Self::requeue_running`] takes only
+    /// expired claims, so the pool may call it periodically and renews its jobs' leases.
+    fn lease(&self) -> Option<Duration> {
+        None
+    }
+
+    /// Starts delivering changes made by other processes to `sink` (on a thread of the
+    /// store's), until the store is dropped. `false`: this store has no such feed, and the
+    /// queue relies on its own wake-ups and slow polls.
+    fn subscribe(&self, sink: Box<dyn Fn(StoreEvent) + Send + Sync>) -> Result<bool, JobError> {
+        let _ = sink;
+        Ok(false)
+    }
 
     /// Jobs waiting to be claimed.
     fn queue_depth(&self) -> Result<u64, JobError> {

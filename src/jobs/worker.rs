@@ -182,6 +182,8 @@ pub struct WorkerPool {
 
 struct PoolShared {
     stopping: Arc<AtomicBool>,
+    /// The token naming this pool's workers (`<process>/worker-N`).
+    process: String,
     /// Worker index → the job it runs now.
     current: Mutex<HashMap<usize, String>>,
     requeued: Mutex<Vec<String>>,
@@ -211,15 +213,15 @@ impl WorkerPool {
         config: PoolConfig,
     ) -> Result<Self, JobError> {
         let workers = config.workers.max(1);
+        // Worker names must be unique across processes and replicas (in a container every
+        // process is pid 1), because a shared store fences a worker's updates by its name.
+        let process = uuid::Uuid::new_v4().simple().to_string()[..12].to_string();
         let shared = Arc::new(PoolShared {
             stopping: Arc::new(AtomicBool::new(false)),
+            process: process.clone(),
             current: Mutex::new(HashMap::new()),
             requeued: Mutex::new(Vec::new()),
         });
-        // Worker names must be unique across processes and replicas (in a container every
-        // process is pid 1), because a shared store fences a worker's updates by its name.
-        let process = uuid::Uuid::new_v4().simple().to_string();
-        let process = &process[..12];
         let (exited_tx, exited) = mpsc::channel();
         let mut pool = Self {
             queue: queue.clone(),
@@ -230,7 +232,7 @@ impl WorkerPool {
         for index in 0..workers {
             let worker = Worker {
                 index,
-                name: format!("{process}/worker-{index}"),
+                name: worker_name(&process, index),
                 queue: queue.clone(),
                 runner: Arc::clone(&runner),
                 hooks: Arc::clone(&hooks),
@@ -249,6 +251,13 @@ impl WorkerPool {
                 .map_err(JobError::Spawn)?;
             pool.handles.push(handle);
             queue.add_workers(1);
+        }
+        if let Some(lease) = queue.store().lease() {
+            let (queue, shared) = (queue.clone(), Arc::clone(&shared));
+            std::thread::Builder::new()
+                .name("job-leases".into())
+                .spawn(move || keep_leases(&queue, &shared, lease))
+                .map_err(JobError::Spawn)?;
         }
         tracing::info!(workers, "job workers started");
         Ok(pool)
@@ -312,6 +321,46 @@ impl Drop for WorkerPool {
     /// Dropping a pool without [`Self::shutdown`] still stops its threads (without waiting).
     fn drop(&mut self) {
         self.signal_stop();
+    }
+}
+
+fn worker_name(process: &str, index: usize) -> String {
+    format!("{process}/worker-{index}")
+}
+
+/// For a shared store, three times per lease: renews the leases of the jobs this pool runs —
+/// whether or not their runners reach a checkpoint, since one FE factorisation may outlast a
+/// lease — and re-queues the jobs of replicas that stopped renewing theirs. A cancel the
+/// renewal reports reaches the runner's next checkpoint through its in-process flag.
+fn keep_leases(queue: &JobQueue, shared: &PoolShared, lease: Duration) {
+    let period = (lease / 3).max(Duration::from_millis(100));
+    let mut next = Instant::now();
+    while !shared.stopping.load(Ordering::SeqCst) {
+        if Instant::now() < next {
+            std::thread::sleep(Duration::from_millis(50).min(period));
+            continue;
+        }
+        next = Instant::now() + period;
+        let current: Vec<(usize, String)> = shared
+            .current()
+            .iter()
+            .map(|(index, id)| (*index, id.clone()))
+            .collect();
+        for (index, id) in current {
+            match queue
+                .store()
+                .heartbeat(&id, &worker_name(&shared.process, index))
+            {
+                Ok(true) => queue.flag_cancel(&id),
+                Ok(false) => {}
+                // The worker's own next checkpoint finds out and abandons the run.
+                Err(JobError::LeaseLost { .. }) => {}
+                Err(err) => tracing::warn!(job = %id, error = %err, "cannot renew a job's lease"),
+            }
+        }
+        if let Err(err) = queue.recover_expired() {
+            tracing::warn!(error = %err, "cannot look for jobs whose lease expired");
+        }
     }
 }
 
