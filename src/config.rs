@@ -105,6 +105,14 @@ pub struct ServeConfig {
     /// Memory one FE job may use, GiB; requests estimated above it (too small h) get 422.
     #[arg(long, env = "ELBOW_EFFORT_JOB_MEMORY_GIB", default_value_t = 12.0)]
     pub job_memory_gib: f64,
+    /// A PostgreSQL job store shared by every replica (`postgres://user:password@host:port/db`);
+    /// without it, jobs live in SQLite under --data-dir, for this process alone.
+    #[arg(long, env = "ELBOW_EFFORT_DATABASE_URL", hide_env_values = true)]
+    pub database_url: Option<String>,
+    /// With --database-url: seconds a running job's claim lasts without renewal (renewed three
+    /// times per lease); a replica that dies loses its jobs to the others after about this long.
+    #[arg(long, env = "ELBOW_EFFORT_JOB_LEASE_SECS", default_value_t = 30.0)]
+    pub job_lease_secs: f64,
 }
 
 impl ServeConfig {
@@ -119,6 +127,9 @@ impl ServeConfig {
             job_time_limit: std::time::Duration::from_secs(self.job_time_limit_secs),
             job_memory_gib: self.job_memory_gib,
             shutdown_grace: std::time::Duration::from_secs(self.shutdown_grace_secs),
+            database_url: self.database_url.clone(),
+            // At least a second: leases are renewed a third of a lease apart, over the network.
+            job_lease: std::time::Duration::from_secs_f64(self.job_lease_secs.clamp(1.0, 86_400.0)),
             policy: self.http_policy(),
         }
     }

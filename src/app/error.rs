@@ -63,6 +63,13 @@ pub enum AppError {
         detail: String,
         retry_after_secs: u64,
     },
+    /// The job store cannot be reached (its database is down or restarting); it is likely
+    /// back in `retry_after_secs`. Nothing was lost: the request may be repeated.
+    #[error("{detail}")]
+    StoreUnavailable {
+        detail: String,
+        retry_after_secs: u64,
+    },
     /// The work itself failed, through no fault of the input's form: a model file that cannot
     /// be read, a model the engine cannot mesh, fits that fail, the job store, a bug. The
     /// message is the source's own.
@@ -170,6 +177,12 @@ impl From<JobError> for AppError {
             }
             JobError::InvalidState { .. } => AppError::Conflict(err.to_string()),
             JobError::InvalidCursor(_) => AppError::malformed("cursor", err.to_string()),
+            JobError::StoreUnavailable {
+                retry_after_secs, ..
+            } => AppError::StoreUnavailable {
+                detail: err.to_string(),
+                retry_after_secs: *retry_after_secs,
+            },
             _ => AppError::internal(err),
         }
     }

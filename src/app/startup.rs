@@ -7,24 +7,118 @@
 //! queue's finished sweeps), the job types of `app::jobs` and `app::error`.
 
 use std::path::{Path, PathBuf};
-use std::sync::{Arc, Mutex};
-use std::time::Instant;
+use std::sync::{mpsc, Arc, Mutex};
+use std::time::{Duration, Instant};
 
 use crate::app::error::AppError;
 use crate::app::jobs::hooks::register_sweep;
-use crate::app::jobs::output::SWEEP_ARTIFACT;
+use crate::app::jobs::output::{dataset_id, SWEEP_ARTIFACT};
 use crate::app::jobs::runner::{FeJob, SweepJob};
 use crate::dataset::fe::{self, FE_FIXTURE_JSON};
 use crate::dataset::paper::paper_dataset;
 use crate::dataset::segments_cache::Lookup;
 use crate::dataset::{DatasetRegistry, SegmentsCache, SegmentsSpec};
-use crate::jobs::{JobQueue, JobState};
+use crate::jobs::{
+    JobError, JobQueue, JobState, JobStore, PostgresJobStore, PostgresOptions, SqliteJobStore,
+};
 use crate::model::ModelFile;
 use crate::sweep::{SweepResult, SweepSettings};
 
 /// The job-store directory inside a data dir.
 pub fn jobs_dir(data_dir: &Path) -> PathBuf {
     data_dir.join("jobs")
+}
+
+/// Where the job store is: SQLite in `jobs_dir`, or the PostgreSQL database every replica
+/// shares.
+#[derive(Debug, Clone)]
+pub struct StoreLocation {
+    pub jobs_dir: PathBuf,
+    pub database_url: Option<String>,
+    /// How long a claim lasts without renewal (PostgreSQL only).
+    pub lease: Duration,
+}
+
+impl StoreLocation {
+    /// Opens the store (migrating its schema). Blocks: never call it on an async runtime's
+    /// thread (the PostgreSQL client would panic there).
+    pub fn open(&self) -> Result<Arc<dyn JobStore>, JobError> {
+        match &self.database_url {
+            Some(url) => {
+                let options = PostgresOptions {
+                    lease: self.lease,
+                    ..PostgresOptions::default()
+                };
+                let store = PostgresJobStore::open(url, options)?;
+                tracing::info!(lease_secs = self.lease.as_secs_f64(), "job store: postgresql");
+                Ok(Arc::new(store))
+            }
+            None => {
+                let store = SqliteJobStore::open(&self.jobs_dir)?;
+                tracing::info!(path = %store.path().display(), "job store: sqlite");
+                Ok(Arc::new(store))
+            }
+        }
+    }
+}
+
+/// Registers the dataset of every sweep another replica finishes, as the shared store reports
+/// it, and after a listener reconnect every sweep not known yet — so `/datasets` and
+/// `/effort?dataset=sweep-…` answer on every replica without a restart. The work (reading the
+/// artifact, fitting the curves) runs on a thread of its own, not the store's listener. With
+/// SQLite nothing is reported and the hooks register this process's sweeps.
+pub fn follow_shared_sweeps(queue: &JobQueue, registry: &Arc<DatasetRegistry>) {
+    let (tx, rx) = mpsc::channel::<Option<String>>();
+    let tx = Mutex::new(tx);
+    queue.on_finished(Arc::new(move |id: Option<&str>| {
+        let _ = tx
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .send(id.map(str::to_string));
+    }));
+    // Weak: this thread must not keep the queue, and so the store, alive; it ends with them.
+    let weak_queue = queue.downgrade();
+    let registry = Arc::clone(registry);
+    let spawned = std::thread::Builder::new()
+        .name("dataset-sync".into())
+        .spawn(move || {
+            while let Ok(event) = rx.recv() {
+                let Some(queue) = weak_queue.upgrade() else {
+                    return;
+                };
+                match event {
+                    Some(id) => register_shared_sweep(&queue, &registry, &id),
+                    None => {
+                        let restored = register_finished_sweeps(&queue, &registry);
+                        if restored > 0 {
+                            tracing::info!(restored, "sweep datasets of other replicas registered");
+                        }
+                    }
+                }
+            }
+        });
+    if let Err(e) = spawned {
+        tracing::error!(error = %e, "cannot start the dataset sync thread");
+    }
+}
+
+/// Registers the dataset of job `id` if it is a succeeded sweep not registered yet.
+fn register_shared_sweep(queue: &JobQueue, registry: &DatasetRegistry, id: &str) {
+    if registry.get(&dataset_id(id)).is_some() {
+        return;
+    }
+    let registered = queue.get(id).map_err(AppError::from).and_then(|job| {
+        if job.kind != SweepJob.kind() || job.state != JobState::Succeeded {
+            return Ok(None);
+        }
+        let bytes = queue.artifact(id, SWEEP_ARTIFACT)?;
+        register_sweep(registry, &job, &bytes).map(Some)
+    });
+    match registered {
+        Ok(Some(dataset)) => tracing::info!(job = %id, %dataset, "sweep dataset of another replica registered"),
+        Ok(None) => {}
+        Err(e) => tracing::error!(job = %id, error = %e, "cannot register a shared sweep dataset"),
+    }
 }
 
 /// The datasets available without a server: the paper's, and the `fe` sweep when the shipped
@@ -93,7 +187,7 @@ pub fn warm_default_segments(cache: &SegmentsCache) -> SegmentsSpec {
 }
 
 /// Registers the datasets of every sweep job that succeeded before (restarts lose no
-/// dataset). Returns how many were registered.
+/// dataset), skipping those already registered. Returns how many were registered.
 pub fn register_finished_sweeps(queue: &JobQueue, registry: &DatasetRegistry) -> usize {
     let jobs = match queue.succeeded(&SweepJob.kind()) {
         Ok(jobs) => jobs,
@@ -103,7 +197,11 @@ pub fn register_finished_sweeps(queue: &JobQueue, registry: &DatasetRegistry) ->
         }
     };
     let mut registered = 0;
-    for job in jobs.iter().filter(|j| j.state == JobState::Succeeded) {
+    let known = |id: &str| registry.get(&dataset_id(id)).is_some();
+    for job in jobs
+        .iter()
+        .filter(|j| j.state == JobState::Succeeded && !known(&j.id))
+    {
         match queue
             .artifact(&job.id, SWEEP_ARTIFACT)
             .map_err(AppError::from)

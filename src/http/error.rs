@@ -87,6 +87,13 @@ pub enum ApiError {
         detail: String,
         retry_after_secs: u64,
     },
+    /// 503 with Retry-After: the job store's database cannot be reached; effort routes still
+    /// answer, job routes wait for it.
+    #[error("{detail}")]
+    StoreUnavailable {
+        detail: String,
+        retry_after_secs: u64,
+    },
     /// 503: the service is starting and has no dataset yet.
     #[error("{0}")]
     NotReady(String),
@@ -140,6 +147,7 @@ impl ApiError {
             Self::NotReady(_)
             | Self::Overloaded(_)
             | Self::QueueFull { .. }
+            | Self::StoreUnavailable { .. }
             | Self::Warming { .. } => StatusCode::SERVICE_UNAVAILABLE,
             Self::Internal(_) => StatusCode::INTERNAL_SERVER_ERROR,
         }
@@ -159,6 +167,7 @@ impl ApiError {
             Self::UnsupportedMediaType(_) => "urn:elbow-effort:problem:unsupported-media-type",
             Self::QueueFull { .. } => "urn:elbow-effort:problem:queue-full",
             Self::Warming { .. } => "urn:elbow-effort:problem:warming",
+            Self::StoreUnavailable { .. } => "urn:elbow-effort:problem:store-unavailable",
             Self::Internal(_) => "urn:elbow-effort:problem:internal",
         }
     }
@@ -203,6 +212,9 @@ impl IntoResponse for ApiError {
             retry_after_secs, ..
         }
         | Self::Warming {
+            retry_after_secs, ..
+        }
+        | Self::StoreUnavailable {
             retry_after_secs, ..
         } = &self
         {
@@ -262,6 +274,13 @@ impl From<AppError> for ApiError {
                 detail,
                 retry_after_secs,
             } => ApiError::Warming {
+                detail,
+                retry_after_secs,
+            },
+            AppError::StoreUnavailable {
+                detail,
+                retry_after_secs,
+            } => ApiError::StoreUnavailable {
                 detail,
                 retry_after_secs,
             },

@@ -16,7 +16,8 @@ use tokio::net::TcpListener;
 
 use crate::app::jobs::{FeHooks, FeRunner, JobLimits};
 use crate::app::startup::{
-    jobs_dir, load_startup_datasets, register_finished_sweeps, warm_default_segments,
+    follow_shared_sweeps, jobs_dir, load_startup_datasets, register_finished_sweeps,
+    warm_default_segments, StoreLocation,
 };
 use crate::app::AppError;
 use crate::dataset::segments_cache::DEFAULT_CAPACITY;
@@ -40,6 +41,10 @@ pub struct ServiceSettings {
     pub job_memory_gib: f64,
     /// How long in-flight requests may still take after the stop signal.
     pub shutdown_grace: Duration,
+    /// A PostgreSQL job store shared by replicas; `None` for SQLite under the data dir.
+    pub database_url: Option<String>,
+    /// How long a running job's claim lasts without renewal (shared store only).
+    pub job_lease: Duration,
     pub policy: HttpPolicy,
 }
 
@@ -94,14 +99,20 @@ async fn run_service(settings: ServiceSettings, signals: StopSignals) -> Result<
     let limits = JobLimits {
         memory_bytes: (settings.job_memory_gib.max(0.1) * (1u64 << 30) as f64) as u64,
     };
-    let queue = JobQueue::open_sqlite(
-        jobs_dir(&settings.data_dir),
-        QueueConfig {
-            capacity: settings.queue_capacity.max(1),
-            ..QueueConfig::default()
-        },
-    )
-    .map_err(ServeError::JobStore)?;
+    let queue_config = QueueConfig {
+        capacity: settings.queue_capacity.max(1),
+        ..QueueConfig::default()
+    };
+    let store_at = StoreLocation {
+        jobs_dir: jobs_dir(&settings.data_dir),
+        database_url: settings.database_url.clone(),
+        lease: settings.job_lease,
+    };
+    // On a blocking thread: the PostgreSQL client must never run on the async runtime's.
+    let queue = tokio::task::spawn_blocking(move || JobQueue::open(store_at.open()?, queue_config))
+        .await?
+        .map_err(ServeError::JobStore)?;
+    follow_shared_sweeps(&queue, &registry);
     let recovery = queue.recovery().clone();
     tracing::info!(?recovery, "job store open");
     // The default model's condensed segments start at once, on a thread of their own: readiness

@@ -35,7 +35,7 @@ pub mod worker;
 
 pub use error::JobError;
 pub use postgres::{PostgresJobStore, PostgresOptions, PG_SCHEMA_VERSION};
-pub use queue::{JobQueue, QueueConfig};
+pub use queue::{FinishedObserver, JobQueue, QueueConfig, WeakJobQueue};
 pub use record::{
     now_timestamp, parse_timestamp, ArtifactInfo, InvalidKind, JobKind, JobOutput, JobPage,
     JobRecord, JobResult, JobState, ListQuery, NewJob, QueueStats, Recovery, Submitted,

@@ -11,7 +11,7 @@
 use std::collections::HashMap;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::{Arc, Condvar, Mutex, MutexGuard, PoisonError};
+use std::sync::{Arc, Condvar, Mutex, MutexGuard, PoisonError, Weak};
 use std::time::{Duration, Instant};
 
 use super::error::JobError;
@@ -58,6 +58,18 @@ impl Default for QueueConfig {
 #[derive(Clone)]
 pub struct JobQueue {
     inner: Arc<Inner>,
+}
+
+/// A handle that does not keep the queue alive ([`JobQueue::downgrade`]), for threads that
+/// should end with it.
+#[derive(Clone)]
+pub struct WeakJobQueue(Weak<Inner>);
+
+impl WeakJobQueue {
+    /// The queue, while some [`JobQueue`] still holds it.
+    pub fn upgrade(&self) -> Option<JobQueue> {
+        self.0.upgrade().map(|inner| JobQueue { inner })
+    }
 }
 
 struct Inner {
@@ -203,6 +215,10 @@ impl JobQueue {
     pub fn open_sqlite(data_dir: impl AsRef<Path>, config: QueueConfig) -> Result<Self, JobError> {
         let store = SqliteJobStore::open(data_dir)?;
         Self::open(Arc::new(store), config)
+    }
+
+    pub fn downgrade(&self) -> WeakJobQueue {
+        WeakJobQueue(Arc::downgrade(&self.inner))
     }
 
     pub fn store(&self) -> &Arc<dyn JobStore> {
