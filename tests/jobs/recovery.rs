@@ -13,7 +13,7 @@ use elbow_effort::jobs::{
 };
 
 use crate::support::{
-    open_queue, open_store, pool_config, runner, solve, temp_dir, Gate, PATIENCE,
+    open_sqlite_queue, open_sqlite_store, pool_config, runner, solve, temp_dir, Gate, PATIENCE,
 };
 
 fn quick_pool(queue: &JobQueue) -> WorkerPool {
@@ -30,7 +30,7 @@ fn quick_pool(queue: &JobQueue) -> WorkerPool {
 fn running_jobs_are_requeued_when_the_store_is_reopened() {
     let dir = temp_dir();
     let id = {
-        let store = open_store(dir.path());
+        let store = open_sqlite_store(dir.path());
         store.submit(&solve(94), 10).unwrap();
         let id = store
             .claim_next("dead/worker-0")
@@ -44,7 +44,7 @@ fn running_jobs_are_requeued_when_the_store_is_reopened() {
         // The store is dropped here with the job still running: the process "died".
     };
 
-    let queue = open_queue(dir.path(), QueueConfig::default());
+    let queue = open_sqlite_queue(dir.path(), QueueConfig::default());
 
     assert_eq!(queue.recovery().requeued, vec![id.clone()]);
     let job = queue.get(&id).unwrap();
@@ -68,7 +68,7 @@ fn a_job_running_when_its_process_aborts_is_run_again() {
     if let Ok(dir) = std::env::var(CRASH_DIR) {
         // Child: start a real worker whose runner aborts the whole process mid-job — no
         // destructor runs, the store is never closed, like `kill -9`.
-        let queue = open_queue(dir.as_ref(), QueueConfig::default());
+        let queue = open_sqlite_queue(dir.as_ref(), QueueConfig::default());
         let _pool = WorkerPool::start(
             &queue,
             runner(|_, ctx| {
@@ -97,7 +97,7 @@ fn a_job_running_when_its_process_aborts_is_run_again() {
         .expect("the child test process runs");
     assert!(!child.status.success(), "the child aborted: {child:?}");
 
-    let queue = open_queue(dir.path(), QueueConfig::default());
+    let queue = open_sqlite_queue(dir.path(), QueueConfig::default());
 
     assert_eq!(queue.recovery().requeued.len(), 1, "{:?}", queue.recovery());
     let id = queue.recovery().requeued[0].clone();
@@ -115,14 +115,14 @@ fn a_job_that_keeps_killing_its_process_is_given_up() {
         max_attempts: 2,
         ..QueueConfig::default()
     };
-    let id = open_queue(dir.path(), config.clone())
+    let id = open_sqlite_queue(dir.path(), config.clone())
         .submit(solve(94))
         .unwrap()
         .job
         .id;
     for _ in 0..2 {
         // Each time: a process opens the queue, starts the job, and dies without finishing it.
-        let queue = open_queue(dir.path(), config.clone());
+        let queue = open_sqlite_queue(dir.path(), config.clone());
         queue
             .store()
             .claim_next("doomed")
@@ -130,7 +130,7 @@ fn a_job_that_keeps_killing_its_process_is_given_up() {
             .expect("claimed");
     }
 
-    let queue = open_queue(dir.path(), config);
+    let queue = open_sqlite_queue(dir.path(), config);
 
     assert_eq!(queue.recovery().given_up, vec![id.clone()]);
     let job = queue.get(&id).unwrap();
@@ -143,14 +143,14 @@ fn a_job_that_keeps_killing_its_process_is_given_up() {
 fn a_cancel_requested_before_a_crash_is_honoured_on_restart() {
     let dir = temp_dir();
     let id = {
-        let queue = open_queue(dir.path(), QueueConfig::default());
+        let queue = open_sqlite_queue(dir.path(), QueueConfig::default());
         let id = queue.submit(solve(94)).unwrap().job.id;
         queue.store().claim_next("doomed").unwrap();
         assert!(queue.cancel(&id).unwrap().cancel_requested);
         id
     };
 
-    let queue = open_queue(dir.path(), QueueConfig::default());
+    let queue = open_sqlite_queue(dir.path(), QueueConfig::default());
 
     assert_eq!(queue.recovery().cancelled, vec![id.clone()]);
     assert_eq!(queue.get(&id).unwrap().state, JobState::Cancelled);
@@ -159,7 +159,7 @@ fn a_cancel_requested_before_a_crash_is_honoured_on_restart() {
 #[test]
 fn shutdown_requeues_running_jobs() {
     let dir = temp_dir();
-    let queue = open_queue(dir.path(), QueueConfig::default());
+    let queue = open_sqlite_queue(dir.path(), QueueConfig::default());
     let gate = Gate::new();
     let g = Arc::clone(&gate);
     let pool = WorkerPool::start(
@@ -214,7 +214,7 @@ fn results_and_artifacts_survive_reopening() {
     let vtu: Vec<u8> = (0..=255u8).cycle().take(10_000).collect();
     let result = json!({"rows": [{"angle_deg": 94.0, "muscle": "long_biceps", "force_n": 333.0}]});
     let id = {
-        let queue = open_queue(dir.path(), QueueConfig::default());
+        let queue = open_sqlite_queue(dir.path(), QueueConfig::default());
         let (bytes, body) = (vtu.clone(), result.clone());
         let pool = WorkerPool::start(
             &queue,
@@ -236,7 +236,7 @@ fn results_and_artifacts_survive_reopening() {
         id
     };
 
-    let queue = open_queue(dir.path(), QueueConfig::default());
+    let queue = open_sqlite_queue(dir.path(), QueueConfig::default());
 
     assert_eq!(queue.recovery(), &Default::default());
     assert_eq!(queue.get(&id).unwrap().state, JobState::Succeeded);

@@ -12,12 +12,14 @@ use elbow_effort::jobs::{
     QueueConfig, QueueStats, SqliteJobStore, SqliteOptions, WorkerPool, DB_FILE, SCHEMA_VERSION,
 };
 
-use crate::support::{open_queue, open_store, pool_config, runner, solve, temp_dir};
+use crate::support::{
+    open_queue, open_store, open_store_with_lease, place, pool_config, runner, solve, temp_dir,
+    Backend,
+};
 
-#[test]
-fn jobs_are_claimed_oldest_first() {
-    let dir = temp_dir();
-    let store = open_store(dir.path());
+fn jobs_are_claimed_oldest_first(backend: Backend) {
+    let dir = place(&backend);
+    let store = open_store(&dir);
     let ids: Vec<String> = (0..3)
         .map(|n| created(store.submit(&solve(n), 10)))
         .collect();
@@ -30,11 +32,10 @@ fn jobs_are_claimed_oldest_first() {
     assert!(store.claim_next("w").unwrap().is_none(), "nothing left");
 }
 
-#[test]
-fn a_claimed_job_is_not_claimed_twice() {
+fn a_claimed_job_is_not_claimed_twice(backend: Backend) {
     const JOBS: u32 = 60;
-    let dir = temp_dir();
-    let store = open_store(dir.path());
+    let dir = place(&backend);
+    let store = open_store(&dir);
     let submitted: HashSet<String> = (0..JOBS)
         .map(|n| created(store.submit(&solve(n), JOBS as usize)))
         .collect();
@@ -69,10 +70,10 @@ fn a_claimed_job_is_not_claimed_twice() {
     }
 }
 
-#[test]
-fn a_worker_that_lost_its_job_can_neither_report_nor_finish_it() {
-    let dir = temp_dir();
-    let store = open_store(dir.path());
+fn a_worker_that_lost_its_job_can_neither_report_nor_finish_it(backend: Backend) {
+    let dir = place(&backend);
+    // A zero lease: the claim below has expired by the time recovery looks (PostgreSQL).
+    let store = open_store_with_lease(&dir, Duration::ZERO);
     let id = created(store.submit(&solve(94), 10));
     store.claim_next("old").unwrap().expect("claimed");
     // The old worker's lease "expires": recovery puts the job back and a new worker takes it.
@@ -110,10 +111,9 @@ fn a_worker_that_lost_its_job_can_neither_report_nor_finish_it() {
     ));
 }
 
-#[test]
-fn the_same_idempotency_key_and_body_returns_the_same_job() {
-    let dir = temp_dir();
-    let queue = open_queue(dir.path(), QueueConfig::default());
+fn the_same_idempotency_key_and_body_returns_the_same_job(backend: Backend) {
+    let dir = place(&backend);
+    let queue = open_queue(&dir, QueueConfig::default());
     let body = json!({"angle": 94, "load": 150, "model": {"h": 4.0, "joint": "hinge"}});
     // The same body with its keys in another order is the same request.
     let reordered = json!({"model": {"joint": "hinge", "h": 4.0}, "load": 150, "angle": 94});
@@ -131,10 +131,9 @@ fn the_same_idempotency_key_and_body_returns_the_same_job() {
     assert_eq!(queue.stats().unwrap().queued, 1, "no second job");
 }
 
-#[test]
-fn the_same_key_with_another_body_is_a_conflict() {
-    let dir = temp_dir();
-    let queue = open_queue(dir.path(), QueueConfig::default());
+fn the_same_key_with_another_body_is_a_conflict(backend: Backend) {
+    let dir = place(&backend);
+    let queue = open_queue(&dir, QueueConfig::default());
     let first = queue
         .submit(solve(94).with_idempotency_key("k-2"))
         .unwrap()
@@ -157,15 +156,14 @@ fn the_same_key_with_another_body_is_a_conflict() {
     assert_eq!(queue.stats().unwrap().queued, 1);
 }
 
-#[test]
-fn a_full_queue_refuses_with_retry_after() {
-    let dir = temp_dir();
+fn a_full_queue_refuses_with_retry_after(backend: Backend) {
+    let dir = place(&backend);
     let config = QueueConfig {
         capacity: 2,
         assumed_run_time: Duration::from_secs(30),
         ..QueueConfig::default()
     };
-    let queue = open_queue(dir.path(), config);
+    let queue = open_queue(&dir, config);
     let first = queue
         .submit(solve(1).with_idempotency_key("first"))
         .unwrap()
@@ -196,14 +194,13 @@ fn a_full_queue_refuses_with_retry_after() {
     assert!(queue.submit(solve(3)).unwrap().created);
 }
 
-#[test]
-fn the_retry_after_estimate_is_the_mean_run_time_shared_by_the_workers() {
-    let dir = temp_dir();
+fn the_retry_after_estimate_is_the_mean_run_time_shared_by_the_workers(backend: Backend) {
+    let dir = place(&backend);
     let config = QueueConfig {
         max_retry_after: Duration::from_secs(100),
         ..QueueConfig::default()
     };
-    let queue = open_queue(dir.path(), config);
+    let queue = open_queue(&dir, config);
     let recent = |secs: f64| QueueStats {
         mean_run_secs: Some(secs),
         ..QueueStats::default()
@@ -223,10 +220,9 @@ fn the_retry_after_estimate_is_the_mean_run_time_shared_by_the_workers() {
     assert_eq!(queue.workers(), 0);
 }
 
-#[test]
-fn listing_filters_by_state_and_paginates() {
-    let dir = temp_dir();
-    let queue = open_queue(dir.path(), QueueConfig::default());
+fn listing_filters_by_state_and_paginates(backend: Backend) {
+    let dir = place(&backend);
+    let queue = open_queue(&dir, QueueConfig::default());
     let store = queue.store();
     let ids: Vec<String> = (0..5)
         .map(|n| queue.submit(solve(n)).unwrap().job.id)
@@ -321,10 +317,9 @@ fn listing_filters_by_state_and_paginates() {
     assert_eq!(last_page.jobs.len(), 5 + 1, "every job is older than it");
 }
 
-#[test]
-fn an_unknown_job_is_not_found() {
-    let dir = temp_dir();
-    let queue = open_queue(dir.path(), QueueConfig::default());
+fn an_unknown_job_is_not_found(backend: Backend) {
+    let dir = place(&backend);
+    let queue = open_queue(&dir, QueueConfig::default());
     let missing = "00000000-0000-4000-8000-000000000000";
     assert!(matches!(queue.get(missing), Err(JobError::NotFound { id }) if id == missing));
     assert!(matches!(
@@ -337,10 +332,9 @@ fn an_unknown_job_is_not_found() {
     ));
 }
 
-#[test]
-fn a_job_serialises_to_the_api_shape() {
-    let dir = temp_dir();
-    let queue = open_queue(dir.path(), QueueConfig::default());
+fn a_job_serialises_to_the_api_shape(backend: Backend) {
+    let dir = place(&backend);
+    let queue = open_queue(&dir, QueueConfig::default());
     let job = queue.submit(solve(94)).unwrap().job;
 
     let body = serde_json::to_value(&job).unwrap();
@@ -442,3 +436,16 @@ fn created(submission: Result<elbow_effort::jobs::Submission, JobError>) -> Stri
         other => panic!("expected a new job, got {other:?}"),
     }
 }
+
+crate::on_both_stores!(
+    jobs_are_claimed_oldest_first,
+    a_claimed_job_is_not_claimed_twice,
+    a_worker_that_lost_its_job_can_neither_report_nor_finish_it,
+    the_same_idempotency_key_and_body_returns_the_same_job,
+    the_same_key_with_another_body_is_a_conflict,
+    a_full_queue_refuses_with_retry_after,
+    the_retry_after_estimate_is_the_mean_run_time_shared_by_the_workers,
+    listing_filters_by_state_and_paginates,
+    an_unknown_job_is_not_found,
+    a_job_serialises_to_the_api_shape,
+);

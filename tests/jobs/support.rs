@@ -1,6 +1,12 @@
-//! Shared by the job tests of this binary: a store in a fresh temporary directory, quick pool
-//! settings, and a [`Gate`] that lets a test runner and the test take turns deterministically
-//! (channels, no sleeps).
+//! Shared by the job tests of this binary: a store in a fresh place — a temporary directory for
+//! SQLite, a fresh database for PostgreSQL — quick pool settings, and a [`Gate`] that lets a
+//! test runner and the test take turns deterministically (channels, no sleeps).
+//!
+//! The store's contract tests run on both backends ([`on_both_stores!`]). The PostgreSQL ones
+//! need a server: `ELBOW_EFFORT_TEST_DATABASE_URL` (a role that may create databases; `.ci/run`
+//! starts a throwaway cluster with `scripts/pg-cluster.sh` and sets it). Without it each of them
+//! says so on stderr and passes without running, so `cargo test` works on a fresh machine; CI
+//! always sets it.
 #![allow(dead_code)]
 
 use std::path::Path;
@@ -12,8 +18,123 @@ use serde_json::json;
 
 use elbow_effort::jobs::{
     JobContext, JobFailure, JobKind, JobOutput, JobQueue, JobRecord, JobRunner, JobStore, NewJob,
-    PoolConfig, QueueConfig, SqliteJobStore,
+    PoolConfig, PostgresJobStore, PostgresOptions, QueueConfig, SqliteJobStore,
 };
+
+/// The server the PostgreSQL tests create their databases on.
+pub const DATABASE_URL_ENV: &str = "ELBOW_EFFORT_TEST_DATABASE_URL";
+
+/// Which store a contract test runs on.
+#[derive(Debug, Clone)]
+pub enum Backend {
+    Sqlite,
+    /// The server's URL; every test gets a database of its own on it.
+    Postgres(String),
+}
+
+impl Backend {
+    /// The PostgreSQL backend, or `None` (said on stderr) when no server is configured.
+    pub fn postgres(test: &str) -> Option<Self> {
+        match std::env::var(DATABASE_URL_ENV) {
+            Ok(url) if !url.is_empty() => Some(Self::Postgres(url)),
+            _ => {
+                eprintln!(
+                    "PostgreSQL test NOT RUN: {test} (set {DATABASE_URL_ENV}; .ci/run does)"
+                );
+                None
+            }
+        }
+    }
+}
+
+/// Where a test's store lives: a temporary directory, and for PostgreSQL a fresh database.
+pub struct Place {
+    dir: tempfile::TempDir,
+    database_url: Option<String>,
+}
+
+impl Place {
+    pub fn database_url(&self) -> Option<&str> {
+        self.database_url.as_deref()
+    }
+}
+
+/// A fresh place for `backend`'s store.
+pub fn place(backend: &Backend) -> Place {
+    let database_url = match backend {
+        Backend::Sqlite => None,
+        Backend::Postgres(server) => Some(fresh_database(server)),
+    };
+    Place {
+        dir: temp_dir(),
+        database_url,
+    }
+}
+
+/// Creates an empty database on `server` and returns its URL (the server URL with another
+/// database name).
+pub fn fresh_database(server: &str) -> String {
+    let name = format!("jobs_test_{}", uuid::Uuid::new_v4().simple());
+    let mut admin = postgres::Client::connect(server, postgres::NoTls).expect("the test server");
+    admin
+        .batch_execute(&format!("CREATE DATABASE {name}"))
+        .expect("a test database");
+    let (base, query) = match server.split_once('?') {
+        Some((base, query)) => (base, format!("?{query}")),
+        None => (server, String::new()),
+    };
+    let authority_end = base.find("://").map_or(0, |i| i + 3);
+    let base = match base[authority_end..].find('/') {
+        Some(slash) => &base[..authority_end + slash],
+        None => base,
+    };
+    format!("{base}/{name}{query}")
+}
+
+pub fn open_store(place: &Place) -> Arc<dyn JobStore> {
+    open_store_with_lease(place, PostgresOptions::default().lease)
+}
+
+/// With PostgreSQL, claims last `lease` (zero: every running job counts as orphaned at once,
+/// as SQLite's start-up recovery treats them). SQLite has no leases and ignores it.
+pub fn open_store_with_lease(place: &Place, lease: Duration) -> Arc<dyn JobStore> {
+    match &place.database_url {
+        None => open_sqlite_store(place.dir.path()),
+        Some(url) => {
+            let options = PostgresOptions {
+                lease,
+                ..PostgresOptions::default()
+            };
+            Arc::new(PostgresJobStore::open(url, options).expect("the store opens"))
+        }
+    }
+}
+
+pub fn open_queue(place: &Place, config: QueueConfig) -> JobQueue {
+    JobQueue::open(open_store(place), config).expect("the queue opens")
+}
+
+/// The contract tests named, each as `sqlite::<name>` and `postgres::<name>`: every one is a
+/// `fn name(backend: Backend)` in the module that invokes this.
+#[macro_export]
+macro_rules! on_both_stores {
+    ($($name:ident),* $(,)?) => {
+        mod sqlite {
+            $(#[test]
+            fn $name() {
+                super::$name($crate::support::Backend::Sqlite)
+            })*
+        }
+        mod postgres {
+            $(#[test]
+            fn $name() {
+                if let Some(backend) = $crate::support::Backend::postgres(stringify!($name)) {
+                    super::$name(backend)
+                }
+            })*
+        }
+    };
+}
 
 /// Longest any test waits for something that should happen at once; only a broken queue
 /// reaches it, and then the test fails instead of hanging.
@@ -23,12 +144,12 @@ pub fn temp_dir() -> tempfile::TempDir {
     tempfile::tempdir().expect("a temporary directory")
 }
 
-pub fn open_store(dir: &Path) -> Arc<dyn JobStore> {
+pub fn open_sqlite_store(dir: &Path) -> Arc<dyn JobStore> {
     Arc::new(SqliteJobStore::open(dir).expect("the store opens"))
 }
 
-pub fn open_queue(dir: &Path, config: QueueConfig) -> JobQueue {
-    JobQueue::open(open_store(dir), config).expect("the queue opens")
+pub fn open_sqlite_queue(dir: &Path, config: QueueConfig) -> JobQueue {
+    JobQueue::open(open_sqlite_store(dir), config).expect("the queue opens")
 }
 
 /// A solve request that tells jobs apart by its angle.

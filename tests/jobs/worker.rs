@@ -14,7 +14,9 @@ use elbow_effort::jobs::{
     RunSummary, SqliteJobStore, Submission, WorkerPool,
 };
 
-use crate::support::{open_queue, pool_config, runner, solve, temp_dir, Gate, PATIENCE};
+use crate::support::{
+    open_queue, place, pool_config, runner, solve, temp_dir, Backend, Gate, PATIENCE,
+};
 
 fn start(
     queue: &JobQueue,
@@ -24,10 +26,9 @@ fn start(
     WorkerPool::start(queue, run, Arc::new(NoHooks), config).expect("the pool starts")
 }
 
-#[test]
-fn progress_and_stage_are_persisted() {
-    let dir = temp_dir();
-    let queue = open_queue(dir.path(), QueueConfig::default());
+fn progress_and_stage_are_persisted(backend: Backend) {
+    let dir = place(&backend);
+    let queue = open_queue(&dir, QueueConfig::default());
     let gate = Gate::new();
     let g = Arc::clone(&gate);
     let pool = start(
@@ -67,10 +68,9 @@ fn progress_and_stage_are_persisted() {
     pool.shutdown(PATIENCE);
 }
 
-#[test]
-fn a_queued_job_cancelled_never_runs() {
-    let dir = temp_dir();
-    let queue = open_queue(dir.path(), QueueConfig::default());
+fn a_queued_job_cancelled_never_runs(backend: Backend) {
+    let dir = place(&backend);
+    let queue = open_queue(&dir, QueueConfig::default());
     let gate = Gate::new();
     let ran = Arc::new(Mutex::new(Vec::new()));
     let (g, r) = (Arc::clone(&gate), Arc::clone(&ran));
@@ -105,10 +105,9 @@ fn a_queued_job_cancelled_never_runs() {
     assert_eq!(victim.attempts, 0);
 }
 
-#[test]
-fn a_running_job_cancelled_stops_at_its_next_checkpoint() {
-    let dir = temp_dir();
-    let queue = open_queue(dir.path(), QueueConfig::default());
+fn a_running_job_cancelled_stops_at_its_next_checkpoint(backend: Backend) {
+    let dir = place(&backend);
+    let queue = open_queue(&dir, QueueConfig::default());
     let gate = Gate::new();
     let g = Arc::clone(&gate);
     let pool = start(
@@ -151,10 +150,9 @@ fn a_running_job_cancelled_stops_at_its_next_checkpoint() {
     pool.shutdown(PATIENCE);
 }
 
-#[test]
-fn a_cancel_after_the_last_checkpoint_still_cancels() {
-    let dir = temp_dir();
-    let queue = open_queue(dir.path(), QueueConfig::default());
+fn a_cancel_after_the_last_checkpoint_still_cancels(backend: Backend) {
+    let dir = place(&backend);
+    let queue = open_queue(&dir, QueueConfig::default());
     let gate = Gate::new();
     let hooks = Arc::new(Recorder::default());
     let g = Arc::clone(&gate);
@@ -187,10 +185,9 @@ fn a_cancel_after_the_last_checkpoint_still_cancels() {
     );
 }
 
-#[test]
-fn a_job_over_its_time_limit_fails() {
-    let dir = temp_dir();
-    let queue = open_queue(dir.path(), QueueConfig::default());
+fn a_job_over_its_time_limit_fails(backend: Backend) {
+    let dir = place(&backend);
+    let queue = open_queue(&dir, QueueConfig::default());
     let config = PoolConfig {
         time_limit: Some(Duration::from_millis(50)),
         ..pool_config(1)
@@ -219,10 +216,9 @@ fn a_job_over_its_time_limit_fails() {
     pool.shutdown(PATIENCE);
 }
 
-#[test]
-fn a_runner_panic_fails_the_job_and_the_worker_survives() {
-    let dir = temp_dir();
-    let queue = open_queue(dir.path(), QueueConfig::default());
+fn a_runner_panic_fails_the_job_and_the_worker_survives(backend: Backend) {
+    let dir = place(&backend);
+    let queue = open_queue(&dir, QueueConfig::default());
     let pool = start(
         &queue,
         runner(|job, _| {
@@ -252,10 +248,9 @@ fn a_runner_panic_fails_the_job_and_the_worker_survives() {
     pool.shutdown(PATIENCE);
 }
 
-#[test]
-fn a_runner_error_is_the_failed_jobs_error() {
-    let dir = temp_dir();
-    let queue = open_queue(dir.path(), QueueConfig::default());
+fn a_runner_error_is_the_failed_jobs_error(backend: Backend) {
+    let dir = place(&backend);
+    let queue = open_queue(&dir, QueueConfig::default());
     let pool = start(
         &queue,
         runner(|_, _| Err(JobFailure::failed("rod long_triceps is in compression"))),
@@ -274,10 +269,9 @@ fn a_runner_error_is_the_failed_jobs_error() {
     pool.shutdown(PATIENCE);
 }
 
-#[test]
-fn an_idle_worker_starts_a_submitted_job_without_polling() {
-    let dir = temp_dir();
-    let queue = open_queue(dir.path(), QueueConfig::default());
+fn an_idle_worker_starts_a_submitted_job_without_polling(backend: Backend) {
+    let dir = place(&backend);
+    let queue = open_queue(&dir, QueueConfig::default());
     // pool_config's idle poll is an hour: only the submit's wake-up can start these jobs.
     let pool = start(
         &queue,
@@ -325,10 +319,9 @@ impl JobHooks for Recorder {
     }
 }
 
-#[test]
-fn a_success_is_announced_to_the_hook_before_waiters_wake() {
-    let dir = temp_dir();
-    let queue = open_queue(dir.path(), QueueConfig::default());
+fn a_success_is_announced_to_the_hook_before_waiters_wake(backend: Backend) {
+    let dir = place(&backend);
+    let queue = open_queue(&dir, QueueConfig::default());
     let hooks = Arc::new(Recorder::default());
     let pool = WorkerPool::start(
         &queue,
@@ -384,10 +377,9 @@ impl JobHooks for SlowHook {
 /// `/effort?dataset=…` answered 404. Whoever reads the store must see the hook's work done.
 /// Fails if the hook is called after the store records the success (the poll then sees
 /// "succeeded" during the 300 ms sleep).
-#[test]
-fn a_job_is_seen_succeeded_in_the_store_only_after_its_success_hook_ran() {
-    let dir = temp_dir();
-    let queue = open_queue(dir.path(), QueueConfig::default());
+fn a_job_is_seen_succeeded_in_the_store_only_after_its_success_hook_ran(backend: Backend) {
+    let dir = place(&backend);
+    let queue = open_queue(&dir, QueueConfig::default());
     let hooks = Arc::new(SlowHook {
         done: AtomicBool::new(false),
     });
@@ -505,10 +497,9 @@ fn a_tight_progress_loop_is_throttled() {
     pool.shutdown(PATIENCE);
 }
 
-#[test]
-fn an_interruption_is_reported_again_by_every_later_checkpoint() {
-    let dir = temp_dir();
-    let queue = open_queue(dir.path(), QueueConfig::default());
+fn an_interruption_is_reported_again_by_every_later_checkpoint(backend: Backend) {
+    let dir = place(&backend);
+    let queue = open_queue(&dir, QueueConfig::default());
     let gate = Gate::new();
     let g = Arc::clone(&gate);
     let pool = start(
@@ -537,3 +528,17 @@ fn an_interruption_is_reported_again_by_every_later_checkpoint() {
     );
     pool.shutdown(PATIENCE);
 }
+
+crate::on_both_stores!(
+    progress_and_stage_are_persisted,
+    a_queued_job_cancelled_never_runs,
+    a_running_job_cancelled_stops_at_its_next_checkpoint,
+    a_cancel_after_the_last_checkpoint_still_cancels,
+    a_job_over_its_time_limit_fails,
+    a_runner_panic_fails_the_job_and_the_worker_survives,
+    a_runner_error_is_the_failed_jobs_error,
+    an_idle_worker_starts_a_submitted_job_without_polling,
+    a_success_is_announced_to_the_hook_before_waiters_wake,
+    a_job_is_seen_succeeded_in_the_store_only_after_its_success_hook_ran,
+    an_interruption_is_reported_again_by_every_later_checkpoint,
+);
