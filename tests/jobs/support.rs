@@ -38,7 +38,11 @@ impl Backend {
         match std::env::var(DATABASE_URL_ENV) {
             Ok(url) if !url.is_empty() => Some(Self::Postgres(url)),
             _ => {
-                eprintln!(
+                // Straight to the stream, not `eprintln!`: the harness hides what a passing
+                // test prints, and this must be seen.
+                use std::io::Write;
+                let _ = writeln!(
+                    std::io::stderr(),
                     "PostgreSQL test NOT RUN: {test} (set {DATABASE_URL_ENV}; .ci/run does)"
                 );
                 None
