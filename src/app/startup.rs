@@ -50,7 +50,10 @@ impl StoreLocation {
                     ..PostgresOptions::default()
                 };
                 let store = PostgresJobStore::open(url, options)?;
-                tracing::info!(lease_secs = self.lease.as_secs_f64(), "job store: postgresql");
+                tracing::info!(
+                    lease_secs = self.lease.as_secs_f64(),
+                    "job store: postgresql"
+                );
                 Ok(Arc::new(store))
             }
             None => {
@@ -115,7 +118,9 @@ fn register_shared_sweep(queue: &JobQueue, registry: &DatasetRegistry, id: &str)
         register_sweep(registry, &job, &bytes).map(Some)
     });
     match registered {
-        Ok(Some(dataset)) => tracing::info!(job = %id, %dataset, "sweep dataset of another replica registered"),
+        Ok(Some(dataset)) => {
+            tracing::info!(job = %id, %dataset, "sweep dataset of another replica registered")
+        }
         Ok(None) => {}
         Err(e) => tracing::error!(job = %id, error = %e, "cannot register a shared sweep dataset"),
     }

@@ -295,7 +295,10 @@ fn migrate(client: &mut Client) -> Result<(), JobError> {
         )",
     )?;
     let found: i64 = tx
-        .query_one("SELECT COALESCE(MAX(version), 0) FROM schema_migrations", &[])?
+        .query_one(
+            "SELECT COALESCE(MAX(version), 0) FROM schema_migrations",
+            &[],
+        )?
         .get(0);
     if found > PG_SCHEMA_VERSION {
         return Err(JobError::DatabaseSchemaTooNew {
@@ -434,7 +437,13 @@ impl JobStore for PostgresJobStore {
                     "INSERT INTO jobs (id, kind, request, request_hash, idempotency_key, state)
                      VALUES ($1, $2, $3, $4, $5, 'queued') RETURNING {COLUMNS}"
                 ),
-                &[&id, &job.kind.as_str(), &job.request, &hash, &job.idempotency_key],
+                &[
+                    &id,
+                    &job.kind.as_str(),
+                    &job.request,
+                    &hash,
+                    &job.idempotency_key,
+                ],
             )?;
             let created = read_record(&row)?;
             notify(&mut tx, "queued", &id)?;

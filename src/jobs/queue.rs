@@ -190,7 +190,10 @@ impl JobQueue {
     /// pool every lease period when the store is shared, so a replica that died is recovered
     /// by the others without any restart. Wakes the workers when something was queued again.
     pub fn recover_expired(&self) -> Result<Recovery, JobError> {
-        let recovery = self.inner.store.requeue_running(self.inner.config.max_attempts)?;
+        let recovery = self
+            .inner
+            .store
+            .requeue_running(self.inner.config.max_attempts)?;
         if !recovery.requeued.is_empty() {
             tracing::warn!(jobs = ?recovery.requeued, "jobs whose lease expired queued again");
             self.wake_workers();

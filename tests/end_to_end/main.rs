@@ -9,4 +9,5 @@ mod cli;
 mod common;
 mod fe_cache;
 mod jobs;
+mod replicas;
 mod service;

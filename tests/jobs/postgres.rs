@@ -35,7 +35,10 @@ fn only_an_expired_lease_is_taken_back_and_a_renewed_one_never() {
     let (dead, alive) = (created(&*store), created(&*store));
     let claimed_at = Instant::now();
     assert_eq!(store.claim_next("dead/worker-0").unwrap().unwrap().id, dead);
-    assert_eq!(store.claim_next("alive/worker-0").unwrap().unwrap().id, alive);
+    assert_eq!(
+        store.claim_next("alive/worker-0").unwrap().unwrap().id,
+        alive
+    );
 
     // Within the lease nothing is orphaned: another replica's sweep leaves both alone.
     let early = store.requeue_running(3).unwrap();
@@ -50,10 +53,16 @@ fn only_an_expired_lease_is_taken_back_and_a_renewed_one_never() {
         if !recovery.requeued.is_empty() {
             break recovery;
         }
-        assert!(Instant::now() < deadline, "the dead worker's lease never expired");
+        assert!(
+            Instant::now() < deadline,
+            "the dead worker's lease never expired"
+        );
         std::thread::sleep(lease / 3);
     };
-    assert!(claimed_at.elapsed() >= lease, "taken back before its lease ended");
+    assert!(
+        claimed_at.elapsed() >= lease,
+        "taken back before its lease ended"
+    );
     assert_eq!(recovery.requeued, vec![dead.clone()]);
     assert_eq!(store.get(&alive).unwrap().state, JobState::Running);
     let again = store.get(&dead).unwrap();
@@ -99,11 +108,17 @@ fn replicas_starting_together_migrate_the_schema_once() {
         })
         .collect();
     for starter in starters {
-        starter.join().unwrap().expect("every replica opens the store");
+        starter
+            .join()
+            .unwrap()
+            .expect("every replica opens the store");
     }
     let mut client = postgres::Client::connect(&url, postgres::NoTls).unwrap();
     let versions: Vec<i64> = client
-        .query("SELECT version FROM schema_migrations ORDER BY version", &[])
+        .query(
+            "SELECT version FROM schema_migrations ORDER BY version",
+            &[],
+        )
         .unwrap()
         .iter()
         .map(|r| r.get(0))
