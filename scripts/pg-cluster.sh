@@ -5,6 +5,7 @@
 # is touched, so it never meets a system cluster.
 #
 #   eval "$(scripts/pg-cluster.sh start)"   # exports ELBOW_EFFORT_TEST_DATABASE_URL, PG_CLUSTER_DIR
+#   scripts/pg-cluster.sh createdb NAME     # prints the URL of a new, empty database NAME
 #   scripts/pg-cluster.sh stop "$PG_CLUSTER_DIR"
 #
 # PostgreSQL refuses to run as root, so as root the cluster belongs to the `postgres` user
@@ -62,6 +63,12 @@ start() {
     echo "export ELBOW_EFFORT_TEST_DATABASE_URL='postgres://elbow@127.0.0.1:$port/postgres'"
 }
 
+createdb() {
+    local name="$1" url="${ELBOW_EFFORT_TEST_DATABASE_URL:?start the cluster first}"
+    "$(pg_bin)/psql" -q -v ON_ERROR_STOP=1 "$url" -c "CREATE DATABASE $name" >&2
+    echo "${url%/*}/$name"
+}
+
 stop() {
     local dir="$1" bin
     bin="$(pg_bin)"
@@ -73,9 +80,10 @@ stop() {
 
 case "${1:-}" in
 start) start ;;
+createdb) createdb "${2:?a database name}" ;;
 stop) stop "${2:?the cluster directory}" ;;
 *)
-    echo "usage: $0 start | stop DIR" >&2
+    echo "usage: $0 start | createdb NAME | stop DIR" >&2
     exit 2
     ;;
 esac

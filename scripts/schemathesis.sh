@@ -3,8 +3,10 @@
 # server itself serves (the same text as the committed openapi.yaml, which a test checks), with
 # every check on. Generic over the document: routes added to it are fuzzed with no change here.
 #
-#   scripts/schemathesis.sh [path/to/elbow-effort]
+#   scripts/schemathesis.sh [path/to/elbow-effort [extra serve flags…]]
 #
+# Extra flags go to `serve`: `--database-url postgres://…` fuzzes a server on the shared
+# PostgreSQL job store instead of its own SQLite file (.ci/run does both).
 # The binary defaults to target/release/elbow-effort, the one `cargo test --release --locked`
 # leaves behind; this script never builds, so CI compiles once. Exits non-zero on any failure.
 # For a local investigation: SCHEMATHESIS_SEED, SCHEMATHESIS_MAX_EXAMPLES, and
@@ -13,6 +15,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 BIN="${1:-target/release/elbow-effort}"
+shift || true
 # Pinned: a new schemathesis release brings new checks, which should arrive in a commit of
 # ours, not by surprise in CI.
 SCHEMATHESIS_VERSION="4.32.5"
@@ -35,7 +38,7 @@ source scripts/lib-server.sh
 # The job routes run real FE work: one worker, a short queue and a short time limit keep every
 # request the fuzzer sends (including `?wait=`) bounded, while the 202, 503-queue-full and
 # failed-by-time-limit paths all get exercised.
-start_server "$BIN" --workers 1 --queue-capacity 2 --job-time-limit-secs 3
+start_server "$BIN" --workers 1 --queue-capacity 2 --job-time-limit-secs 3 "$@"
 
 # Every check runs: schemathesis.toml enables all of them (see there why not `--checks all`).
 # --request-timeout 70: `?wait=` may hold a job POST for up to 60 s by contract.

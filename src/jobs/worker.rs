@@ -372,6 +372,9 @@ impl Drop for ExitSignal {
     }
 }
 
+/// How long a worker keeps trying to record a finished run while the store is unreachable.
+const OUTCOME_PATIENCE: Duration = Duration::from_secs(300);
+
 /// One worker thread's state.
 struct Worker {
     index: usize,
@@ -463,29 +466,32 @@ impl Worker {
     fn record(&self, job: &JobRecord, decision: Decision, ctx: &JobContext) -> Option<JobRecord> {
         let store = self.queue.store();
         let (id, worker) = (job.id.as_str(), self.name.as_str());
-        let stored = match &decision {
-            Decision::Succeed(output) => {
-                // Before the store says "succeeded": a client polling the store must never see
-                // a job done whose side effects (a sweep's dataset) are not in place yet.
-                self.guarded("on_success", || self.hooks.on_success(job, output));
-                store.finish(id, worker, Outcome::Succeeded(output))
-            }
+        if let Decision::Stop(Interrupted::LeaseLost) = decision {
+            tracing::warn!(worker, "job lost to another worker; its run is abandoned");
+            return None;
+        }
+        if let Decision::Succeed(output) = &decision {
+            // Before the store says "succeeded": a client polling the store must never see
+            // a job done whose side effects (a sweep's dataset) are not in place yet.
+            self.guarded("on_success", || self.hooks.on_success(job, output));
+        }
+        let time_limit_message = |limit: &Duration| {
+            let stage = ctx.stage().unwrap_or_else(|| "none".to_string());
+            format!(
+                "time limit of {} exceeded (stage: {stage})",
+                humantime::format_duration(*limit)
+            )
+        };
+        let stored = self.while_unreachable(|| match &decision {
+            Decision::Succeed(output) => store.finish(id, worker, Outcome::Succeeded(output)),
             Decision::Fail(message) => store.finish(id, worker, Outcome::Failed(message)),
             Decision::Stop(Interrupted::Cancelled) => store.finish(id, worker, Outcome::Cancelled),
             Decision::Stop(Interrupted::TimedOut { limit }) => {
-                let stage = ctx.stage().unwrap_or_else(|| "none".to_string());
-                let message = format!(
-                    "time limit of {} exceeded (stage: {stage})",
-                    humantime::format_duration(*limit)
-                );
-                store.finish(id, worker, Outcome::Failed(&message))
+                store.finish(id, worker, Outcome::Failed(&time_limit_message(limit)))
             }
             Decision::Stop(Interrupted::ShuttingDown) => store.release(id, worker),
-            Decision::Stop(Interrupted::LeaseLost) => {
-                tracing::warn!(worker, "job lost to another worker; its run is abandoned");
-                return None;
-            }
-        };
+            Decision::Stop(Interrupted::LeaseLost) => unreachable!("returned above"),
+        });
         match stored {
             Ok(after) => {
                 tracing::info!(state = %after.state, "job run ended");
@@ -503,6 +509,30 @@ impl Worker {
             Err(err) => {
                 tracing::error!(error = %err, "cannot record the job's outcome");
                 None
+            }
+        }
+    }
+
+    /// Runs `write` again while the store is unreachable (a database restarting): a finished
+    /// run's outcome is worth waiting for, since dropping it would run the job again. Gives up
+    /// when the pool stops, or after [`OUTCOME_PATIENCE`] — then the lease expires and another
+    /// worker runs the job again.
+    fn while_unreachable(
+        &self,
+        mut write: impl FnMut() -> Result<JobRecord, JobError>,
+    ) -> Result<JobRecord, JobError> {
+        let give_up = Instant::now() + OUTCOME_PATIENCE;
+        let mut pause = Duration::from_millis(100);
+        loop {
+            match write() {
+                Err(JobError::StoreUnavailable { .. })
+                    if Instant::now() < give_up && !self.shared.stopping.load(Ordering::SeqCst) =>
+                {
+                    tracing::warn!("job store unreachable; retrying to record the outcome");
+                    std::thread::sleep(pause);
+                    pause = (pause * 2).min(Duration::from_secs(2));
+                }
+                other => return other,
             }
         }
     }
