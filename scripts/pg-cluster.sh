@@ -6,6 +6,7 @@
 #
 #   eval "$(scripts/pg-cluster.sh start)"   # exports ELBOW_EFFORT_TEST_DATABASE_URL, PG_CLUSTER_DIR
 #   scripts/pg-cluster.sh createdb NAME     # prints the URL of a new, empty database NAME
+#   scripts/pg-cluster.sh pause DIR | resume DIR   # stop / start the server, same port and data
 #   scripts/pg-cluster.sh stop "$PG_CLUSTER_DIR"
 #
 # PostgreSQL refuses to run as root, so as root the cluster belongs to the `postgres` user
@@ -51,6 +52,17 @@ start() {
         exit 1
     }
     port="$(free_port)"
+    echo "$port" >"$dir/port"
+    resume "$dir"
+    echo "export PG_CLUSTER_DIR='$dir'"
+    echo "export ELBOW_EFFORT_PG_BIN='$bin'"
+    echo "export ELBOW_EFFORT_TEST_DATABASE_URL='postgres://elbow@127.0.0.1:$port/postgres'"
+}
+
+resume() {
+    local dir="$1" bin port
+    bin="$(pg_bin)"
+    port="$(cat "$dir/port")"
     # fsync off: a test cluster never needs to survive a power cut, and it keeps CI quick.
     as_owner "$bin/pg_ctl" -D "$dir/data" -l "$dir/server.log" -w -t 30 \
         -o "-p $port -k $dir -c listen_addresses=127.0.0.1 -c fsync=off -c max_connections=300" \
@@ -58,9 +70,10 @@ start() {
         cat "$dir/server.log" >&2
         exit 1
     }
-    echo "export PG_CLUSTER_DIR='$dir'"
-    echo "export ELBOW_EFFORT_PG_BIN='$bin'"
-    echo "export ELBOW_EFFORT_TEST_DATABASE_URL='postgres://elbow@127.0.0.1:$port/postgres'"
+}
+
+pause() {
+    as_owner "$(pg_bin)/pg_ctl" -D "$1/data" -m fast -w stop >&2
 }
 
 createdb() {
@@ -81,6 +94,8 @@ stop() {
 case "${1:-}" in
 start) start ;;
 createdb) createdb "${2:?a database name}" ;;
+pause) pause "${2:?the cluster directory}" ;;
+resume) resume "${2:?the cluster directory}" ;;
 stop) stop "${2:?the cluster directory}" ;;
 *)
     echo "usage: $0 start | createdb NAME | stop DIR" >&2

@@ -320,3 +320,112 @@ async fn a_replica_killed_mid_sweep_loses_the_job_to_the_other_after_its_lease()
     )
     .await;
 }
+
+/// A private cluster of `scripts/pg-cluster.sh` (the test stops and starts it), stopped and
+/// removed when dropped.
+struct PrivateCluster {
+    dir: String,
+    url: String,
+}
+
+impl PrivateCluster {
+    fn start() -> Self {
+        let out = std::process::Command::new("scripts/pg-cluster.sh")
+            .arg("start")
+            .output()
+            .expect("scripts/pg-cluster.sh runs");
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let text = String::from_utf8(out.stdout).unwrap();
+        let value = |name: &str| {
+            text.lines()
+                .find_map(|l| l.strip_prefix(&format!("export {name}='")))
+                .and_then(|v| v.strip_suffix('\''))
+                .unwrap_or_else(|| panic!("{name} in {text}"))
+                .to_string()
+        };
+        Self {
+            dir: value("PG_CLUSTER_DIR"),
+            url: value("ELBOW_EFFORT_TEST_DATABASE_URL"),
+        }
+    }
+
+    fn run(&self, verb: &str) {
+        let status = std::process::Command::new("scripts/pg-cluster.sh")
+            .args([verb, &self.dir])
+            .stderr(std::process::Stdio::null())
+            .status()
+            .unwrap();
+        assert!(status.success(), "pg-cluster.sh {verb}");
+    }
+}
+
+impl Drop for PrivateCluster {
+    fn drop(&mut self) {
+        self.run("stop");
+    }
+}
+
+#[tokio::test]
+async fn while_the_database_is_down_job_routes_answer_503_and_effort_keeps_answering() {
+    // Its own cluster, since it stops it; the same switch as the other PostgreSQL tests.
+    if database("while_the_database_is_down_job_routes_answer_503_and_effort_keeps_answering")
+        .is_none()
+    {
+        return;
+    }
+    let cluster = PrivateCluster::start();
+    let dir = tempfile::tempdir().unwrap();
+    let server = replica(&dir, &cluster.url, &[]);
+    let client = reqwest::Client::new();
+    server.ready(&client).await;
+    let sweep = post(&client, &server, "/sweeps", json!({"h": QUICK_H})).await;
+    let id = sweep["id"].as_str().unwrap().to_string();
+    server
+        .poll_job(&client, &id, Duration::from_secs(60), |j| {
+            j["state"] == "running"
+        })
+        .await;
+
+    cluster.run("pause");
+    // Long enough for several lease renewals and claims to fail, short enough for CI.
+    let outage = Duration::from_secs(10);
+    let until = Instant::now() + outage;
+    let effort = "/effort?muscle=brachialis&angle=90&load=10";
+    let (mut effort_answers, mut job_answers) = (0, 0);
+    while Instant::now() < until {
+        assert_eq!(get(&client, &server, effort).await.status(), 200);
+        effort_answers += 1;
+        let job = get(&client, &server, &format!("/jobs/{id}")).await;
+        assert_eq!(job.status(), 503);
+        assert!(
+            job.headers()["retry-after"]
+                .to_str()
+                .unwrap()
+                .parse::<u64>()
+                .unwrap()
+                >= 1
+        );
+        let problem: Value = job.json().await.unwrap();
+        assert_eq!(
+            problem["type"],
+            "urn:elbow-effort:problem:store-unavailable"
+        );
+        job_answers += 1;
+        tokio::time::sleep(Duration::from_millis(200)).await;
+    }
+    assert!(effort_answers > 10 && job_answers > 10);
+    cluster.run("resume");
+
+    // The sweep that ran through the outage finishes once, on its first attempt.
+    let done = server
+        .poll_job(&client, &id, Duration::from_secs(180), |j| {
+            j["state"] != "running" && j["state"] != "queued"
+        })
+        .await;
+    assert_eq!(done["state"], "succeeded", "{done}");
+    assert_eq!(done["attempts"], 1, "{done}");
+}
