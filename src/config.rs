@@ -110,6 +110,14 @@ pub struct ServeConfig {
     /// dropped ones are read back from the data dir.
     #[arg(long, env = "ELBOW_EFFORT_FE_CACHE_ENTRIES", default_value_t = crate::dataset::segments_cache::DEFAULT_CAPACITY as u64, value_parser = clap::value_parser!(u64).range(1..=4096))]
     pub fe_cache_entries: u64,
+    /// A PostgreSQL job store shared by every replica (`postgres://user:password@host:port/db`);
+    /// without it, jobs live in SQLite under --data-dir, for this process alone.
+    #[arg(long, env = "ELBOW_EFFORT_DATABASE_URL", hide_env_values = true)]
+    pub database_url: Option<String>,
+    /// With --database-url: seconds a running job's claim lasts without renewal (renewed three
+    /// times per lease); a replica that dies loses its jobs to the others after about this long.
+    #[arg(long, env = "ELBOW_EFFORT_JOB_LEASE_SECS", default_value_t = 30.0)]
+    pub job_lease_secs: f64,
 }
 
 impl ServeConfig {
@@ -125,6 +133,9 @@ impl ServeConfig {
             job_memory_gib: self.job_memory_gib,
             fe_cache_entries: self.fe_cache_entries as usize,
             shutdown_grace: std::time::Duration::from_secs(self.shutdown_grace_secs),
+            database_url: self.database_url.clone(),
+            // At least a second: leases are renewed a third of a lease apart, over the network.
+            job_lease: std::time::Duration::from_secs_f64(self.job_lease_secs.clamp(1.0, 86_400.0)),
             policy: self.http_policy(),
         }
     }

@@ -182,6 +182,8 @@ pub struct WorkerPool {
 
 struct PoolShared {
     stopping: Arc<AtomicBool>,
+    /// The token naming this pool's workers (`<process>/worker-N`).
+    process: String,
     /// Worker index → the job it runs now.
     current: Mutex<HashMap<usize, String>>,
     requeued: Mutex<Vec<String>>,
@@ -211,15 +213,15 @@ impl WorkerPool {
         config: PoolConfig,
     ) -> Result<Self, JobError> {
         let workers = config.workers.max(1);
+        // Worker names must be unique across processes and replicas (in a container every
+        // process is pid 1), because a shared store fences a worker's updates by its name.
+        let process = uuid::Uuid::new_v4().simple().to_string()[..12].to_string();
         let shared = Arc::new(PoolShared {
             stopping: Arc::new(AtomicBool::new(false)),
+            process: process.clone(),
             current: Mutex::new(HashMap::new()),
             requeued: Mutex::new(Vec::new()),
         });
-        // Worker names must be unique across processes and replicas (in a container every
-        // process is pid 1), because a shared store fences a worker's updates by its name.
-        let process = uuid::Uuid::new_v4().simple().to_string();
-        let process = &process[..12];
         let (exited_tx, exited) = mpsc::channel();
         let mut pool = Self {
             queue: queue.clone(),
@@ -230,7 +232,7 @@ impl WorkerPool {
         for index in 0..workers {
             let worker = Worker {
                 index,
-                name: format!("{process}/worker-{index}"),
+                name: worker_name(&process, index),
                 queue: queue.clone(),
                 runner: Arc::clone(&runner),
                 hooks: Arc::clone(&hooks),
@@ -249,6 +251,13 @@ impl WorkerPool {
                 .map_err(JobError::Spawn)?;
             pool.handles.push(handle);
             queue.add_workers(1);
+        }
+        if let Some(lease) = queue.store().lease() {
+            let (queue, shared) = (queue.clone(), Arc::clone(&shared));
+            std::thread::Builder::new()
+                .name("job-leases".into())
+                .spawn(move || keep_leases(&queue, &shared, lease))
+                .map_err(JobError::Spawn)?;
         }
         tracing::info!(workers, "job workers started");
         Ok(pool)
@@ -315,6 +324,46 @@ impl Drop for WorkerPool {
     }
 }
 
+fn worker_name(process: &str, index: usize) -> String {
+    format!("{process}/worker-{index}")
+}
+
+/// For a shared store, three times per lease: renews the leases of the jobs this pool runs —
+/// whether or not their runners reach a checkpoint, since one FE factorisation may outlast a
+/// lease — and re-queues the jobs of replicas that stopped renewing theirs. A cancel the
+/// renewal reports reaches the runner's next checkpoint through its in-process flag.
+fn keep_leases(queue: &JobQueue, shared: &PoolShared, lease: Duration) {
+    let period = (lease / 3).max(Duration::from_millis(100));
+    let mut next = Instant::now();
+    while !shared.stopping.load(Ordering::SeqCst) {
+        if Instant::now() < next {
+            std::thread::sleep(Duration::from_millis(50).min(period));
+            continue;
+        }
+        next = Instant::now() + period;
+        let current: Vec<(usize, String)> = shared
+            .current()
+            .iter()
+            .map(|(index, id)| (*index, id.clone()))
+            .collect();
+        for (index, id) in current {
+            match queue
+                .store()
+                .heartbeat(&id, &worker_name(&shared.process, index))
+            {
+                Ok(true) => queue.flag_cancel(&id),
+                Ok(false) => {}
+                // The worker's own next checkpoint finds out and abandons the run.
+                Err(JobError::LeaseLost { .. }) => {}
+                Err(err) => tracing::warn!(job = %id, error = %err, "cannot renew a job's lease"),
+            }
+        }
+        if let Err(err) = queue.recover_expired() {
+            tracing::warn!(error = %err, "cannot look for jobs whose lease expired");
+        }
+    }
+}
+
 struct ExitSignal(mpsc::Sender<usize>, usize);
 
 impl Drop for ExitSignal {
@@ -322,6 +371,9 @@ impl Drop for ExitSignal {
         let _ = self.0.send(self.1);
     }
 }
+
+/// How long a worker keeps trying to record a finished run while the store is unreachable.
+const OUTCOME_PATIENCE: Duration = Duration::from_secs(300);
 
 /// One worker thread's state.
 struct Worker {
@@ -414,29 +466,32 @@ impl Worker {
     fn record(&self, job: &JobRecord, decision: Decision, ctx: &JobContext) -> Option<JobRecord> {
         let store = self.queue.store();
         let (id, worker) = (job.id.as_str(), self.name.as_str());
-        let stored = match &decision {
-            Decision::Succeed(output) => {
-                // Before the store says "succeeded": a client polling the store must never see
-                // a job done whose side effects (a sweep's dataset) are not in place yet.
-                self.guarded("on_success", || self.hooks.on_success(job, output));
-                store.finish(id, worker, Outcome::Succeeded(output))
-            }
+        if let Decision::Stop(Interrupted::LeaseLost) = decision {
+            tracing::warn!(worker, "job lost to another worker; its run is abandoned");
+            return None;
+        }
+        if let Decision::Succeed(output) = &decision {
+            // Before the store says "succeeded": a client polling the store must never see
+            // a job done whose side effects (a sweep's dataset) are not in place yet.
+            self.guarded("on_success", || self.hooks.on_success(job, output));
+        }
+        let time_limit_message = |limit: &Duration| {
+            let stage = ctx.stage().unwrap_or_else(|| "none".to_string());
+            format!(
+                "time limit of {} exceeded (stage: {stage})",
+                humantime::format_duration(*limit)
+            )
+        };
+        let stored = self.while_unreachable(|| match &decision {
+            Decision::Succeed(output) => store.finish(id, worker, Outcome::Succeeded(output)),
             Decision::Fail(message) => store.finish(id, worker, Outcome::Failed(message)),
             Decision::Stop(Interrupted::Cancelled) => store.finish(id, worker, Outcome::Cancelled),
             Decision::Stop(Interrupted::TimedOut { limit }) => {
-                let stage = ctx.stage().unwrap_or_else(|| "none".to_string());
-                let message = format!(
-                    "time limit of {} exceeded (stage: {stage})",
-                    humantime::format_duration(*limit)
-                );
-                store.finish(id, worker, Outcome::Failed(&message))
+                store.finish(id, worker, Outcome::Failed(&time_limit_message(limit)))
             }
             Decision::Stop(Interrupted::ShuttingDown) => store.release(id, worker),
-            Decision::Stop(Interrupted::LeaseLost) => {
-                tracing::warn!(worker, "job lost to another worker; its run is abandoned");
-                return None;
-            }
-        };
+            Decision::Stop(Interrupted::LeaseLost) => unreachable!("returned above"),
+        });
         match stored {
             Ok(after) => {
                 tracing::info!(state = %after.state, "job run ended");
@@ -454,6 +509,30 @@ impl Worker {
             Err(err) => {
                 tracing::error!(error = %err, "cannot record the job's outcome");
                 None
+            }
+        }
+    }
+
+    /// Runs `write` again while the store is unreachable (a database restarting): a finished
+    /// run's outcome is worth waiting for, since dropping it would run the job again. Gives up
+    /// when the pool stops, or after [`OUTCOME_PATIENCE`] — then the lease expires and another
+    /// worker runs the job again.
+    fn while_unreachable(
+        &self,
+        mut write: impl FnMut() -> Result<JobRecord, JobError>,
+    ) -> Result<JobRecord, JobError> {
+        let give_up = Instant::now() + OUTCOME_PATIENCE;
+        let mut pause = Duration::from_millis(100);
+        loop {
+            match write() {
+                Err(JobError::StoreUnavailable { .. })
+                    if Instant::now() < give_up && !self.shared.stopping.load(Ordering::SeqCst) =>
+                {
+                    tracing::warn!("job store unreachable; retrying to record the outcome");
+                    std::thread::sleep(pause);
+                    pause = (pause * 2).min(Duration::from_secs(2));
+                }
+                other => return other,
             }
         }
     }
