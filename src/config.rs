@@ -1,8 +1,9 @@
 //! Command-line and environment configuration (clap). Every flag of `serve` is also an
 //! environment variable `ELBOW_EFFORT_*`; `--help` lists both. An edge beside `cli`: clap types
 //! only, turned into the service's settings (`http::serve::ServiceSettings`, `HttpPolicy`) here
-//! and into the application's inputs by `cli`. Depends on: `http` for those two types, and
-//! `app::batch` for the default body limit of the batch route.
+//! and into the application's inputs by `cli`. Depends on: `http` for those two types,
+//! `app::batch` for the default body limit of the batch route, and `dataset::segments_cache`
+//! for the default size of the cache of condensed segments.
 
 use std::net::IpAddr;
 use std::path::PathBuf;
