@@ -87,6 +87,9 @@ pub enum FemError {
     /// The sparse factorization could not be carried out (memory, index overflow).
     #[error("factorization failed: {0}")]
     Factorization(String),
+    /// An iterative solve was stopped between iterations by its monitor (a cancelled job).
+    #[error("solve interrupted: {0}")]
+    Interrupted(String),
     /// `solve` was called before `factorize`.
     #[error("the system has not been factorized")]
     NotFactorized,

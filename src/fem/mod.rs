@@ -25,6 +25,8 @@
 //! - [`constraint`] — fixed DOFs and RBE2 as a master–slave reduction `u = T·u_r + g`.
 //! - [`assembly`] — sparsity pattern built once, values refilled; serial or parallel.
 //! - [`ordering`] — fill-reducing orderings (METIS nested dissection).
+//! - [`iterative`] — PCG with a two-level p-multigrid preconditioner (the iterative method of
+//!   [`solve::System`]).
 //! - [`solve`] — [`solve::System`]: cached symbolic Cholesky, refactorization, many RHS.
 //! - [`recover`] — displacements, reactions, RBE2 forces, rod forces, stresses, von Mises.
 //! - [`condense`] — static (Guyan) condensation onto retained nodes.
@@ -91,6 +93,7 @@ pub mod dofs;
 pub mod element;
 pub mod error;
 pub mod generate;
+pub mod iterative;
 pub mod material;
 pub mod mesh;
 pub mod nonlinear;
@@ -105,10 +108,11 @@ pub mod vtk;
 
 pub use error::{FemError, FreeDof};
 pub use generate::GridMesh;
+pub use iterative::{IterationMonitor, IterationProgress, IterativeOptions, Preconditioning};
 pub use material::Material;
 pub use mesh::{
     Dof, DofSet, LoadCase, Model, NodalLoad, Point, Rbe2, Rbe2Dofs, Rod, RodSection, SolidBlock,
     Spring, Support,
 };
 pub use reference::SolidKind;
-pub use solve::{OrderingChoice, Solution, SolverOptions, System};
+pub use solve::{OrderingChoice, Solution, SolverMethod, SolverOptions, System};

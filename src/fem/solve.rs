@@ -5,9 +5,16 @@
 //! cases as one multi-column right-hand side and reports ‖K_r u_r − f_r‖/‖f_r‖ for each.
 //!
 //! Depends on: [`crate::fem::assembly`], [`crate::fem::constraint`], [`crate::fem::ordering`],
+//! [`crate::fem::iterative`] (the PCG backend),
 //! [`crate::fem::dofs`], [`crate::fem::mesh`], [`crate::fem::error`] and faer 0.24's supernodal
 //! sparse Cholesky. It calls `factorize_symbolic_cholesky`, then `factorize_numeric_llt` into a
 //! reused buffer.
+//!
+//! With [`SolverMethod::Iterative`] the same system is solved by preconditioned conjugate
+//! gradients instead ([`crate::fem::iterative`]): no fine ordering, symbolic analysis or factor
+//! is made; `update` refills the values and refreshes the preconditioner, and every solve
+//! (`solve`, `solve_reduced_in_place`) runs PCG per right-hand side. A monitor set with
+//! [`System::set_monitor`] hears its progress and may cancel it.
 //!
 //! Singularity: before factorizing, every body must be held ([`crate::fem::constraint::restraint`])
 //! and every unknown must have stiffness (a zero diagonal is reported at once); after, every
@@ -18,6 +25,7 @@ use crate::fem::assembly::{self, ElemRef, Pattern};
 use crate::fem::constraint::{restraint, Reduction, Role};
 use crate::fem::dofs::DofMap;
 use crate::fem::error::{FemError, FreeDof};
+use crate::fem::iterative::{IterationMonitor, Iterative, IterativeOptions};
 use crate::fem::mesh::{Dof, LoadCase, Model, Point};
 use crate::fem::ordering;
 use faer::dyn_stack::{MemBuffer, MemStack};
@@ -45,9 +53,20 @@ pub enum OrderingChoice {
     Identity,
 }
 
+/// How the reduced system is solved.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub enum SolverMethod {
+    /// Sparse Cholesky (the reference; memory grows faster than the mesh).
+    Direct,
+    /// PCG with a p-multigrid preconditioner ([`crate::fem::iterative`]).
+    Iterative(IterativeOptions),
+}
+
 /// Solver settings.
 #[derive(Clone, Copy, Debug)]
 pub struct SolverOptions {
+    /// Direct (default) or iterative solve.
+    pub method: SolverMethod,
     /// Ordering.
     pub ordering: OrderingChoice,
     /// Parallel assembly and factorization (rayon).
@@ -61,6 +80,7 @@ pub struct SolverOptions {
 impl Default for SolverOptions {
     fn default() -> Self {
         SolverOptions {
+            method: SolverMethod::Direct,
             ordering: OrderingChoice::NestedDissection,
             parallel: true,
             pivot_tolerance: 1e-10,
@@ -87,7 +107,7 @@ pub struct Timings {
 }
 
 /// Size figures of a system.
-#[derive(Clone, Copy, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize)]
 pub struct SystemStats {
     /// Full DOFs (before constraints).
     pub n_full: usize,
@@ -97,8 +117,10 @@ pub struct SystemStats {
     pub n_fixed: usize,
     /// Stored entries of K_r's upper triangle.
     pub nnz_k: usize,
-    /// Stored entries of the Cholesky factor L.
+    /// Stored entries of the Cholesky factor L (iterative: of the coarse operator's factor).
     pub nnz_l: usize,
+    /// Iterations of each right-hand side of the last solve (empty for the direct method).
+    pub iterations: Vec<usize>,
     /// Smallest det J over the solid quadrature points at the last assembly.
     pub min_det_j: f64,
     /// Timings.
@@ -131,8 +153,12 @@ pub struct System {
     elems: Vec<ElemRef>,
     pat: Arc<Pattern>,
     values: Vec<f64>,
-    symbolic: Arc<SymbolicCholesky<usize>>,
+    /// The fine symbolic analysis (direct method only).
+    symbolic: Option<Arc<SymbolicCholesky<usize>>>,
     l_values: Vec<f64>,
+    /// The PCG backend (iterative method only; built at the first factorization).
+    iterative: Option<Box<Iterative>>,
+    monitor: Option<IterationMonitor>,
     factorized: bool,
     min_det_j: f64,
     timings: Timings,
@@ -154,7 +180,9 @@ impl System {
             return Err(FemError::InvalidModel("the model has no free DOF".into()));
         }
         let t1 = Instant::now();
+        let direct = opts.method == SolverMethod::Direct;
         let perm = match opts.ordering {
+            _ if !direct => None,
             OrderingChoice::NestedDissection => {
                 let (g, ng) = assembly::free_groups(&dofs, &red);
                 Some(ordering::nested_dissection(&pat, &g, ng)?)
@@ -164,7 +192,10 @@ impl System {
         };
         let ordering_s = t1.elapsed().as_secs_f64();
         let t2 = Instant::now();
-        let symbolic = symbolic_factor(&pat, perm.as_deref())?;
+        let symbolic = match direct {
+            true => Some(Arc::new(symbolic_factor(&pat, perm.as_deref())?)),
+            false => None,
+        };
         let symbolic_s = t2.elapsed().as_secs_f64();
         let mut sys = System {
             opts,
@@ -174,7 +205,9 @@ impl System {
             values: vec![0.0; pat.nnz()],
             pat: Arc::new(pat),
             l_values: Vec::new(),
-            symbolic: Arc::new(symbolic),
+            symbolic,
+            iterative: None,
+            monitor: None,
             factorized: false,
             min_det_j: f64::INFINITY,
             timings: Timings {
@@ -199,8 +232,10 @@ impl System {
             elems: self.elems.clone(),
             pat: Arc::clone(&self.pat),
             values: vec![0.0; self.pat.nnz()],
-            symbolic: Arc::clone(&self.symbolic),
+            symbolic: self.symbolic.clone(),
             l_values: Vec::new(),
+            iterative: None,
+            monitor: self.monitor.clone(),
             factorized: false,
             min_det_j: f64::INFINITY,
             timings: self.timings,
@@ -271,10 +306,48 @@ impl System {
             });
         }
         let t = Instant::now();
-        self.numeric(model, &diag)?;
+        match self.opts.method {
+            SolverMethod::Direct => self.numeric(model, &diag)?,
+            SolverMethod::Iterative(it) => self.prepare_iterative(model, it)?,
+        }
         self.timings.numeric_s = t.elapsed().as_secs_f64();
         self.factorized = true;
         Ok(())
+    }
+
+    /// Builds or refreshes the PCG backend for the current values (its coarse factor is the
+    /// one factorization the iterative method makes).
+    fn prepare_iterative(&mut self, model: &Model, opts: IterativeOptions) -> Result<(), FemError> {
+        let bad = match self.iterative.as_mut() {
+            Some(it) => it.refresh(&self.pat, &self.values)?.err(),
+            None => {
+                match Iterative::new(model, &self.dofs, &self.red, &self.pat, &self.values, opts)? {
+                    Ok(it) => {
+                        self.iterative = Some(Box::new(it));
+                        None
+                    }
+                    Err(bad) => Some(bad),
+                }
+            }
+        };
+        match bad {
+            Some(bad) => Err(FemError::Singular {
+                dofs: self.free_dofs(model, &bad),
+            }),
+            None => Ok(()),
+        }
+    }
+
+    /// Hears the progress of every iterative solve of this system (and of the systems made
+    /// from it by [`System::with_same_structure`]); an error from it cancels the solve between
+    /// iterations with [`FemError::Interrupted`]. The direct method never calls it.
+    pub fn set_monitor(&mut self, monitor: Option<IterationMonitor>) {
+        self.monitor = monitor;
+    }
+
+    /// The PCG backend, when the method is iterative.
+    pub fn iterative(&self) -> Option<&Iterative> {
+        self.iterative.as_deref()
     }
 
     /// Replaces K_r's values by `values` (same pattern — a tangent stiffness, say) and
@@ -309,7 +382,11 @@ impl System {
     }
 
     fn numeric(&mut self, model: &Model, diag: &[f64]) -> Result<(), FemError> {
-        let sym = Arc::clone(&self.symbolic);
+        let sym = Arc::clone(
+            self.symbolic
+                .as_ref()
+                .ok_or_else(|| FemError::Factorization("no symbolic analysis".into()))?,
+        );
         let par = self.par();
         let mut l = std::mem::take(&mut self.l_values);
         l.resize(sym.len_val(), 0.0);
@@ -422,13 +499,16 @@ impl System {
         if !self.factorized {
             return Err(FemError::NotFactorized);
         }
+        let symbolic = match (&self.symbolic, &self.iterative) {
+            (Some(s), _) => s,
+            (None, Some(it)) => return it.solve_in_place(rhs, self.monitor.as_ref()),
+            (None, None) => return Err(FemError::NotFactorized),
+        };
         let par = self.par();
-        let req = self
-            .symbolic
-            .solve_in_place_scratch::<f64>(rhs.ncols(), par);
+        let req = symbolic.solve_in_place_scratch::<f64>(rhs.ncols(), par);
         let mut mem = MemBuffer::try_new(req)
             .map_err(|_| FemError::Factorization("out of memory for the solve".into()))?;
-        LltRef::<usize, f64>::new(&self.symbolic, &self.l_values).solve_in_place_with_conj(
+        LltRef::<usize, f64>::new(symbolic, &self.l_values).solve_in_place_with_conj(
             Conj::No,
             rhs,
             par,
@@ -488,7 +568,10 @@ impl System {
             if ur.iter().any(|v| !v.is_finite()) {
                 return Err(FemError::Singular { dofs: Vec::new() });
             }
-            assembly::sym_matvec(&self.pat, &self.values, &ur, &mut ku);
+            match &self.iterative {
+                Some(it) => it.matrix().apply(&ur, &mut ku),
+                None => assembly::sym_matvec(&self.pat, &self.values, &ur, &mut ku),
+            }
             let (mut num, mut den) = (0.0, 0.0);
             for i in 0..n {
                 num += (ku[i] - b[(i, c)]).powi(2);
@@ -518,7 +601,10 @@ impl System {
     /// Whether this system and `other` share one symbolic factorization (the same allocation):
     /// true for systems made by [`System::with_same_structure`] and after [`System::update`].
     pub fn shares_symbolic_with(&self, other: &System) -> bool {
-        Arc::ptr_eq(&self.symbolic, &other.symbolic)
+        match (&self.symbolic, &other.symbolic) {
+            (Some(a), Some(b)) => Arc::ptr_eq(a, b),
+            _ => false,
+        }
     }
 
     /// The DOF numbering.
@@ -549,7 +635,16 @@ impl System {
             n_free: self.red.n_free,
             n_fixed: self.red.n_fixed(),
             nnz_k: self.pat.nnz(),
-            nnz_l: self.symbolic.len_val(),
+            nnz_l: match (&self.symbolic, &self.iterative) {
+                (Some(s), _) => s.len_val(),
+                (None, Some(it)) => it.coarse_size().map_or(0, |c| c.1),
+                (None, None) => 0,
+            },
+            iterations: self
+                .iterative
+                .as_ref()
+                .map(|it| it.last_outcomes().iter().map(|o| o.iterations).collect())
+                .unwrap_or_default(),
             min_det_j: self.min_det_j,
             timings: self.timings,
         }

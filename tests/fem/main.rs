@@ -7,6 +7,7 @@ mod bar_truss;
 mod cantilever;
 mod condense;
 mod equilibrium;
+mod iterative;
 mod lame;
 mod mesh;
 mod nonlinear;
