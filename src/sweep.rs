@@ -17,6 +17,15 @@
 //! runs on them alone ([`run_on_segments`]: no meshing, no factorisation, no stress
 //! recovery), and a sweep that computes them hands them back ([`run_keeping_segments`]).
 //!
+//! [`SweepSettings::solver`] picks the method of the sparse solves: [`Solver::Direct`] (sparse
+//! Cholesky, the default) or [`Solver::Iterative`] (PCG with the two-level p-multigrid
+//! preconditioner, [`crate::fem::iterative`]), whose memory grows like the mesh and not like the
+//! factor's fill. An iterative sweep solves every pose in full, with either joint: the hinge
+//! joint's condensation would need one solve per retained DOF (a few hundred right-hand sides)
+//! where a pose needs two, so it stays direct; so does the nonlinear re-solve, whose tangent
+//! changes every Newton step. Progress comes per block of iterations, and a stop from
+//! [`Progress`] lands between two of them.
+//!
 //! Depends on: `model` (its FE model and file), `fem` directly (solver options, stress
 //! recovery, mesh quality) and `crate::muscles`; never on HTTP, jobs or datasets.
 
@@ -62,6 +71,37 @@ impl Geometry {
     }
 }
 
+/// The method of the sparse solves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Solver {
+    /// Sparse Cholesky (hinge joint: on the condensed segments).
+    #[default]
+    Direct,
+    /// PCG with the two-level p-multigrid preconditioner, every pose in full.
+    Iterative,
+}
+
+impl Solver {
+    /// Whether this is the direct default (left out of the settings' serialisation, so the
+    /// cache keys of direct sweeps stay what they were).
+    pub fn is_direct(&self) -> bool {
+        *self == Solver::Direct
+    }
+
+    /// The FE solver options of this method (the iterative one at its default tolerance,
+    /// relative residual 1e-10).
+    pub fn options(self) -> fem::SolverOptions {
+        match self {
+            Solver::Direct => fem::SolverOptions::default(),
+            Solver::Iterative => fem::SolverOptions {
+                method: fem::SolverMethod::Iterative(fem::IterativeOptions::default()),
+                ..fem::SolverOptions::default()
+            },
+        }
+    }
+}
+
 /// What to sweep.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SweepSettings {
@@ -83,6 +123,10 @@ pub struct SweepSettings {
     /// all recovered them; left out of the serialised form when true, so their keys stay.
     #[serde(default = "recover_fields", skip_serializing_if = "is_true")]
     pub fields: bool,
+    /// Direct (default) or iterative sparse solves; left out of the serialised form when
+    /// direct, so the keys of older settings stay.
+    #[serde(default, skip_serializing_if = "Solver::is_direct")]
+    pub solver: Solver,
 }
 
 fn recover_fields() -> bool {
@@ -139,6 +183,7 @@ impl SweepSettings {
             load_cases: vec![MuscleGroup::Flexors, MuscleGroup::Extensors],
             geometry: Geometry::Linear,
             fields: true,
+            solver: Solver::Direct,
         }
     }
 
@@ -336,14 +381,14 @@ pub fn run_keeping_segments(
                     solve_each_nonlinearly(&elbow, settings, &cases, progress, &mut timings)?;
                 (solutions, stresses, field, nonlinear, None)
             }
-            (Geometry::Linear, JointModel::Hinge) => {
+            (Geometry::Linear, JointModel::Hinge) if settings.solver.is_direct() => {
                 let (solutions, stresses, field, segments) =
                     solve_condensed(&elbow, settings, &cases, progress, &mut timings, vtu)?;
                 let (solutions, stresses, field, nonlinear) =
                     with_no_record((solutions, stresses, field));
                 (solutions, stresses, field, nonlinear, segments)
             }
-            (Geometry::Linear, JointModel::CartilageTies) => {
+            (Geometry::Linear, _) => {
                 let (solutions, stresses, field, nonlinear) = with_no_record(solve_each_in_full(
                     &elbow,
                     settings,
@@ -520,14 +565,24 @@ fn solve_each_in_full(
     let mut solutions = Vec::with_capacity(cases.len());
     let mut stresses = Vec::with_capacity(cases.len());
     let mut field = None;
+    let share = 0.9 / cases.len() as f64;
     for (i, &(angle, group)) in cases.iter().enumerate() {
-        step(
-            progress,
-            "solving",
-            0.1 + 0.9 * i as f64 / cases.len() as f64,
-        )?;
-        let (solution, pose) =
-            elbow.solve_full(angle, group, settings.load_n, fem::SolverOptions::default())?;
+        let start = 0.1 + share * i as f64;
+        step(progress, "solving", start)?;
+        // Each block of iterations reports inside this pose's share (the tension-only loop's
+        // repeated solves each sweep it again; the fraction never passes the next pose's).
+        let monitor = |p: fem::IterationProgress| {
+            progress.report("solving", (start + share * p.fraction()).clamp(0.0, 1.0))
+        };
+        let (solution, pose) = elbow
+            .solve_full_monitored(
+                angle,
+                group,
+                settings.load_n,
+                settings.solver.options(),
+                Some(&monitor),
+            )
+            .map_err(|e| interrupted_or(e, "solving"))?;
         let maxima = elbow.full_pose_stresses(&pose);
         if vtu && field.is_none() {
             field = Some(elbow.full_pose_vtu(&pose, &solution));
@@ -537,6 +592,18 @@ fn solve_each_in_full(
     }
     timings.solving_s = t.elapsed().as_secs_f64();
     Ok((solutions, stresses, field))
+}
+
+/// A stop the progress sink asked for in the middle of an iterative solve is the sweep's
+/// interruption, as between two poses; every other error stays what it is.
+fn interrupted_or(e: ModelError, stage: &str) -> SweepError {
+    match e {
+        ModelError::Fem(fem::FemError::Interrupted(reason)) => SweepError::Interrupted {
+            stage: stage.to_string(),
+            reason,
+        },
+        other => SweepError::Model(other),
+    }
 }
 
 /// A linear strategy's result with no nonlinear record per pose.

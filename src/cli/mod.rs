@@ -237,6 +237,7 @@ pub fn solve(args: &SolveArgs) -> Result<String, CliError> {
         model,
         geometry: Some(geometry),
         fields: None,
+        solver: None,
     };
     let bar = progress_bar()?;
     let (result, vtu) = solve_now(&request, &JobLimits::default(), &|stage: &str, fraction| {

@@ -13,8 +13,8 @@
 //! With [`SolverMethod::Iterative`] the same system is solved by preconditioned conjugate
 //! gradients instead ([`crate::fem::iterative`]): no fine ordering, symbolic analysis or factor
 //! is made; `update` refills the values and refreshes the preconditioner, and every solve
-//! (`solve`, `solve_reduced_in_place`) runs PCG per right-hand side. A monitor set with
-//! [`System::set_monitor`] hears its progress and may cancel it.
+//! (`solve`, `solve_reduced_in_place`) runs PCG per right-hand side. A monitor handed to
+//! [`System::solve_monitored`] hears its progress and may cancel it.
 //!
 //! Singularity: before factorizing, every body must be held ([`crate::fem::constraint::restraint`])
 //! and every unknown must have stiffness (a zero diagonal is reported at once); after, every
@@ -158,7 +158,6 @@ pub struct System {
     l_values: Vec<f64>,
     /// The PCG backend (iterative method only; built at the first factorization).
     iterative: Option<Box<Iterative>>,
-    monitor: Option<IterationMonitor>,
     factorized: bool,
     min_det_j: f64,
     timings: Timings,
@@ -207,7 +206,6 @@ impl System {
             l_values: Vec::new(),
             symbolic,
             iterative: None,
-            monitor: None,
             factorized: false,
             min_det_j: f64::INFINITY,
             timings: Timings {
@@ -235,7 +233,6 @@ impl System {
             symbolic: self.symbolic.clone(),
             l_values: Vec::new(),
             iterative: None,
-            monitor: self.monitor.clone(),
             factorized: false,
             min_det_j: f64::INFINITY,
             timings: self.timings,
@@ -336,13 +333,6 @@ impl System {
             }),
             None => Ok(()),
         }
-    }
-
-    /// Hears the progress of every iterative solve of this system (and of the systems made
-    /// from it by [`System::with_same_structure`]); an error from it cancels the solve between
-    /// iterations with [`FemError::Interrupted`]. The direct method never calls it.
-    pub fn set_monitor(&mut self, monitor: Option<IterationMonitor>) {
-        self.monitor = monitor;
     }
 
     /// The PCG backend, when the method is iterative.
@@ -496,12 +486,23 @@ impl System {
     /// `stats().n_free`), without lifting, expansion or residual check (for condensation and
     /// other block algorithms).
     pub fn solve_reduced_in_place(&self, rhs: faer::MatMut<'_, f64>) -> Result<(), FemError> {
+        self.solve_reduced_monitored(rhs, None)
+    }
+
+    /// [`System::solve_reduced_in_place`] with a monitor for the iterative method (the direct
+    /// one never calls it): it hears every block of iterations, and an error from it stops the
+    /// solve there with [`FemError::Interrupted`].
+    pub fn solve_reduced_monitored(
+        &self,
+        rhs: faer::MatMut<'_, f64>,
+        monitor: Option<IterationMonitor<'_>>,
+    ) -> Result<(), FemError> {
         if !self.factorized {
             return Err(FemError::NotFactorized);
         }
         let symbolic = match (&self.symbolic, &self.iterative) {
             (Some(s), _) => s,
-            (None, Some(it)) => return it.solve_in_place(rhs, self.monitor.as_ref()),
+            (None, Some(it)) => return it.solve_in_place(rhs, monitor),
             (None, None) => return Err(FemError::NotFactorized),
         };
         let par = self.par();
@@ -519,6 +520,17 @@ impl System {
 
     /// Solve every load case; one multi-column right-hand side through the cached factor.
     pub fn solve(&mut self, model: &Model, loads: &[LoadCase]) -> Result<Vec<Solution>, FemError> {
+        self.solve_monitored(model, loads, None)
+    }
+
+    /// [`System::solve`] with a monitor for the iterative method (see
+    /// [`System::solve_reduced_monitored`]).
+    pub fn solve_monitored(
+        &mut self,
+        model: &Model,
+        loads: &[LoadCase],
+        monitor: Option<IterationMonitor<'_>>,
+    ) -> Result<Vec<Solution>, FemError> {
         if !self.factorized {
             return Err(FemError::NotFactorized);
         }
@@ -560,7 +572,7 @@ impl System {
             ups.push(up);
         }
         let b = rhs.clone();
-        self.solve_reduced_in_place(rhs.as_mut())?;
+        self.solve_reduced_monitored(rhs.as_mut(), monitor)?;
         let mut out = Vec::with_capacity(loads.len());
         let mut ku = vec![0.0; n];
         for (c, lc) in loads.iter().enumerate() {

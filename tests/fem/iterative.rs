@@ -20,7 +20,7 @@ use elbow_effort::fem::{
     generate, DofSet, FemError, IterationProgress, IterativeOptions, LoadCase, Material, Model,
     Preconditioning, Rbe2Dofs, SolidBlock, SolidKind, SolverMethod, SolverOptions, System,
 };
-use std::sync::{Arc, Mutex};
+use std::sync::Mutex;
 
 const LENGTH: f64 = 80.0;
 
@@ -150,18 +150,17 @@ fn without_the_coarse_correction_the_iteration_count_grows_with_1_over_h() {
 #[test]
 fn the_monitor_hears_each_block_and_can_cancel_between_iterations() {
     let (m, load) = bar(4);
-    let heard: Arc<Mutex<Vec<IterationProgress>>> = Arc::default();
+    let heard: Mutex<Vec<IterationProgress>> = Mutex::default();
     let mut s = System::new(&m, iterative(Preconditioning::Jacobi, 1e-10)).unwrap();
-    let sink = Arc::clone(&heard);
-    s.set_monitor(Some(Arc::new(move |p: IterationProgress| {
-        sink.lock().unwrap().push(p);
+    let monitor = |p: IterationProgress| {
+        heard.lock().unwrap().push(p);
         if p.iterations >= 30 {
             Err("cancelled by the test".to_string())
         } else {
             Ok(())
         }
-    })));
-    match s.solve(&m, std::slice::from_ref(&load)) {
+    };
+    match s.solve_monitored(&m, std::slice::from_ref(&load), Some(&monitor)) {
         Err(FemError::Interrupted(reason)) => assert_eq!(reason, "cancelled by the test"),
         other => panic!("expected an interruption, got {:?}", other.map(|_| ())),
     }
@@ -172,6 +171,5 @@ fn the_monitor_hears_each_block_and_can_cancel_between_iterations() {
     assert!(heard.windows(2).all(|w| w[1].fraction() >= w[0].fraction()));
     assert!(heard.iter().all(|p| (0.0..1.0).contains(&p.fraction())));
     // Without the monitor's veto the same system converges.
-    s.set_monitor(None);
     assert!(s.solve(&m, &[load]).is_ok());
 }

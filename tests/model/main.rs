@@ -4,6 +4,7 @@
 
 mod fe;
 mod file;
+mod iterative;
 mod mesh;
 mod muscle;
 mod nonlinear;

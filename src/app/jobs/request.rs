@@ -10,11 +10,11 @@
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
-use super::estimate::estimate_bytes;
+use super::estimate::{estimate_bytes, estimate_iterative_bytes};
 use crate::model::file::{check_h, JointModel};
 use crate::model::ModelFile;
 use crate::muscles::MuscleGroup;
-use crate::sweep::{Geometry, SweepSettings};
+use crate::sweep::{Geometry, Solver, SweepSettings};
 
 /// Largest external load a job accepts, N (the effort API's limit).
 pub const MAX_JOB_LOAD_N: f64 = 10_000.0;
@@ -79,6 +79,21 @@ pub enum GeometryChoice {
     /// (total Lagrangian, St Venant–Kirchhoff bones, Green–Lagrange rods; slower, and no field
     /// file).
     Nonlinear,
+}
+
+/// The method of the sparse solves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum SolverChoice {
+    /// Direct where its memory estimate fits this server's job limit, iterative otherwise
+    /// (the nonlinear re-solve is always direct).
+    #[default]
+    Auto,
+    /// Sparse Cholesky (hinge joint: on the condensed segments).
+    Direct,
+    /// Preconditioned conjugate gradients with a two-level p-multigrid preconditioner, every
+    /// pose on the whole model; memory grows like the mesh (linear geometry only).
+    Iterative,
 }
 
 /// Changes to the default model. Every field is optional; lengths by scale factor or absolute
@@ -150,6 +165,10 @@ pub struct SolveRequest {
     /// whose condensed segments are cached (hinge joint) answers at once, 200, without a job.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fields: Option<bool>,
+    /// `auto` (default: direct where it fits in memory, else iterative), `direct` or
+    /// `iterative`. Both give the same forces to 1e-6 where both fit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub solver: Option<SolverChoice>,
 }
 
 /// A request that is well-formed but cannot be run; names the field.
@@ -228,13 +247,36 @@ impl SolveRequest {
                 GeometryChoice::Nonlinear => Geometry::Nonlinear,
             },
             fields: self.fields.unwrap_or(true),
+            solver: Solver::Direct,
         };
-        let estimated_bytes = estimate_bytes(&file, h_mm, settings.joint);
+        let mut settings = settings;
+        let choice = self.solver.unwrap_or_default();
+        let linear = settings.geometry.is_linear();
+        if choice == SolverChoice::Iterative && !linear {
+            return Err(out_of_range(
+                "solver",
+                "the nonlinear re-solve is direct only; use solver auto or direct",
+            ));
+        }
+        let joint = settings.joint;
+        // The estimate of the method a choice runs at `h`.
+        let estimate = |h: f64| -> (Solver, u64) {
+            let direct = estimate_bytes(&file, h, joint);
+            match choice {
+                SolverChoice::Direct => (Solver::Direct, direct),
+                SolverChoice::Iterative => (Solver::Iterative, estimate_iterative_bytes(&file, h)),
+                SolverChoice::Auto if direct <= limits.memory_bytes || !linear => {
+                    (Solver::Direct, direct)
+                }
+                SolverChoice::Auto => (Solver::Iterative, estimate_iterative_bytes(&file, h)),
+            }
+        };
+        let (solver, estimated_bytes) = estimate(h_mm);
+        settings.solver = solver;
         if estimated_bytes > limits.memory_bytes {
             let gib = |b: u64| b as f64 / (1u64 << 30) as f64;
             let mut h_min = h_mm;
-            while h_min < 20.0 && estimate_bytes(&file, h_min, settings.joint) > limits.memory_bytes
-            {
+            while h_min < 20.0 && estimate(h_min).1 > limits.memory_bytes {
                 h_min += 0.1;
             }
             return Err(out_of_range(

@@ -31,7 +31,10 @@ use csr::FullCsr;
 use pcg::{PcgOutcome, PcgSettings, Preconditioner};
 use pmg::{inverse_diagonal, Chebyshev, Jacobi, TwoLevel};
 use serde::Serialize;
-use std::sync::{Arc, Mutex};
+use std::sync::Mutex;
+
+/// Restarts on the true residual after the first PCG run (see `Iterative::solve_one`).
+const REFINEMENTS: usize = 4;
 
 /// Which preconditioner PCG uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -102,7 +105,7 @@ impl IterationProgress {
 
 /// Called every [`IterativeOptions::report_every`] iterations; an error cancels the solve
 /// ([`FemError::Interrupted`]) with that reason.
-pub type IterationMonitor = Arc<dyn Fn(IterationProgress) -> Result<(), String> + Send + Sync>;
+pub type IterationMonitor<'a> = &'a (dyn Fn(IterationProgress) -> Result<(), String> + Sync);
 
 /// The iterative backend of a [`crate::fem::System`].
 pub struct Iterative {
@@ -207,7 +210,7 @@ impl Iterative {
     pub fn solve_in_place(
         &self,
         mut rhs: faer::MatMut<'_, f64>,
-        monitor: Option<&IterationMonitor>,
+        monitor: Option<IterationMonitor<'_>>,
     ) -> Result<(), FemError> {
         let n = self.a.n;
         let columns = rhs.ncols();
@@ -220,25 +223,22 @@ impl Iterative {
         let mut x = vec![0.0; n];
         for column in 0..columns {
             let b: Vec<f64> = (0..n).map(|i| rhs[(i, column)]).collect();
-            let mut report = |iterations: usize, relative_residual: f64| match monitor {
-                Some(m) => m(IterationProgress {
-                    column,
-                    columns,
-                    iterations,
-                    relative_residual,
-                    tolerance: settings.relative_tolerance,
-                }),
-                None => Ok(()),
-            };
-            let outcome = pcg::solve(
-                &self.a,
-                self.pre.as_dyn(),
-                &b,
-                &mut x,
-                &settings,
-                &mut report,
-            )
-            .map_err(FemError::Interrupted)?;
+            let outcome =
+                self.solve_one(
+                    &b,
+                    &mut x,
+                    &settings,
+                    &mut |iterations, rel| match monitor {
+                        Some(m) => m(IterationProgress {
+                            column,
+                            columns,
+                            iterations,
+                            relative_residual: rel,
+                            tolerance: settings.relative_tolerance,
+                        }),
+                        None => Ok(()),
+                    },
+                )?;
             outcomes.push(outcome);
             if !outcome.converged {
                 if let Ok(mut last) = self.last.lock() {
@@ -257,5 +257,76 @@ impl Iterative {
             *last = outcomes;
         }
         Ok(())
+    }
+
+    /// One right-hand side to a true relative residual ‖b − A x‖/‖b‖ ≤ tol where it can be
+    /// had: PCG, then, while the true residual is above tol and falling (the recurrence residual drifts from it by round-off
+    /// growing with κ — the elbow's rods, cartilage and bone span five decades of stiffness),
+    /// PCG again on the residual equation A δ = b − A x, x ← x + δ (iterative refinement).
+    fn solve_one(
+        &self,
+        b: &[f64],
+        x: &mut [f64],
+        settings: &PcgSettings,
+        report: &mut dyn FnMut(usize, f64) -> Result<(), String>,
+    ) -> Result<PcgOutcome, FemError> {
+        let n = b.len();
+        let b_norm = pcg::dot(b, b).sqrt();
+        x.fill(0.0);
+        if b_norm == 0.0 {
+            return Ok(PcgOutcome {
+                iterations: 0,
+                relative_residual: 0.0,
+                converged: true,
+            });
+        }
+        let mut r = b.to_vec();
+        let mut delta = vec![0.0; n];
+        let mut ax = vec![0.0; n];
+        let mut total = 0;
+        let mut rel = 1.0;
+        for _ in 0..=REFINEMENTS {
+            let r_norm = pcg::dot(&r, &r).sqrt();
+            let inner = PcgSettings {
+                relative_tolerance: settings.relative_tolerance * b_norm / r_norm,
+                max_iterations: settings.max_iterations.saturating_sub(total),
+                ..*settings
+            };
+            let scale = r_norm / b_norm;
+            let outcome = pcg::solve(
+                &self.a,
+                self.pre.as_dyn(),
+                &r,
+                &mut delta,
+                &inner,
+                &mut |k, q| report(total + k, q * scale),
+            )
+            .map_err(FemError::Interrupted)?;
+            total += outcome.iterations;
+            pcg::axpy(1.0, &delta, x);
+            self.a.apply(x, &mut ax);
+            for i in 0..n {
+                r[i] = b[i] - ax[i];
+            }
+            let before = rel;
+            rel = pcg::dot(&r, &r).sqrt() / b_norm;
+            if !outcome.converged {
+                return Ok(PcgOutcome {
+                    iterations: total,
+                    relative_residual: rel,
+                    converged: false,
+                });
+            }
+            // Done, or at the attainable accuracy (a refinement that no longer halves the
+            // residual): the caller's residual bound judges what is left.
+            if rel <= settings.relative_tolerance || rel > 0.5 * before {
+                break;
+            }
+        }
+        Ok(PcgOutcome {
+            iterations: total,
+            relative_residual: rel,
+            converged: true,
+        })
     }
 }

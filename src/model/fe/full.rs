@@ -1,7 +1,8 @@
 //! The full strategy: one pose assembled into one sparse FE model — upper arm, posed forearm,
 //! the load case's rods and the joint (hinge spiders or cartilage ties) — and solved with
-//! [`fem::System`]. The reference, and the only way for the cartilage-tie joint, whose tie
-//! pairs change with the pose. Also the pose's joint reaction and its ParaView file.
+//! [`fem::System`] — by its direct (Cholesky) or iterative (PCG, p-multigrid) method, as the
+//! options say. The reference, and the only way for the cartilage-tie joint, whose tie
+//! pairs change with the pose, and for any iterative solve. Also the pose's joint reaction and its ParaView file.
 //!
 //! Depends on: the equipped elbow (`super::elbow_fe`), the result types (`super::solution`),
 //! the tension-only loop (`super::tension`), the ParaView writer (`super::vtu`), the rest of
@@ -26,6 +27,20 @@ impl ElbowFe {
         load_n: f64,
         opts: fem::SolverOptions,
     ) -> Result<(PoseSolution, FullPose), ModelError> {
+        self.solve_full_monitored(aperture_deg, group, load_n, opts, None)
+    }
+
+    /// [`ElbowFe::solve_full`] with a monitor for an iterative method
+    /// ([`fem::SolverMethod::Iterative`]): it hears every block of iterations of every solve of
+    /// the tension-only loop, and an error from it stops the pose there.
+    pub fn solve_full_monitored(
+        &self,
+        aperture_deg: f64,
+        group: MuscleGroup,
+        load_n: f64,
+        opts: fem::SolverOptions,
+        monitor: Option<fem::IterationMonitor<'_>>,
+    ) -> Result<(PoseSolution, FullPose), ModelError> {
         let mut full = self.full_model(aperture_deg, group);
         let cases = [
             fem::LoadCase::named("gravity").with_gravity(self.file.gravity_mm_s2),
@@ -38,6 +53,7 @@ impl ElbowFe {
             model: &mut full.model,
             system: &mut system,
             cases: &cases,
+            monitor,
         };
         let tension = solve_tension_only(&mut assembled, paths.len(), load_n)?;
         let record = tension_record(&paths, &tension);
@@ -229,6 +245,7 @@ struct AssembledRods<'a> {
     model: &'a mut fem::Model,
     system: &'a mut fem::System,
     cases: &'a [fem::LoadCase; 2],
+    monitor: Option<fem::IterationMonitor<'a>>,
 }
 
 /// One solve of the assembled pose: both load cases and every rod's axial force as
@@ -253,7 +270,9 @@ impl RodSolve for AssembledRods<'_> {
         if switched {
             self.system.update(self.model)?;
         }
-        let sols = self.system.solve(self.model, self.cases)?;
+        let sols = self
+            .system
+            .solve_monitored(self.model, self.cases, self.monitor)?;
         let model = &*self.model;
         let axial = |sol: &fem::Solution| -> Vec<f64> {
             fem::recover::rod_forces(model, sol)
