@@ -1,0 +1,134 @@
+//! The iterative solver (PCG with the two-level p-multigrid preconditioner, issue 15) against
+//! the direct Cholesky solve and the Jacobi-PCG baseline, on the whole elbow at one pose
+//! (94°, flexors; both load cases of a pose solve, gravity and the unit wrist load, as one
+//! System solve). Prints, per mesh size and method: nodes, free unknowns, set-up time
+//! (assembly, ordering, factorization or preconditioner), solve time, PCG iterations per load
+//! case, the true relative residual and the process's peak resident memory (VmHWM from
+//! /proc/self/status). Every configuration runs in a child process of its own, one at a time,
+//! so each peak is that configuration's alone.
+//!
+//! ```text
+//! cargo bench --bench iterative_solver                         # h = 3.5 2.33 1.75, hinge
+//! cargo bench --bench iterative_solver -- --joint ties 3.5     # cartilage-tie joint
+//! cargo bench --bench iterative_solver -- --only iterative 1.4 # one method
+//! ```
+//!
+//! Jacobi runs only where h ≥ 2.33 mm (its iteration count grows like 1/h; at 1.75 mm it would
+//! take hours here) and the direct method only where h ≥ 1.7 mm (below, its estimate exceeds
+//! this machine's memory: the job limit refuses it).
+
+use std::process::Command;
+use std::time::Instant;
+
+use elbow_effort::fem::{
+    IterativeOptions, LoadCase, Preconditioning, SolverMethod, SolverOptions, System,
+};
+use elbow_effort::model::fe::{load_direction, ElbowFe};
+use elbow_effort::model::file::JointModel;
+use elbow_effort::model::{ModelFile, MuscleGroup};
+
+fn peak_rss_gib() -> f64 {
+    let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
+    status
+        .lines()
+        .find_map(|l| l.strip_prefix("VmHWM:"))
+        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<f64>().ok())
+        .map_or(f64::NAN, |kb| kb / (1024.0 * 1024.0))
+}
+
+fn options(method: &str) -> SolverOptions {
+    let iterative = |preconditioner| SolverOptions {
+        method: SolverMethod::Iterative(IterativeOptions {
+            preconditioner,
+            // The issue's bench tolerance; the service's default is 1e-10.
+            relative_tolerance: 1e-8,
+            max_iterations: 100_000,
+            ..IterativeOptions::default()
+        }),
+        ..SolverOptions::default()
+    };
+    match method {
+        "direct" => SolverOptions::default(),
+        "iterative" => iterative(Preconditioning::TwoLevel),
+        "jacobi" => iterative(Preconditioning::Jacobi),
+        other => panic!("unknown method {other}"),
+    }
+}
+
+fn child(h: f64, method: &str, joint: JointModel) {
+    let file = ModelFile::default_model();
+    let t = Instant::now();
+    let elbow = ElbowFe::build(&file, h, joint).expect("the model builds");
+    let full = elbow.full_model(94.0, MuscleGroup::Flexors);
+    let mesh_s = t.elapsed().as_secs_f64();
+    let d = load_direction(MuscleGroup::Flexors);
+    let cases = [
+        LoadCase::named("gravity").with_gravity(file.gravity_mm_s2),
+        LoadCase::named("unit_wrist_load").with_force(full.wrist, [d.x, d.y, d.z]),
+    ];
+    let t = Instant::now();
+    let mut system = System::new(&full.model, options(method)).expect("system");
+    let setup_s = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let sols = system.solve(&full.model, &cases).expect("solve");
+    let solve_s = t.elapsed().as_secs_f64();
+    let st = system.stats();
+    let residual = sols.iter().map(|s| s.relative_residual).fold(0.0, f64::max);
+    let wrist = sols[1].displacement(full.wrist);
+    println!(
+        "h {h:5.2} mm {method:>9}: {:>8} nodes {:>8} unknowns | mesh {mesh_s:6.1} s, set-up {setup_s:7.1} s, solve {solve_s:7.1} s | iterations {:?} | residual {residual:.1e} | L nnz {:.1}M | unit wrist u_y {:.6e} mm | peak {:.2} GiB",
+        full.model.nodes.len(),
+        st.n_free,
+        st.iterations,
+        st.nnz_l as f64 / 1e6,
+        wrist[1],
+        peak_rss_gib()
+    );
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|a| a != "--bench")
+        .collect();
+    if args.first().map(String::as_str) == Some("child") {
+        let joint = match args[3].as_str() {
+            "ties" => JointModel::CartilageTies,
+            _ => JointModel::Hinge,
+        };
+        child(args[1].parse().expect("h"), &args[2], joint);
+        return;
+    }
+    let mut joint = "hinge".to_string();
+    let mut only: Option<String> = None;
+    let mut sizes: Vec<f64> = Vec::new();
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--joint" => joint = it.next().expect("--joint hinge|ties").clone(),
+            "--only" => only = it.next().cloned(),
+            h => sizes.push(h.parse().expect("a mesh size in mm")),
+        }
+    }
+    if sizes.is_empty() {
+        sizes = vec![3.5, 2.33, 1.75];
+    }
+    let exe = std::env::current_exe().expect("own path");
+    for &h in &sizes {
+        for method in ["direct", "iterative", "jacobi"] {
+            if only.as_deref().is_some_and(|o| o != method)
+                || (method == "jacobi" && h < 2.33)
+                || (method == "direct" && h < 1.7)
+            {
+                continue;
+            }
+            let status = Command::new(&exe)
+                .args(["child", &h.to_string(), method, &joint])
+                .status()
+                .expect("child runs");
+            if !status.success() {
+                println!("h {h:5.2} mm {method:>9}: failed ({status})");
+            }
+        }
+    }
+}
