@@ -2841,6 +2841,13 @@ components:
           - $ref: '#/components/schemas/ModelOverrides'
             description: Changes to the default model.
           - type: 'null'
+        solver:
+          oneOf:
+          - $ref: '#/components/schemas/SolverChoice'
+            description: |-
+              `auto` (default: direct where it fits in memory, else iterative), `direct` or
+              `iterative`. Both give the same forces to 1e-6 where both fit.
+          - type: 'null'
       additionalProperties: false
       examples:
       - angle: 94.0
@@ -2898,6 +2905,13 @@ components:
         vtu:
           type: object
           description: Which configuration `result.vtu` holds.
+    SolverChoice:
+      type: string
+      description: The method of the sparse solves.
+      enum:
+      - auto
+      - direct
+      - iterative
     StressTissue:
       type: string
       description: 'Tissue of a `TissueStress`: bone or cartilage.'
@@ -3044,6 +3058,13 @@ components:
           oneOf:
           - $ref: '#/components/schemas/ModelOverrides'
             description: Changes to the default model.
+          - type: 'null'
+        solver:
+          oneOf:
+          - $ref: '#/components/schemas/SolverChoice'
+            description: |-
+              `auto` (default: direct where it fits in memory, else iterative), `direct` or
+              `iterative`. Both give the same forces to 1e-6 where both fit.
           - type: 'null'
       additionalProperties: false
       examples:

@@ -15,8 +15,7 @@
 //!
 //! Depends on: [`crate::fem::assembly`], [`crate::fem::constraint`], [`crate::fem::dofs`],
 //! [`crate::fem::mesh`], [`crate::fem::error`], and through the submodules on
-//! [`crate::fem::reference`], [`crate::fem::ordering`], [`crate::fem::solve`], faer, nalgebra
-//! and rayon.
+//! [`crate::fem::reference`], [`crate::fem::ordering`], faer, nalgebra and rayon.
 
 pub mod csr;
 pub mod pcg;

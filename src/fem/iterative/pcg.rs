@@ -91,7 +91,7 @@ pub fn solve(
     for k in 1..=settings.max_iterations {
         a.apply(&p, &mut q);
         let pq = dot(&p, &q);
-        if !(pq > 0.0) {
+        if pq.is_nan() || pq <= 0.0 {
             // A non-positive curvature: the matrix or the preconditioner is not SPD.
             return Ok(PcgOutcome {
                 iterations: k,

@@ -20,8 +20,8 @@
 //! Depends on: [`crate::fem::iterative::csr`], [`crate::fem::iterative::pcg`] (the
 //! preconditioner trait, vector operations), [`crate::fem::assembly`] (pattern, free groups),
 //! [`crate::fem::constraint`], [`crate::fem::dofs`], [`crate::fem::mesh`],
-//! [`crate::fem::reference`] (tet10 edges), [`crate::fem::ordering`], [`crate::fem::solve`]
-//! (the symbolic Cholesky), [`crate::fem::error`], faer, nalgebra and rayon.
+//! [`crate::fem::reference`] (tet10 edges), [`crate::fem::ordering`], [`crate::fem::error`],
+//! faer (symbolic and numeric Cholesky), nalgebra and rayon.
 
 use crate::fem::assembly::{self, Pattern};
 use crate::fem::constraint::{Reduction, Role};
@@ -32,10 +32,13 @@ use crate::fem::iterative::pcg::{axpy, dot, Preconditioner};
 use crate::fem::mesh::Model;
 use crate::fem::ordering;
 use crate::fem::reference::{SolidKind, TET10_EDGES};
-use crate::fem::solve::symbolic_factor;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
-use faer::sparse::linalg::cholesky::{LltRef, SymbolicCholesky};
+use faer::perm::PermRef;
+use faer::sparse::linalg::cholesky::{
+    factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky,
+    SymmetricOrdering,
+};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, Mat, Par, Side};
 use rayon::prelude::*;
@@ -50,7 +53,9 @@ const COARSE_COLUMNS_PER_TASK: usize = 2048;
 /// Inverse of the diagonal; a zero or negative diagonal is an unknown without stiffness.
 pub fn inverse_diagonal(a: &FullCsr) -> Result<Vec<f64>, Vec<usize>> {
     let d = a.diagonal();
-    let bad: Vec<usize> = (0..d.len()).filter(|&i| !(d[i] > 0.0)).collect();
+    let bad: Vec<usize> = (0..d.len())
+        .filter(|&i| d[i].is_nan() || d[i] <= 0.0)
+        .collect();
     if bad.is_empty() {
         Ok(d.iter().map(|v| 1.0 / v).collect())
     } else {
@@ -99,7 +104,7 @@ impl Chebyshev {
     }
 
     /// x ≈ A⁻¹ r from x = 0; when `residual` is given it receives r − A x (one more product).
-    fn smooth(&self, a: &FullCsr, r: &[f64], x: &mut [f64], mut residual: Option<&mut [f64]>) {
+    fn smooth(&self, a: &FullCsr, r: &[f64], x: &mut [f64], residual: Option<&mut [f64]>) {
         let n = r.len();
         let theta = 0.5 * (self.hi + self.lo);
         let delta = 0.5 * (self.hi - self.lo);
@@ -127,7 +132,7 @@ impl Chebyshev {
             axpy(1.0, &d, x);
             rho = rho_new;
         }
-        if let Some(out) = residual.as_deref_mut() {
+        if let Some(out) = residual {
             out.copy_from_slice(&res);
         }
     }
@@ -462,7 +467,17 @@ impl CoarseFactor {
         n_groups: usize,
     ) -> Result<CoarseFactor, FemError> {
         let perm = ordering::nested_dissection(&pattern, groups, n_groups)?;
-        let symbolic = symbolic_factor(&pattern, Some(&perm))?;
+        let inv = ordering::inverse(&perm);
+        let n = pattern.n;
+        let symb =
+            SymbolicSparseColMatRef::new_checked(n, n, &pattern.col_ptr, None, &pattern.row_idx);
+        let symbolic = factorize_symbolic_cholesky(
+            symb,
+            Side::Upper,
+            SymmetricOrdering::Custom(PermRef::new_checked(&perm, &inv, n)),
+            CholeskySymbolicParams::default(),
+        )
+        .map_err(|e| FemError::Factorization(format!("coarse symbolic: {e:?}")))?;
         let mut f = CoarseFactor {
             pattern,
             symbolic,
