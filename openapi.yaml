@@ -278,6 +278,12 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '406':
+          description: Without `format`, an Accept header that allows neither JSON nor CSV
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /effort:
     get:
       tags:
@@ -770,6 +776,12 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '406':
+          description: The Accept header allows neither application/xml nor text/xml
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '409':
           description: The job has not succeeded (yet)
           content:
@@ -939,9 +951,12 @@ paths:
       - operations
       summary: Prometheus metrics
       description: |-
-        Request counts and latency histograms per route and status, effort evaluations, the cache of
-        condensed FE segments (`fe_cache_entries`, `fe_cache_bytes`, …), and (with the job queue)
-        queue depth, jobs by state, job durations and FE stage timings.
+        Every name starts with `elbow_effort_`. Request counts and latency histograms per route and
+        status, effort evaluations, the cache of condensed FE segments (`elbow_effort_fe_cache_entries`,
+        `elbow_effort_fe_cache_bytes`, …), (with the job queue) queue depth, jobs by state, job
+        durations and FE stage timings; the process's resident memory, CPU seconds, open and maximum
+        file descriptors and threads (`elbow_effort_process_*`); and `elbow_effort_build_info{version,engine}`,
+        always 1.
       operationId: metrics
       responses:
         '200':
@@ -982,6 +997,12 @@ paths:
             text/plain:
               schema:
                 type: string
+        '406':
+          description: The Accept header allows neither type
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /plots/curves.svg:
     get:
       tags:
@@ -1122,6 +1143,12 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '406':
+          description: The Accept header allows neither image/svg+xml nor text/xml
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '422':
           description: Angle outside the dataset's range (without extrapolate), or a load out of range
           content:
@@ -1175,6 +1202,12 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '404':
           description: Unknown muscle or dataset, or a muscle the dataset has no data for
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '406':
+          description: The Accept header allows neither image/svg+xml nor text/xml
           content:
             application/problem+json:
               schema:

@@ -34,26 +34,26 @@ async fn job_gauges_follow_the_store() {
 
     let text = common::get(&app, "/metrics").await.text();
     assert_eq!(
-        common::metric_sample(&text, "job_queue_depth "),
+        common::metric_sample(&text, "elbow_effort_job_queue_depth "),
         Some(2.0),
         "{text}"
     );
     assert_eq!(
-        common::metric_sample(&text, r#"jobs{state="queued"}"#),
+        common::metric_sample(&text, r#"elbow_effort_jobs{state="queued"}"#),
         Some(2.0)
     );
     assert_eq!(
-        common::metric_sample(&text, r#"jobs{state="cancelled"}"#),
+        common::metric_sample(&text, r#"elbow_effort_jobs{state="cancelled"}"#),
         Some(1.0)
     );
     assert_eq!(
-        common::metric_sample(&text, r#"jobs{state="running"}"#),
+        common::metric_sample(&text, r#"elbow_effort_jobs{state="running"}"#),
         Some(0.0)
     );
     let capacity = elbow_effort::jobs::QueueConfig::default().capacity as f64;
     assert_eq!(
-        common::metric_sample(&text, "job_queue_capacity "),
+        common::metric_sample(&text, "elbow_effort_job_queue_capacity "),
         Some(capacity)
     );
-    assert!(text.contains("# TYPE jobs gauge"), "{text}");
+    assert!(text.contains("# TYPE elbow_effort_jobs gauge"), "{text}");
 }

@@ -270,6 +270,12 @@ impl From<AppError> for ApiError {
     }
 }
 
+impl From<super::negotiate::NotAcceptable> for ApiError {
+    fn from(err: super::negotiate::NotAcceptable) -> Self {
+        ApiError::NotAcceptable(err.to_string())
+    }
+}
+
 impl From<JobError> for ApiError {
     fn from(err: JobError) -> Self {
         AppError::from(err).into()

@@ -1,7 +1,7 @@
 //! The cache of condensed segments across a restart: a service on a fresh data dir computes the
 //! default model's segments in the background and writes them there; a second service on the
-//! same data dir reads them back instead of computing (the `fe_cache_computed` and
-//! `fe_cache_loaded` gauges say which), and answers `method=fe` with the same bytes.
+//! same data dir reads them back instead of computing (the `elbow_effort_fe_cache_computed` and
+//! `elbow_effort_fe_cache_loaded` gauges say which), and answers `method=fe` with the same bytes.
 
 use std::time::{Duration, Instant};
 
@@ -49,8 +49,14 @@ async fn a_restart_on_the_same_data_dir_reads_the_segments_back_without_computin
 
     let mut first = Server::start(dir.path(), &[]);
     warm(&first, &client).await;
-    assert_eq!(gauge(&first, &client, "fe_cache_computed").await, 1.0);
-    assert_eq!(gauge(&first, &client, "fe_cache_loaded").await, 0.0);
+    assert_eq!(
+        gauge(&first, &client, "elbow_effort_fe_cache_computed").await,
+        1.0
+    );
+    assert_eq!(
+        gauge(&first, &client, "elbow_effort_fe_cache_loaded").await,
+        0.0
+    );
     let before = client.get(first.url(question)).send().await.unwrap();
     assert_eq!(before.status(), 200);
     let before = before.text().await.unwrap();
@@ -64,8 +70,14 @@ async fn a_restart_on_the_same_data_dir_reads_the_segments_back_without_computin
 
     let mut second = Server::start(dir.path(), &[]);
     warm(&second, &client).await;
-    assert_eq!(gauge(&second, &client, "fe_cache_computed").await, 0.0);
-    assert_eq!(gauge(&second, &client, "fe_cache_loaded").await, 1.0);
+    assert_eq!(
+        gauge(&second, &client, "elbow_effort_fe_cache_computed").await,
+        0.0
+    );
+    assert_eq!(
+        gauge(&second, &client, "elbow_effort_fe_cache_loaded").await,
+        1.0
+    );
     let after = client.get(second.url(question)).send().await.unwrap();
     assert_eq!(after.status(), 200);
     assert_eq!(

@@ -139,9 +139,13 @@ async fn a_solve_is_submitted_polled_and_its_result_and_field_fetched() {
         .await
         .unwrap();
     let sample = |prefix: &str| common::metric_sample(&metrics, prefix);
-    assert_eq!(sample(r#"jobs{state="succeeded"}"#), Some(1.0), "{metrics}");
-    assert_eq!(sample(r#"jobs{state="queued"}"#), Some(0.0));
-    assert_eq!(sample("job_queue_depth "), Some(0.0));
+    assert_eq!(
+        sample(r#"elbow_effort_jobs{state="succeeded"}"#),
+        Some(1.0),
+        "{metrics}"
+    );
+    assert_eq!(sample(r#"elbow_effort_jobs{state="queued"}"#), Some(0.0));
+    assert_eq!(sample("elbow_effort_job_queue_depth "), Some(0.0));
     assert_eq!(
         sample(r#"job_duration_seconds_count{kind="solve"}"#),
         Some(1.0)

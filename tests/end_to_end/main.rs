@@ -7,6 +7,7 @@ mod browser;
 mod cli;
 #[path = "../common/mod.rs"]
 mod common;
+mod edge;
 mod fe_cache;
 mod jobs;
 mod service;

@@ -218,8 +218,8 @@ async fn a_cold_cache_answers_503_with_retry_after_at_once_then_warms() {
     assert_eq!(warm.status, StatusCode::OK, "{}", warm.text());
     assert_eq!(get(&app, "/readyz").await.json()["fe_warm"], true);
     let metrics = get(&app, "/metrics").await.text();
-    assert!(metric_sample(&metrics, "fe_cache_entries ").unwrap() >= 1.0);
-    assert!(metric_sample(&metrics, "fe_cache_bytes ").unwrap() > 0.0);
+    assert!(metric_sample(&metrics, "elbow_effort_fe_cache_entries ").unwrap() >= 1.0);
+    assert!(metric_sample(&metrics, "elbow_effort_fe_cache_bytes ").unwrap() > 0.0);
 }
 
 #[tokio::test]

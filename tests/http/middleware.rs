@@ -103,12 +103,12 @@ async fn a_slow_request_times_out_with_a_503_problem() {
     assert!(refused("timeout") - before >= 1.0);
 }
 
-/// The process's `http_requests_refused_total` for `reason`.
+/// The process's `elbow_effort_http_requests_refused_total` for `reason`.
 fn refused(reason: &str) -> f64 {
     let text = elbow_effort::http::telemetry::handle().render();
     sample(
         &text,
-        &format!(r#"http_requests_refused_total{{reason="{reason}"}}"#),
+        &format!(r#"elbow_effort_http_requests_refused_total{{reason="{reason}"}}"#),
     )
 }
 
@@ -204,8 +204,8 @@ fn sample(text: &str, prefix: &str) -> f64 {
 async fn metrics_parse_as_prometheus_text_and_counters_move_with_traffic() {
     let app = app();
     let scrape = |app: Router| async move { common::get(&app, "/metrics").await.text() };
-    let route = r#"http_requests_total{route="/effort",method="GET",status="200"}"#;
-    let efforts = r#"effort_evaluations_total{dataset="paper",method="curve"}"#;
+    let route = r#"elbow_effort_http_requests_total{route="/effort",method="GET",status="200"}"#;
+    let efforts = r#"elbow_effort_effort_evaluations_total{dataset="paper",method="curve"}"#;
     let before = scrape(app.clone()).await;
     for _ in 0..3 {
         let r = common::get(&app, "/effort?muscle=all&angle=90&load=50&dataset=paper").await;
@@ -233,7 +233,7 @@ async fn metrics_parse_as_prometheus_text_and_counters_move_with_traffic() {
         );
     }
     assert!(
-        after.contains("# TYPE http_request_duration_seconds histogram"),
+        after.contains("# TYPE elbow_effort_http_request_duration_seconds histogram"),
         "{after}"
     );
 }
@@ -283,7 +283,7 @@ async fn invented_methods_share_one_metric_label() {
     assert!(
         sample(
             &text,
-            r#"http_requests_total{route="/healthz",method="other",status="405"}"#
+            r#"elbow_effort_http_requests_total{route="/healthz",method="other",status="405"}"#
         ) >= 2.0,
         "{text}"
     );

@@ -44,10 +44,10 @@ impl JobHooks for FeHooks {
 
     fn on_run_end(&self, job: &JobRecord, run: &RunSummary) {
         let kind = job.kind.as_str().to_string();
-        metrics::histogram!("job_duration_seconds", "kind" => kind.clone())
+        metrics::histogram!("elbow_effort_job_duration_seconds", "kind" => kind.clone())
             .record(run.elapsed.as_secs_f64());
         for (stage, time) in &run.stages {
-            metrics::histogram!("fe_stage_seconds", "kind" => kind.clone(), "stage" => stage.clone())
+            metrics::histogram!("elbow_effort_fe_stage_seconds", "kind" => kind.clone(), "stage" => stage.clone())
                 .record(time.as_secs_f64());
         }
     }

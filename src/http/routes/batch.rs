@@ -26,8 +26,9 @@ use crate::dataset::query::Effort;
 use crate::dataset::{DatasetRegistry, Method, SegmentsCache, Sharing};
 use crate::http::error::{ApiError, Problem};
 use crate::http::json::BatchJson;
+use crate::http::negotiate;
 use crate::http::params::QueryParams;
-use crate::http::routes::datasets::accepts_csv;
+use crate::http::routes::datasets::{CSV, JSON};
 use crate::http::routes::effort::MuscleName;
 use crate::http::state::AppState;
 
@@ -370,29 +371,10 @@ impl BodyFormat {
     }
 }
 
-/// CSV when `Accept` lists it before JSON; JSON for no `Accept`, JSON or a wildcard; 406 for
-/// an `Accept` that allows neither.
+/// CSV or JSON by the `Accept` header and its q-values (`text/*` means CSV); 406 for an
+/// `Accept` that allows neither.
 fn wants_csv(headers: &HeaderMap) -> Result<bool, ApiError> {
-    if accepts_csv(headers) {
-        return Ok(true);
-    }
-    let accept = headers
-        .get(header::ACCEPT)
-        .and_then(|v| v.to_str().ok())
-        .unwrap_or("")
-        .to_ascii_lowercase();
-    let allows_json = ["application/json", "application/*", "*/*"]
-        .iter()
-        .any(|m| accept.contains(m));
-    if accept.trim().is_empty() || allows_json {
-        Ok(false)
-    } else if accept.contains("text/*") {
-        Ok(true)
-    } else {
-        Err(ApiError::NotAcceptable(format!(
-            "this route answers application/json or text/csv; the Accept header allows neither: {accept}"
-        )))
-    }
+    Ok(negotiate::choose(headers, &[JSON, CSV])? == CSV)
 }
 
 /// The settings the query string gives.

@@ -13,6 +13,7 @@ use utoipa::{IntoParams, ToSchema};
 use crate::app::datasets::{coefficients_of, Coefficients};
 use crate::dataset::{BalanceRow, Dataset, DatasetInfo, SweepRow};
 use crate::http::error::{ApiError, Problem};
+use crate::http::negotiate;
 use crate::http::params::QueryParams;
 use crate::http::state::AppState;
 use crate::muscles::Muscle;
@@ -114,6 +115,7 @@ pub enum SweepFormat {
         )),
         (status = 400, description = "Unknown parameter or format", body = Problem, content_type = "application/problem+json"),
         (status = 404, description = "Unknown dataset", body = Problem, content_type = "application/problem+json"),
+        (status = 406, description = "Without `format`, an Accept header that allows neither JSON nor CSV", body = Problem, content_type = "application/problem+json"),
     ))]
 pub async fn get_sweep(
     State(state): State<AppState>,
@@ -126,7 +128,7 @@ pub async fn get_sweep(
     let dataset = state.dataset(Some(&id))?;
     let wants_csv = match format {
         Some(f) => f == "csv",
-        None => accepts_csv(&headers),
+        None => negotiate::choose(&headers, &[JSON, CSV])? == CSV,
     };
     if wants_csv {
         let mut response = sweep_csv(&dataset).into_response();
@@ -144,20 +146,10 @@ pub async fn get_sweep(
     .into_response())
 }
 
-/// CSV when the client lists text/csv and does not rank JSON above it (no q-value parsing: a
-/// client that wants CSV says so plainly).
-pub(crate) fn accepts_csv(headers: &HeaderMap) -> bool {
-    let accept = headers
-        .get(header::ACCEPT)
-        .and_then(|v| v.to_str().ok())
-        .unwrap_or("");
-    let position = |needle: &str| accept.find(needle);
-    match (position("text/csv"), position("application/json")) {
-        (Some(csv), Some(json)) => csv < json,
-        (Some(_), None) => true,
-        _ => false,
-    }
-}
+/// The two media types of the table routes (this one and `POST /effort/batch`), JSON first:
+/// the default.
+pub(crate) const JSON: &str = "application/json";
+pub(crate) const CSV: &str = "text/csv";
 
 fn sweep_csv(dataset: &Dataset) -> String {
     let mut out = String::from(

@@ -66,18 +66,28 @@ pub async fn readyz(State(state): State<AppState>) -> Result<Json<Health>, ApiEr
     responses((status = 200, description = "The OpenAPI document (YAML)", content(
         (String = "application/yaml"),
         (String = "text/plain"),
-    ))))]
-pub async fn openapi_yaml(State(state): State<AppState>, headers: HeaderMap) -> Response {
+    )),
+    (status = 406, description = "The Accept header allows neither type", body = Problem, content_type = "application/problem+json")))]
+pub async fn openapi_yaml(
+    State(state): State<AppState>,
+    headers: HeaderMap,
+) -> Result<Response, ApiError> {
+    let media = negotiate::choose(&headers, &["application/yaml", "text/plain"])?;
     let mut response = state.openapi_yaml.to_string().into_response();
-    negotiate::set_content_type(&mut response, &headers, "application/yaml", "text/plain");
     response
+        .headers_mut()
+        .insert(header::CONTENT_TYPE, negotiate::content_type(media));
+    Ok(response)
 }
 
 /// Prometheus metrics
 ///
-/// Request counts and latency histograms per route and status, effort evaluations, the cache of
-/// condensed FE segments (`fe_cache_entries`, `fe_cache_bytes`, …), and (with the job queue)
-/// queue depth, jobs by state, job durations and FE stage timings.
+/// Every name starts with `elbow_effort_`. Request counts and latency histograms per route and
+/// status, effort evaluations, the cache of condensed FE segments (`elbow_effort_fe_cache_entries`,
+/// `elbow_effort_fe_cache_bytes`, …), (with the job queue) queue depth, jobs by state, job
+/// durations and FE stage timings; the process's resident memory, CPU seconds, open and maximum
+/// file descriptors and threads (`elbow_effort_process_*`); and `elbow_effort_build_info{version,engine}`,
+/// always 1.
 #[utoipa::path(get, path = "/metrics", tag = "operations",
     responses((status = 200, description = "Prometheus text exposition format 0.0.4", body = String, content_type = "text/plain")))]
 pub async fn metrics(State(state): State<AppState>) -> Response {
@@ -95,7 +105,7 @@ pub async fn metrics(State(state): State<AppState>) -> Response {
         }
     }
     crate::http::telemetry::set_fe_cache_gauges(&state.fe_cache.stats());
-    let mut response = crate::http::telemetry::handle().render().into_response();
+    let mut response = crate::http::telemetry::render().into_response();
     response.headers_mut().insert(
         header::CONTENT_TYPE,
         HeaderValue::from_static("text/plain; version=0.0.4; charset=utf-8"),

@@ -512,6 +512,7 @@ pub async fn get_result(
             (String = "text/xml"),
         )),
         (status = 404, description = "Unknown job, or a job without a field (sweeps)", body = Problem, content_type = "application/problem+json"),
+        (status = 406, description = "The Accept header allows neither application/xml nor text/xml", body = Problem, content_type = "application/problem+json"),
         (status = 409, description = "The job has not succeeded (yet)", body = Problem, content_type = "application/problem+json"),
     ))]
 pub async fn get_vtu(
@@ -530,15 +531,13 @@ pub async fn get_vtu(
             record.state.as_str()
         )));
     }
+    let media = negotiate::choose(&request_headers, &["application/xml", "text/xml"])?;
     let name = id.clone();
     let bytes = blocking(move || queue.artifact(&id, VTU_ARTIFACT)).await?;
     let mut response = bytes.into_response();
-    negotiate::set_content_type(
-        &mut response,
-        &request_headers,
-        "application/xml",
-        "text/xml",
-    );
+    response
+        .headers_mut()
+        .insert(header::CONTENT_TYPE, negotiate::content_type(media));
     if let Ok(v) = HeaderValue::from_str(&format!("attachment; filename=\"{name}.vtu\"")) {
         response
             .headers_mut()

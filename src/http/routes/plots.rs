@@ -6,7 +6,7 @@
 use std::borrow::Cow;
 
 use axum::extract::State;
-use axum::http::{HeaderMap, Uri};
+use axum::http::{header, HeaderMap, Uri};
 use axum::response::{IntoResponse, Response};
 use utoipa::openapi::path::{Parameter, ParameterIn};
 use utoipa::openapi::schema::{ObjectBuilder, Schema, Type};
@@ -176,6 +176,7 @@ impl ToSchema for SingleMuscleName {
         )),
         (status = 400, description = "A parameter is missing, repeated, unknown or malformed", body = Problem, content_type = "application/problem+json"),
         (status = 404, description = "Unknown muscle or dataset, or a muscle the dataset has no data for", body = Problem, content_type = "application/problem+json"),
+        (status = 406, description = "The Accept header allows neither image/svg+xml nor text/xml", body = Problem, content_type = "application/problem+json"),
         (status = 422, description = "Angle outside the dataset's range (without extrapolate), or a load out of range", body = Problem, content_type = "application/problem+json"),
         (status = 503, description = "No dataset loaded yet", body = Problem, content_type = "application/problem+json"),
     )
@@ -202,10 +203,7 @@ pub async fn get_curves(
         shade_max_effort_n: params.number("shade_max_effort")?,
     };
     let data = curves(&state.registry, &input)?;
-    Ok(svg_response(
-        curves_svg(&data).map_err(ApiError::internal)?,
-        &headers,
-    ))
+    svg_response(curves_svg(&data).map_err(ApiError::internal)?, &headers)
 }
 
 /// A muscle's Eq. 12 surface over angle × load
@@ -224,6 +222,7 @@ pub async fn get_curves(
         )),
         (status = 400, description = "A parameter is missing, repeated, unknown or malformed, or a group named", body = Problem, content_type = "application/problem+json"),
         (status = 404, description = "Unknown muscle or dataset, or a muscle the dataset has no data for", body = Problem, content_type = "application/problem+json"),
+        (status = 406, description = "The Accept header allows neither image/svg+xml nor text/xml", body = Problem, content_type = "application/problem+json"),
         (status = 503, description = "No dataset loaded yet", body = Problem, content_type = "application/problem+json"),
     )
 )]
@@ -238,16 +237,16 @@ pub async fn get_surface(
         dataset: params.text("dataset")?,
     };
     let data = surface(&state.registry, &input)?;
-    Ok(svg_response(
-        surface_svg(&data).map_err(ApiError::internal)?,
-        &headers,
-    ))
+    svg_response(surface_svg(&data).map_err(ApiError::internal)?, &headers)
 }
 
 /// The plot as `image/svg+xml`; the same text as `text/xml` (SVG is XML) with
 /// `Accept: text/xml`, for clients (and generated ones) that read only text types.
-fn svg_response(svg: String, headers: &HeaderMap) -> Response {
+fn svg_response(svg: String, headers: &HeaderMap) -> Result<Response, ApiError> {
+    let media = negotiate::choose(headers, &[SVG, "text/xml"])?;
     let mut response = svg.into_response();
-    negotiate::set_content_type(&mut response, headers, SVG, "text/xml");
     response
+        .headers_mut()
+        .insert(header::CONTENT_TYPE, negotiate::content_type(media));
+    Ok(response)
 }
