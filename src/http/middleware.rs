@@ -1,6 +1,6 @@
 //! The tower stack around the router: panic catching, request ids, tracing spans, load shedding
 //! with a concurrency limit, a request timeout, a body size limit (one for every route, and a
-//! larger one for `POST /effort/batch` alone), compression and CORS — and a last step that turns
+//! larger one for `POST /effort/batch` alone), compression, caching headers and CORS — and a last step that turns
 //! any bare error status (a timeout, an oversized body, an overload) into an RFC 9457 problem,
 //! so every error a client sees has a body.
 
@@ -80,6 +80,8 @@ pub fn wrap(inner: Router, policy: &HttpPolicy) -> Router {
         // Without configured origins there is no CORS layer at all: an empty `CorsLayer` still
         // costs every response its work and three `Vary` values.
         .option_layer(cors(&policy.cors_origins))
+        // Outside compression: the ETag is the hash of the bytes as sent.
+        .layer(axum::middleware::from_fn(super::caching::cache_headers))
         .layer(CompressionLayer::new())
         .layer(axum::middleware::from_fn(problem_for_bare_errors))
         .layer(HandleErrorLayer::new(overloaded))

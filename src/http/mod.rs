@@ -9,6 +9,7 @@
 //! `app`'s. Depends on: `app`, `jobs` (the queue it serves), `dataset`, `model` and `muscles`
 //! (the types it shows and documents), `sweep` (the engine hash `/metrics` names); never runs FE work on the async runtime.
 
+pub mod caching;
 pub mod error;
 pub mod json;
 pub mod middleware;

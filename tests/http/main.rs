@@ -7,6 +7,7 @@
 //! own.
 
 mod batch;
+mod caching;
 #[path = "../common/mod.rs"]
 mod common;
 mod contract;
