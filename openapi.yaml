@@ -646,6 +646,14 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '401':
+          description: API keys are configured and the request has no valid one (`WWW-Authenticate` says how to present it)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - api_key: []
   /jobs/{id}:
     get:
       tags:
@@ -666,12 +674,20 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/Job'
+        '401':
+          description: API keys are configured and the request has no valid one (`WWW-Authenticate` says how to present it)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '404':
           description: Unknown job
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+      security:
+      - api_key: []
     delete:
       tags:
       - jobs
@@ -700,6 +716,12 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/Job'
+        '401':
+          description: API keys are configured and the request has no valid one (`WWW-Authenticate` says how to present it)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '404':
           description: Unknown job
           content:
@@ -712,6 +734,8 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+      security:
+      - api_key: []
   /jobs/{id}/result:
     get:
       tags:
@@ -732,6 +756,12 @@ paths:
             application/json:
               schema:
                 type: object
+        '401':
+          description: API keys are configured and the request has no valid one (`WWW-Authenticate` says how to present it)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '404':
           description: Unknown job
           content:
@@ -744,6 +774,8 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+      security:
+      - api_key: []
   /jobs/{id}/result.vtu:
     get:
       tags:
@@ -770,6 +802,12 @@ paths:
             text/xml:
               schema:
                 type: string
+        '401':
+          description: API keys are configured and the request has no valid one (`WWW-Authenticate` says how to present it)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '404':
           description: Unknown job, or a job without a field (sweeps)
           content:
@@ -788,6 +826,8 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+      security:
+      - api_key: []
   /limits:
     get:
       tags:
@@ -1342,6 +1382,12 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '401':
+          description: API keys are configured and the request has no valid one (`WWW-Authenticate` says how to present it)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '415':
           description: Body is not JSON
           content:
@@ -1367,6 +1413,8 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+      security:
+      - api_key: []
   /sweeps:
     post:
       tags:
@@ -1456,6 +1504,12 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '401':
+          description: API keys are configured and the request has no valid one (`WWW-Authenticate` says how to present it)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '415':
           description: Body is not JSON
           content:
@@ -1481,6 +1535,8 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+      security:
+      - api_key: []
 components:
   schemas:
     BalanceRow:
@@ -3168,6 +3224,11 @@ components:
           type: string
         load:
           type: string
+  securitySchemes:
+    api_key:
+      type: http
+      scheme: bearer
+      description: 'An API key from --api-keys-file or ELBOW_EFFORT_API_KEYS, as `Authorization: Bearer <key>` (or `X-Api-Key: <key>`)'
 tags:
 - name: effort
   description: Muscle efforts

@@ -35,7 +35,12 @@ source scripts/lib-server.sh
 # The job routes run real FE work: one worker, a short queue and a short time limit keep every
 # request the fuzzer sends (including `?wait=`) bounded, while the 202, 503-queue-full and
 # failed-by-time-limit paths all get exercised.
+# With an API key, as the document declares for the job routes: the fuzzer presents it, and
+# schemathesis's ignored_auth check sees the routes refuse requests without it.
+API_KEY="schemathesis-$RANDOM$RANDOM"
+export ELBOW_EFFORT_API_KEYS="$API_KEY"
 start_server "$BIN" --workers 1 --queue-capacity 2 --job-time-limit-secs 3
+unset ELBOW_EFFORT_API_KEYS
 
 # Every check runs: schemathesis.toml enables all of them (see there why not `--checks all`).
 # --request-timeout 70: `?wait=` may hold a job POST for up to 60 s by contract.
@@ -51,4 +56,5 @@ st --config-file scripts/schemathesis.toml run "$BASE_URL/openapi.yaml" \
     --generation-database none \
     --report-dir "$SERVER_DIR/report" \
     --no-color \
+    --header "Authorization: Bearer $API_KEY" \
     "${EXTRA[@]}"

@@ -1,8 +1,8 @@
 //! Command-line and environment configuration (clap). Every flag of `serve` is also an
 //! environment variable `ELBOW_EFFORT_*`; `--help` lists both. An edge beside `cli`: clap types
 //! only, turned into the service's settings (`http::serve::ServiceSettings`, `HttpPolicy`) here
-//! and into the application's inputs by `cli`. Depends on: `http` for those two types, and
-//! `app::batch` for the default body limit of the batch route.
+//! and into the application's inputs by `cli`. Depends on: `http` for those two types and the
+//! API keys, and `app::batch` for the default body limit of the batch route.
 
 use std::net::IpAddr;
 use std::path::PathBuf;
@@ -59,6 +59,17 @@ pub enum LogFormat {
     Json,
 }
 
+/// What one `serve` process does (`--role`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum RoleArg {
+    /// Answer HTTP and run jobs (one process is the whole service).
+    All,
+    /// Answer HTTP and submit jobs, run none (workers elsewhere share the store).
+    Api,
+    /// Run jobs; serve only /healthz, /readyz and /metrics.
+    Worker,
+}
+
 #[derive(Debug, Clone, Args)]
 pub struct ServeConfig {
     /// Address to listen on (loopback by default; 0.0.0.0 inside a container).
@@ -105,12 +116,34 @@ pub struct ServeConfig {
     /// Memory one FE job may use, GiB; requests estimated above it (too small h) get 422.
     #[arg(long, env = "ELBOW_EFFORT_JOB_MEMORY_GIB", default_value_t = 12.0)]
     pub job_memory_gib: f64,
+    /// What this process does: all (HTTP and jobs), api (HTTP, submits jobs, runs none) or
+    /// worker (runs jobs; serves only /healthz, /readyz, /metrics).
+    #[arg(long, env = "ELBOW_EFFORT_ROLE", value_enum, default_value_t = RoleArg::All)]
+    pub role: RoleArg,
+    /// An effort-only replica: no job store at all; the job routes answer 404 problems that
+    /// say jobs are disabled here.
+    #[arg(long, env = "ELBOW_EFFORT_NO_JOBS", conflicts_with = "role")]
+    pub no_jobs: bool,
+    /// A file of API keys, one per line (`#` comments, blank lines allowed): the job routes
+    /// then need `Authorization: Bearer <key>` or `X-Api-Key: <key>` (401 without).
+    #[arg(long, env = "ELBOW_EFFORT_API_KEYS_FILE")]
+    pub api_keys_file: Option<PathBuf>,
+    /// API keys, comma-separated (prefer the environment variable to the flag: a flag shows in
+    /// `ps`); added to those of --api-keys-file.
+    #[arg(long, env = "ELBOW_EFFORT_API_KEYS", hide_env_values = true)]
+    pub api_keys: Option<String>,
+    /// With API keys: protect every API route, not only the job routes (/healthz, /readyz and
+    /// /metrics stay open for probes and scrapers).
+    #[arg(long, env = "ELBOW_EFFORT_PROTECT_ALL")]
+    pub protect_all: bool,
 }
 
 impl ServeConfig {
-    /// What the service runs with.
-    pub fn service_settings(&self) -> crate::http::serve::ServiceSettings {
-        crate::http::serve::ServiceSettings {
+    /// What the service runs with; an error when the API keys cannot be read.
+    pub fn service_settings(
+        &self,
+    ) -> Result<crate::http::serve::ServiceSettings, crate::http::auth::ApiKeysError> {
+        Ok(crate::http::serve::ServiceSettings {
             bind: self.bind,
             port: self.port,
             data_dir: self.data_dir.clone(),
@@ -119,12 +152,18 @@ impl ServeConfig {
             job_time_limit: std::time::Duration::from_secs(self.job_time_limit_secs),
             job_memory_gib: self.job_memory_gib,
             shutdown_grace: std::time::Duration::from_secs(self.shutdown_grace_secs),
-            policy: self.http_policy(),
-        }
+            role: match (self.no_jobs, self.role) {
+                (true, _) => crate::http::serve::Role::EffortOnly,
+                (false, RoleArg::All) => crate::http::serve::Role::All,
+                (false, RoleArg::Api) => crate::http::serve::Role::Api,
+                (false, RoleArg::Worker) => crate::http::serve::Role::Worker,
+            },
+            policy: self.http_policy()?,
+        })
     }
 
-    pub fn http_policy(&self) -> crate::http::HttpPolicy {
-        crate::http::HttpPolicy {
+    pub fn http_policy(&self) -> Result<crate::http::HttpPolicy, crate::http::auth::ApiKeysError> {
+        Ok(crate::http::HttpPolicy {
             request_timeout: std::time::Duration::from_secs(self.request_timeout_secs),
             body_limit_bytes: self.body_limit_bytes,
             batch_body_limit_bytes: self.batch_body_limit_bytes,
@@ -135,7 +174,30 @@ impl ServeConfig {
                 .map(|o| o.trim().to_string())
                 .filter(|o| !o.is_empty())
                 .collect(),
+            auth: self.auth_policy()?,
+        })
+    }
+
+    /// The keys of the file and of the variable together; `None` when neither is given.
+    fn auth_policy(
+        &self,
+    ) -> Result<Option<crate::http::auth::AuthPolicy>, crate::http::auth::ApiKeysError> {
+        use crate::http::auth::ApiKeys;
+        let mut keys = match &self.api_keys_file {
+            Some(path) => Some(ApiKeys::read(path)?),
+            None => None,
+        };
+        if let Some(text) = &self.api_keys {
+            let given = ApiKeys::parse(text, "ELBOW_EFFORT_API_KEYS")?;
+            keys = Some(match keys {
+                Some(from_file) => from_file.and(given),
+                None => given,
+            });
         }
+        Ok(keys.map(|keys| crate::http::auth::AuthPolicy {
+            keys,
+            protect_all: self.protect_all,
+        }))
     }
 }
 

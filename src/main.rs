@@ -45,7 +45,14 @@ fn main() -> ExitCode {
 
 fn serve(config: &ServeConfig) -> ExitCode {
     init_tracing(config.log_format);
-    match http::serve::serve(config.service_settings()) {
+    let settings = match config.service_settings() {
+        Ok(settings) => settings,
+        Err(err) => {
+            eprintln!("error: {err}");
+            return ExitCode::FAILURE;
+        }
+    };
+    match http::serve::serve(settings) {
         Ok(()) => ExitCode::SUCCESS,
         Err(err) => {
             eprintln!("error: {err}");

@@ -56,6 +56,9 @@ pub enum ApiError {
         detail: String,
         valid: Option<Vec<String>>,
     },
+    /// 401: a protected route without a valid API key (`WWW-Authenticate` says how).
+    #[error("{0}")]
+    Unauthorized(String),
     /// 405: the route exists but not with this method.
     #[error("method not allowed on this route")]
     MethodNotAllowed,
@@ -131,6 +134,7 @@ impl ApiError {
         match self {
             Self::BadRequest { .. } => StatusCode::BAD_REQUEST,
             Self::NotFound { .. } => StatusCode::NOT_FOUND,
+            Self::Unauthorized(_) => StatusCode::UNAUTHORIZED,
             Self::MethodNotAllowed => StatusCode::METHOD_NOT_ALLOWED,
             Self::NotAcceptable(_) => StatusCode::NOT_ACCEPTABLE,
             Self::Unprocessable { .. } => StatusCode::UNPROCESSABLE_ENTITY,
@@ -149,6 +153,7 @@ impl ApiError {
         match self {
             Self::BadRequest { .. } => "urn:elbow-effort:problem:bad-request",
             Self::NotFound { .. } => "urn:elbow-effort:problem:not-found",
+            Self::Unauthorized(_) => "urn:elbow-effort:problem:unauthorized",
             Self::MethodNotAllowed => "urn:elbow-effort:problem:method-not-allowed",
             Self::NotAcceptable(_) => "urn:elbow-effort:problem:not-acceptable",
             Self::Unprocessable { .. } => "urn:elbow-effort:problem:out-of-range",

@@ -1,6 +1,6 @@
 //! The tower stack around the router: panic catching, request ids, tracing spans, load shedding
 //! with a concurrency limit, a request timeout, a body size limit (one for every route, and a
-//! larger one for `POST /effort/batch` alone), compression, caching headers and CORS — and a last step that turns
+//! larger one for `POST /effort/batch` alone), compression, caching headers, API keys and CORS — and a last step that turns
 //! any bare error status (a timeout, an oversized body, an overload) into an RFC 9457 problem,
 //! so every error a client sees has a body.
 
@@ -40,6 +40,8 @@ pub struct HttpPolicy {
     pub concurrency_limit: usize,
     /// Origins allowed by CORS; empty = no CORS headers; "*" = any origin.
     pub cors_origins: Vec<String>,
+    /// API keys and what they protect; `None`: every route open.
+    pub auth: Option<super::auth::AuthPolicy>,
 }
 
 impl Default for HttpPolicy {
@@ -50,6 +52,7 @@ impl Default for HttpPolicy {
             batch_body_limit_bytes: BATCH_BODY_LIMIT_BYTES,
             concurrency_limit: 1024,
             cors_origins: Vec::new(),
+            auth: None,
         }
     }
 }
@@ -84,6 +87,11 @@ pub fn wrap(inner: Router, policy: &HttpPolicy) -> Router {
         .layer(axum::middleware::from_fn(super::caching::cache_headers))
         .layer(CompressionLayer::new())
         .layer(axum::middleware::from_fn(problem_for_bare_errors))
+        // Before the load shedder and the body: a request without a key costs no slot and is
+        // refused before its body is read.
+        .option_layer(policy.auth.clone().map(|auth| {
+            axum::middleware::from_fn_with_state(std::sync::Arc::new(auth), super::auth::require_key)
+        }))
         .layer(HandleErrorLayer::new(overloaded))
         .load_shed()
         .concurrency_limit(policy.concurrency_limit)

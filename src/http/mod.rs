@@ -9,6 +9,7 @@
 //! `app`'s. Depends on: `app`, `jobs` (the queue it serves), `dataset`, `model` and `muscles`
 //! (the types it shows and documents), `sweep` (the engine hash `/metrics` names); never runs FE work on the async runtime.
 
+pub mod auth;
 pub mod caching;
 pub mod error;
 pub mod json;
@@ -57,6 +58,7 @@ own weight is added by the model unless `include_forearm=false`. Errors are RFC 
         (name = "jobs", description = "Background FE re-solves"),
         (name = "operations", description = "Health and documents"),
     ),
+    modifiers(&ApiKeySecurity),
     components(schemas(
         Problem,
         routes::effort::MuscleName,
@@ -65,6 +67,30 @@ own weight is added by the model unless `include_forearm=false`. Errors are RFC 
     ))
 )]
 struct ApiDoc;
+
+/// Declares the API-key scheme the job routes name (`security`): a bearer token, or the same
+/// key as `X-Api-Key`. Declared as required, which a deployment with keys enforces; a service
+/// started without keys (a laptop, the tests) leaves the routes open.
+struct ApiKeySecurity;
+
+impl utoipa::Modify for ApiKeySecurity {
+    fn modify(&self, openapi: &mut utoipa::openapi::OpenApi) {
+        use utoipa::openapi::security::{HttpAuthScheme, HttpBuilder, SecurityScheme};
+        let components = openapi.components.get_or_insert_with(Default::default);
+        components.add_security_scheme(
+            "api_key",
+            SecurityScheme::Http(
+                HttpBuilder::new()
+                    .scheme(HttpAuthScheme::Bearer)
+                    .description(Some(
+                        "An API key from --api-keys-file or ELBOW_EFFORT_API_KEYS, as \
+                         `Authorization: Bearer <key>` (or `X-Api-Key: <key>`)",
+                    ))
+                    .build(),
+            ),
+        );
+    }
+}
 
 /// Every documented route, with its handler and its OpenAPI entry.
 fn api_router() -> OpenApiRouter<AppState> {
@@ -126,6 +152,35 @@ pub fn router_with(mut state: AppState, policy: &HttpPolicy) -> Router {
         .with_state(state)
         .layer(axum::middleware::from_fn(telemetry::track_requests));
     middleware::wrap(routed, policy)
+}
+
+/// The HTTP face of a worker process (`serve --role worker`): the probes and the metrics, each
+/// as in the full service; anything else a 404 problem saying where it is served.
+pub fn worker_router(state: AppState, policy: &HttpPolicy) -> Router {
+    telemetry::handle();
+    let routed = Router::new()
+        .route("/healthz", axum::routing::get(routes::health::healthz))
+        .route("/readyz", axum::routing::get(routes::health::readyz))
+        .route("/metrics", axum::routing::get(routes::health::metrics))
+        .fallback(not_on_a_worker)
+        .with_state(state)
+        .layer(axum::middleware::from_fn(telemetry::track_requests));
+    middleware::wrap(routed, policy)
+}
+
+async fn not_on_a_worker(request: Request) -> Response {
+    let detail = format!(
+        "{} {} is not served here: this process is a job worker (--role worker), which serves \
+         only /healthz, /readyz and /metrics; the API is on the api replicas",
+        request.method(),
+        request.uri().path()
+    );
+    let problem = ApiError::NotFound {
+        parameter: None,
+        detail,
+        valid: None,
+    };
+    error::problem_response(StatusCode::NOT_FOUND, &problem.to_problem())
 }
 
 async fn not_found(request: Request) -> Response {

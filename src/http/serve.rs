@@ -22,8 +22,32 @@ use crate::app::AppError;
 use crate::dataset::segments_cache::DEFAULT_CAPACITY;
 use crate::dataset::{DatasetRegistry, SegmentsCache};
 use crate::http::signals::StopSignals;
-use crate::http::{router_with, AppState, HttpPolicy};
+use crate::http::{router_with, worker_router, AppState, HttpPolicy};
 use crate::jobs::{default_workers, JobError, JobQueue, PoolConfig, QueueConfig, WorkerPool};
+
+/// What one process of the service does. `Api` and `Worker` split one service over processes
+/// that share a job store: HTTP replicas scale with requests, workers with FE work.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Role {
+    /// HTTP and job workers: one process is the whole service.
+    All,
+    /// HTTP, submitting jobs to the store; runs none.
+    Api,
+    /// Job workers; HTTP only for `/healthz`, `/readyz` and `/metrics` (probes, scrapes).
+    Worker,
+    /// HTTP without any job store (`--no-jobs`): the job routes answer 404 problems.
+    EffortOnly,
+}
+
+impl Role {
+    fn has_store(self) -> bool {
+        self != Self::EffortOnly
+    }
+
+    fn runs_jobs(self) -> bool {
+        matches!(self, Self::All | Self::Worker)
+    }
+}
 
 /// What `serve` is told (the command line and environment of `elbow-effort serve`).
 #[derive(Debug, Clone)]
@@ -40,6 +64,7 @@ pub struct ServiceSettings {
     pub job_memory_gib: f64,
     /// How long in-flight requests may still take after the stop signal.
     pub shutdown_grace: Duration,
+    pub role: Role,
     pub policy: HttpPolicy,
 }
 
@@ -94,16 +119,21 @@ async fn run_service(settings: ServiceSettings, signals: StopSignals) -> Result<
     let limits = JobLimits {
         memory_bytes: (settings.job_memory_gib.max(0.1) * (1u64 << 30) as f64) as u64,
     };
-    let queue = JobQueue::open_sqlite(
-        jobs_dir(&settings.data_dir),
-        QueueConfig {
-            capacity: settings.queue_capacity.max(1),
-            ..QueueConfig::default()
-        },
-    )
-    .map_err(ServeError::JobStore)?;
-    let recovery = queue.recovery().clone();
-    tracing::info!(?recovery, "job store open");
+    let queue = if settings.role.has_store() {
+        let queue = JobQueue::open_sqlite(
+            jobs_dir(&settings.data_dir),
+            QueueConfig {
+                capacity: settings.queue_capacity.max(1),
+                ..QueueConfig::default()
+            },
+        )
+        .map_err(ServeError::JobStore)?;
+        tracing::info!(recovery = ?queue.recovery(), "job store open");
+        Some(queue)
+    } else {
+        tracing::info!("no job store (--no-jobs): the job routes answer 404");
+        None
+    };
     // The default model's condensed segments start at once, on a thread of their own: readiness
     // does not wait for them (`/readyz` says whether they are warm).
     let fe_cache = SegmentsCache::new(
@@ -111,9 +141,11 @@ async fn run_service(settings: ServiceSettings, signals: StopSignals) -> Result<
         DEFAULT_CAPACITY,
     );
     let default_segments = warm_default_segments(&fe_cache);
-    let state = AppState::new(Arc::clone(&registry))
-        .with_jobs(queue.clone(), limits)
+    let mut state = AppState::new(Arc::clone(&registry))
         .with_fe_cache(fe_cache.clone(), Some(default_segments));
+    if let Some(queue) = &queue {
+        state = state.with_jobs(queue.clone(), limits);
+    }
     let listener = TcpListener::bind((settings.bind, settings.port))
         .await
         .map_err(|source| ServeError::Listen {
@@ -129,30 +161,38 @@ async fn run_service(settings: ServiceSettings, signals: StopSignals) -> Result<
     let loader_queue = queue.clone();
     let loader = tokio::task::spawn_blocking(move || -> Result<(), AppError> {
         load_startup_datasets(&loader_state.registry, &data_dir)?;
-        let restored = register_finished_sweeps(&loader_queue, &loader_state.registry);
-        if restored > 0 {
-            tracing::info!(restored, "sweep datasets of earlier jobs registered");
+        if let Some(queue) = &loader_queue {
+            let restored = register_finished_sweeps(queue, &loader_state.registry);
+            if restored > 0 {
+                tracing::info!(restored, "sweep datasets of earlier jobs registered");
+            }
         }
         loader_state.mark_ready();
         Ok(())
     });
     // FE work runs on the pool's own threads, never on the async runtime.
-    let pool = WorkerPool::start(
-        &queue,
-        Arc::new(FeRunner {
-            limits,
-            cache: Some(fe_cache),
-        }),
-        Arc::new(FeHooks {
-            registry: Arc::clone(&registry),
-        }),
-        PoolConfig {
-            workers: settings.workers.unwrap_or_else(default_workers).max(1),
-            time_limit: Some(settings.job_time_limit.max(Duration::from_secs(1))),
-            ..PoolConfig::default()
-        },
-    )
-    .map_err(ServeError::Workers)?;
+    let pool = match &queue {
+        Some(queue) if settings.role.runs_jobs() => Some(
+            WorkerPool::start(
+                queue,
+                Arc::new(FeRunner {
+                    limits,
+                    cache: Some(fe_cache),
+                }),
+                Arc::new(FeHooks {
+                    registry: Arc::clone(&registry),
+                }),
+                PoolConfig {
+                    workers: settings.workers.unwrap_or_else(default_workers).max(1),
+                    time_limit: Some(settings.job_time_limit.max(Duration::from_secs(1))),
+                    ..PoolConfig::default()
+                },
+            )
+            .map_err(ServeError::Workers)?,
+        ),
+        _ => None,
+    };
+    tracing::info!(role = ?settings.role, workers = pool.is_some(), "role");
     tracing::info!(%address, data_dir = %settings.data_dir.display(), "listening on http://{address}");
 
     // One signal, two listeners: the server stops accepting, and a deadline bounds how long
@@ -163,7 +203,11 @@ async fn run_service(settings: ServiceSettings, signals: StopSignals) -> Result<
         tracing::info!(signal, "shutdown signal received");
         let _ = stop_tx.send(true);
     });
-    let app = router_with(state, &settings.policy);
+    let app = if settings.role == Role::Worker {
+        worker_router(state, &settings.policy)
+    } else {
+        router_with(state, &settings.policy)
+    };
     let mut server_stop = stop_rx.clone();
     let server = axum::serve(listener, app).with_graceful_shutdown(async move {
         let _ = server_stop.wait_for(|stop| *stop).await;
@@ -193,8 +237,10 @@ async fn run_service(settings: ServiceSettings, signals: StopSignals) -> Result<
         }
     }
     // Running jobs stop at their next checkpoint and go back to the queue: nothing is lost.
-    let report = tokio::task::spawn_blocking(move || pool.shutdown(grace)).await?;
-    tracing::info!(requeued = ?report.requeued, still_running = ?report.still_running, "job workers stopped");
+    if let Some(pool) = pool {
+        let report = tokio::task::spawn_blocking(move || pool.shutdown(grace)).await?;
+        tracing::info!(requeued = ?report.requeued, still_running = ?report.still_running, "job workers stopped");
+    }
     tracing::info!("stopped");
     Ok(())
 }

@@ -65,9 +65,15 @@ impl AppState {
     }
 
     pub fn jobs(&self) -> Result<&JobsState, ApiError> {
-        self.jobs
-            .as_ref()
-            .ok_or_else(|| ApiError::NotReady("this service runs without a job queue".into()))
+        // 404, not 503: an effort-only replica (`--no-jobs`) will never have jobs, and a 503
+        // would tell clients and load balancers to retry here.
+        self.jobs.as_ref().ok_or_else(|| ApiError::NotFound {
+            parameter: None,
+            detail: "jobs are disabled on this replica (serve --no-jobs): it answers effort \
+                     queries only; submit and read jobs on a replica with a job store"
+                .into(),
+            valid: None,
+        })
     }
 
     pub fn mark_ready(&self) {

@@ -91,3 +91,258 @@ async fn every_metric_is_prefixed_and_the_process_reports_itself_as_the_kernel_s
     .unwrap();
     assert!(after > before, "{after} after {before}");
 }
+
+/// A solve that the FE cache cannot answer at once, so it is always queued as a job: a coarse
+/// mesh (8 mm, seconds to solve) with its field asked for.
+fn quick_job() -> serde_json::Value {
+    serde_json::json!({"angle": 94, "load": 150, "direction": "both", "h": 8.0})
+}
+
+fn problem_of(status: u16, body: &serde_json::Value) {
+    assert_eq!(body["status"], status, "{body}");
+    assert!(body["type"]
+        .as_str()
+        .unwrap()
+        .starts_with("urn:elbow-effort:problem:"));
+}
+
+#[tokio::test]
+async fn job_routes_need_a_key_from_the_file_and_effort_routes_stay_open() {
+    let data_dir = tempfile::tempdir().unwrap();
+    let keys = data_dir.path().join("keys");
+    std::fs::write(&keys, "# the ops team\nkey-one\n\n  key-two   # ci\n").unwrap();
+    let server = Server::start(
+        data_dir.path(),
+        &["--workers", "1", "--api-keys-file", keys.to_str().unwrap()],
+    );
+    let client = reqwest::Client::new();
+    server.ready(&client).await;
+
+    let bare = client.get(server.url("/jobs")).send().await.unwrap();
+    assert_eq!(bare.status(), 401);
+    assert_eq!(bare.headers()["content-type"], "application/problem+json");
+    assert_eq!(
+        bare.headers()["www-authenticate"],
+        r#"Bearer realm="elbow-effort""#
+    );
+    problem_of(401, &bare.json().await.unwrap());
+
+    let wrong = client
+        .post(server.url("/solve"))
+        .bearer_auth("key-on")
+        .json(&quick_job())
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(wrong.status(), 401);
+    assert!(wrong.headers()["www-authenticate"]
+        .to_str()
+        .unwrap()
+        .contains(r#"error="invalid_token""#));
+
+    let submitted = client
+        .post(server.url("/solve"))
+        .bearer_auth("key-one")
+        .json(&quick_job())
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(submitted.status(), 202);
+    let job: serde_json::Value = submitted.json().await.unwrap();
+    let by_header = client
+        .get(server.url(&format!("/jobs/{}", job["id"].as_str().unwrap())))
+        .header("x-api-key", "key-two")
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(
+        by_header.status(),
+        200,
+        "the second key of the file, as X-Api-Key"
+    );
+
+    for open in [
+        "/effort?muscle=all&angle=90&load=50&dataset=paper",
+        "/readyz",
+        "/metrics",
+    ] {
+        let answer = client.get(server.url(open)).send().await.unwrap();
+        assert_eq!(answer.status(), 200, "{open} needs no key");
+    }
+}
+
+#[tokio::test]
+async fn protect_all_closes_every_api_route_but_the_probes() {
+    let data_dir = tempfile::tempdir().unwrap();
+    let server = Server::start(
+        data_dir.path(),
+        &["--workers", "1", "--api-keys", "k1,k2", "--protect-all"],
+    );
+    let client = reqwest::Client::new();
+    server.ready(&client).await;
+    let effort = "/effort?muscle=all&angle=90&load=50&dataset=paper";
+    assert_eq!(
+        client
+            .get(server.url(effort))
+            .send()
+            .await
+            .unwrap()
+            .status(),
+        401
+    );
+    let keyed = client
+        .get(server.url(effort))
+        .bearer_auth("k2")
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(keyed.status(), 200);
+    assert_eq!(
+        client
+            .get(server.url("/healthz"))
+            .send()
+            .await
+            .unwrap()
+            .status(),
+        200
+    );
+}
+
+#[test]
+fn a_keys_file_without_keys_stops_the_service_from_starting_open() {
+    let data_dir = tempfile::tempdir().unwrap();
+    let keys = data_dir.path().join("keys");
+    std::fs::write(&keys, "# nobody yet\n\n").unwrap();
+    let output = std::process::Command::new(env!("CARGO_BIN_EXE_elbow-effort"))
+        .args(["serve", "--port", "0", "--api-keys-file"])
+        .arg(&keys)
+        .arg("--data-dir")
+        .arg(data_dir.path())
+        .output()
+        .unwrap();
+    assert!(!output.status.success());
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(stderr.contains("holds no API key"), "{stderr}");
+}
+
+#[tokio::test]
+async fn a_worker_serves_only_probes_and_metrics() {
+    let data_dir = tempfile::tempdir().unwrap();
+    let server = Server::start(data_dir.path(), &["--role", "worker", "--workers", "1"]);
+    let client = reqwest::Client::new();
+    server.ready(&client).await;
+    for path in ["/healthz", "/metrics"] {
+        assert_eq!(
+            client.get(server.url(path)).send().await.unwrap().status(),
+            200,
+            "{path}"
+        );
+    }
+    for path in ["/effort?muscle=all&angle=90&load=50", "/jobs", "/datasets"] {
+        let answer = client.get(server.url(path)).send().await.unwrap();
+        assert_eq!(answer.status(), 404, "{path}");
+        let body: serde_json::Value = answer.json().await.unwrap();
+        problem_of(404, &body);
+        assert!(
+            body["detail"].as_str().unwrap().contains("--role worker"),
+            "{body}"
+        );
+    }
+}
+
+#[tokio::test]
+async fn an_api_replica_queues_jobs_that_a_worker_on_the_same_store_runs() {
+    let data_dir = tempfile::tempdir().unwrap();
+    let mut api = Server::start(data_dir.path(), &["--role", "api"]);
+    let client = reqwest::Client::new();
+    api.ready(&client).await;
+    let submitted = client
+        .post(api.url("/solve"))
+        .json(&quick_job())
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(submitted.status(), 202);
+    let id = submitted.json::<serde_json::Value>().await.unwrap()["id"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    // Far longer than the job takes on a worker (about a second at h = 8 mm): nobody runs it.
+    tokio::time::sleep(std::time::Duration::from_secs(3)).await;
+    let job: serde_json::Value = client
+        .get(api.url(&format!("/jobs/{id}")))
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    assert_eq!(job["state"], "queued", "an api replica runs no job: {job}");
+    assert!(api.terminate().success());
+
+    let worker = Server::start(data_dir.path(), &["--role", "worker", "--workers", "1"]);
+    worker.ready(&client).await;
+    // The worker has no job routes, and the SQLite store admits one process at a time (the
+    // split needs a shared store to run side by side); its metrics read the store.
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(120);
+    let succeeded = r#"elbow_effort_jobs{state="succeeded"}"#;
+    while metric_sample(&scrape(&worker, &client).await, succeeded) != Some(1.0) {
+        assert!(
+            std::time::Instant::now() < deadline,
+            "the worker never ran {id}"
+        );
+        tokio::time::sleep(std::time::Duration::from_millis(200)).await;
+    }
+    drop(worker);
+    let api = Server::start(data_dir.path(), &["--role", "api"]);
+    api.ready(&client).await;
+    let result = client
+        .get(api.url(&format!("/jobs/{id}/result")))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(
+        result.status(),
+        200,
+        "the worker's result, served by the api replica"
+    );
+}
+
+#[tokio::test]
+async fn an_effort_only_replica_has_no_store_and_says_jobs_are_disabled() {
+    let data_dir = tempfile::tempdir().unwrap();
+    let server = Server::start(data_dir.path(), &["--no-jobs"]);
+    let client = reqwest::Client::new();
+    server.ready(&client).await;
+    let effort = client
+        .get(server.url("/effort?muscle=all&angle=90&load=50&dataset=paper"))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(effort.status(), 200);
+    for answer in [
+        client
+            .post(server.url("/solve"))
+            .json(&quick_job())
+            .send()
+            .await
+            .unwrap(),
+        client.get(server.url("/jobs")).send().await.unwrap(),
+    ] {
+        assert_eq!(answer.status(), 404);
+        let body: serde_json::Value = answer.json().await.unwrap();
+        assert!(
+            body["detail"]
+                .as_str()
+                .unwrap()
+                .contains("jobs are disabled"),
+            "{body}"
+        );
+    }
+    assert!(
+        !elbow_effort::app::startup::jobs_dir(data_dir.path()).exists(),
+        "no job store was created"
+    );
+    let metrics = scrape(&server, &client).await;
+    assert!(!metrics.contains("elbow_effort_jobs{"), "{metrics}");
+}

@@ -172,10 +172,11 @@ pub struct IdempotencyHeader {
 /// segments are cached (the default model's are, once warm: `/readyz` `fe_warm`), the answer is
 /// 200 at once with `{"result": …}` and no job; otherwise it is queued as usual (and the
 /// model's segments start building, so the next such request is immediate).
-#[utoipa::path(post, path = "/solve", tag = "jobs",
+#[utoipa::path(post, path = "/solve", tag = "jobs", security(("api_key" = [])),
     params(WaitParams, IdempotencyHeader),
     request_body(content = SolveBody, description = "What to solve", content_type = "application/json"),
     responses(
+        (status = 401, description = "API keys are configured and the request has no valid one (`WWW-Authenticate` says how to present it)", body = Problem, content_type = "application/problem+json"),
         (status = 200, description = "Finished within `wait`: the job with its result; or, `fields: false` on a cached model, the result at once without a job (`ImmediateSolve`, no `Location`)", body = SolveAnswer,
             headers(("Location" = String, description = "/jobs/{id}")),
             links(
@@ -209,10 +210,11 @@ pub async fn post_solve(
 ///
 /// Same body as `/solve`; `angles` defaults to the paper's 13. The result is
 /// `{"dataset": "<id>"}`, which `/effort?dataset=<id>` and `/datasets/<id>/…` then serve.
-#[utoipa::path(post, path = "/sweeps", tag = "jobs",
+#[utoipa::path(post, path = "/sweeps", tag = "jobs", security(("api_key" = [])),
     params(WaitParams, IdempotencyHeader),
     request_body(content = Option<SweepBody>, description = "What to sweep; optional (no body, like `{}`, is the paper's default sweep)", content_type = "application/json"),
     responses(
+        (status = 401, description = "API keys are configured and the request has no valid one (`WWW-Authenticate` says how to present it)", body = Problem, content_type = "application/problem+json"),
         (status = 200, description = "Finished within `wait`: the job with its result", body = JobWithResult,
             headers(("Location" = String, description = "/jobs/{id}")),
             links(
@@ -411,8 +413,9 @@ pub struct JobList {
 }
 
 /// List jobs
-#[utoipa::path(get, path = "/jobs", tag = "jobs", params(ListParams),
+#[utoipa::path(get, path = "/jobs", tag = "jobs", security(("api_key" = [])), params(ListParams),
     responses(
+        (status = 401, description = "API keys are configured and the request has no valid one (`WWW-Authenticate` says how to present it)", body = Problem, content_type = "application/problem+json"),
         (status = 200, description = "A page of jobs, newest first", body = JobList),
         (status = 400, description = "Bad filter, limit or cursor", body = Problem, content_type = "application/problem+json"),
     ))]
@@ -454,9 +457,10 @@ pub async fn list_jobs(
 }
 
 /// A job's state and progress
-#[utoipa::path(get, path = "/jobs/{id}", tag = "jobs",
+#[utoipa::path(get, path = "/jobs/{id}", tag = "jobs", security(("api_key" = [])),
     params(("id" = String, Path, description = "Job id")),
     responses(
+        (status = 401, description = "API keys are configured and the request has no valid one (`WWW-Authenticate` says how to present it)", body = Problem, content_type = "application/problem+json"),
         (status = 200, description = "The job", body = Job),
         (status = 404, description = "Unknown job", body = Problem, content_type = "application/problem+json"),
     ))]
@@ -470,9 +474,10 @@ pub async fn get_job(
 }
 
 /// A finished job's result
-#[utoipa::path(get, path = "/jobs/{id}/result", tag = "jobs",
+#[utoipa::path(get, path = "/jobs/{id}/result", tag = "jobs", security(("api_key" = [])),
     params(("id" = String, Path, description = "Job id")),
     responses(
+        (status = 401, description = "API keys are configured and the request has no valid one (`WWW-Authenticate` says how to present it)", body = Problem, content_type = "application/problem+json"),
         (status = 200, description = "A solve's rows and balance, or a sweep's `{\"dataset\": id}`", body = Object),
         (status = 404, description = "Unknown job", body = Problem, content_type = "application/problem+json"),
         (status = 409, description = "The job has not succeeded (yet)", body = Problem, content_type = "application/problem+json"),
@@ -504,9 +509,10 @@ pub async fn get_result(
 ///
 /// A VTK XML file, as `application/xml`; the same bytes as `text/xml` (XML's text type) with
 /// `Accept: text/xml`, for clients (and generated ones) that read only text types.
-#[utoipa::path(get, path = "/jobs/{id}/result.vtu", tag = "jobs",
+#[utoipa::path(get, path = "/jobs/{id}/result.vtu", tag = "jobs", security(("api_key" = [])),
     params(("id" = String, Path, description = "Job id")),
     responses(
+        (status = 401, description = "API keys are configured and the request has no valid one (`WWW-Authenticate` says how to present it)", body = Problem, content_type = "application/problem+json"),
         (status = 200, description = "VTK XML unstructured grid: displacement, von Mises, rod forces", content(
             (String = "application/xml"),
             (String = "text/xml"),
@@ -550,9 +556,10 @@ pub async fn get_vtu(
 ///
 /// A queued job never runs (200, cancelled); a running one stops at its next checkpoint (202,
 /// `cancel_requested`); a finished one cannot be cancelled (409).
-#[utoipa::path(delete, path = "/jobs/{id}", tag = "jobs",
+#[utoipa::path(delete, path = "/jobs/{id}", tag = "jobs", security(("api_key" = [])),
     params(("id" = String, Path, description = "Job id")),
     responses(
+        (status = 401, description = "API keys are configured and the request has no valid one (`WWW-Authenticate` says how to present it)", body = Problem, content_type = "application/problem+json"),
         (status = 200, description = "Cancelled", body = Job),
         (status = 202, description = "Running: it stops at its next checkpoint", body = Job),
         (status = 404, description = "Unknown job", body = Problem, content_type = "application/problem+json"),
