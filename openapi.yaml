@@ -1272,7 +1272,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Health'
         '503':
-          description: Still loading or computing the start-up datasets
+          description: Still loading or computing the start-up datasets, or shutting down (from the first stop signal)
           content:
             application/problem+json:
               schema:

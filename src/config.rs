@@ -101,9 +101,20 @@ pub struct ServeConfig {
     /// Origins allowed by CORS, comma-separated ("*" for any); none by default.
     #[arg(long, env = "ELBOW_EFFORT_CORS_ORIGINS", value_delimiter = ',')]
     pub cors_origins: Vec<String>,
-    /// Seconds to finish in-flight requests after SIGTERM/SIGINT before closing.
-    #[arg(long, env = "ELBOW_EFFORT_SHUTDOWN_GRACE_SECS", default_value_t = 20)]
+    /// Seconds from the first SIGTERM/SIGINT to the exit: the drain delay, in-flight requests
+    /// and the jobs' checkpoints all fit in it. Under Kubernetes' default 30 s; `docker stop`
+    /// waits only 10 s unless told more (`-t 25`, compose `stop_grace_period`).
+    #[arg(
+        long,
+        alias = "shutdown-grace",
+        env = "ELBOW_EFFORT_SHUTDOWN_GRACE_SECS",
+        default_value_t = 20
+    )]
     pub shutdown_grace_secs: u64,
+    /// Seconds after the stop signal during which the socket still accepts while /readyz
+    /// answers 503, so a load balancer stops routing here first (within the grace period).
+    #[arg(long, env = "ELBOW_EFFORT_DRAIN_DELAY_SECS", default_value_t = 5)]
+    pub drain_delay_secs: u64,
     /// FE job worker threads (default: one per core minus one, at least one).
     #[arg(long, env = "ELBOW_EFFORT_WORKERS")]
     pub workers: Option<usize>,
@@ -152,6 +163,7 @@ impl ServeConfig {
             job_time_limit: std::time::Duration::from_secs(self.job_time_limit_secs),
             job_memory_gib: self.job_memory_gib,
             shutdown_grace: std::time::Duration::from_secs(self.shutdown_grace_secs),
+            drain_delay: std::time::Duration::from_secs(self.drain_delay_secs),
             role: match (self.no_jobs, self.role) {
                 (true, _) => crate::http::serve::Role::EffortOnly,
                 (false, RoleArg::All) => crate::http::serve::Role::All,

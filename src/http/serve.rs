@@ -10,7 +10,7 @@ use std::future::IntoFuture;
 use std::net::IpAddr;
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use tokio::net::TcpListener;
 
@@ -62,8 +62,12 @@ pub struct ServiceSettings {
     pub job_time_limit: Duration,
     /// Memory one job may use, GiB.
     pub job_memory_gib: f64,
-    /// How long in-flight requests may still take after the stop signal.
+    /// The whole shutdown, from the first stop signal to the exit: the drain delay, in-flight
+    /// requests and the jobs' checkpoints all fit in it.
     pub shutdown_grace: Duration,
+    /// After the stop signal, how long the socket still accepts while `/readyz` answers 503,
+    /// so that a load balancer stops routing here before connections are refused.
+    pub drain_delay: Duration,
     pub role: Role,
     pub policy: HttpPolicy,
 }
@@ -101,6 +105,9 @@ pub enum ServeError {
     #[error(transparent)]
     Task(#[from] tokio::task::JoinError),
 }
+
+/// Kept from the jobs' share of the grace period: time to record the hand-backs and exit.
+const EXIT_MARGIN: Duration = Duration::from_millis(500);
 
 /// Runs the service on a new tokio runtime until it is stopped.
 pub fn serve(settings: ServiceSettings) -> Result<(), ServeError> {
@@ -195,12 +202,26 @@ async fn run_service(settings: ServiceSettings, signals: StopSignals) -> Result<
     tracing::info!(role = ?settings.role, workers = pool.is_some(), "role");
     tracing::info!(%address, data_dir = %settings.data_dir.display(), "listening on http://{address}");
 
-    // One signal, two listeners: the server stops accepting, and a deadline bounds how long
-    // in-flight requests may still take.
+    // The first signal starts one grace period. At once: `/readyz` answers 503 and the job
+    // workers are told to stop at their next checkpoint (a job handed back is re-queued without
+    // using up an attempt). After the drain delay — time for a load balancer to see the 503 and
+    // stop sending here — the socket stops accepting and in-flight requests finish. Whatever
+    // is still running when the grace ends is cut off; the process exits within it.
+    let (signal_tx, signal_rx) = tokio::sync::oneshot::channel::<Instant>();
     let (stop_tx, stop_rx) = tokio::sync::watch::channel(false);
+    let drain_delay = settings.drain_delay.min(settings.shutdown_grace);
+    let draining = state.clone();
     tokio::spawn(async move {
         let signal = signals.received().await;
-        tracing::info!(signal, "shutdown signal received");
+        let at = Instant::now();
+        draining.mark_draining();
+        tracing::info!(
+            signal,
+            drain_delay_secs = drain_delay.as_secs_f64(),
+            "shutdown signal received; /readyz now answers 503"
+        );
+        let _ = signal_tx.send(at);
+        tokio::time::sleep(drain_delay).await;
         let _ = stop_tx.send(true);
     });
     let app = if settings.role == Role::Worker {
@@ -208,7 +229,7 @@ async fn run_service(settings: ServiceSettings, signals: StopSignals) -> Result<
     } else {
         router_with(state, &settings.policy)
     };
-    let mut server_stop = stop_rx.clone();
+    let mut server_stop = stop_rx;
     let server = axum::serve(listener, app).with_graceful_shutdown(async move {
         let _ = server_stop.wait_for(|stop| *stop).await;
     });
@@ -221,26 +242,38 @@ async fn run_service(settings: ServiceSettings, signals: StopSignals) -> Result<
         .map_err(ServeError::Datasets)?;
     tracing::info!(datasets = ?registry.ids(), "ready");
 
-    let grace = settings.shutdown_grace;
-    let mut deadline_stop = stop_rx;
-    let deadline = async move {
-        let _ = deadline_stop.wait_for(|stop| *stop).await;
-        tokio::time::sleep(grace).await;
-    };
-    tokio::select! {
+    let signalled_at = tokio::select! {
         served = &mut server => {
+            // The server ended without a signal: a failure (or it was never started).
             served??;
+            Instant::now()
         }
-        _ = deadline => {
-            tracing::warn!(grace_secs = grace.as_secs(), "shutdown deadline passed with requests in flight; closing them");
-            server.abort();
+        at = signal_rx => at.unwrap_or_else(|_| Instant::now()),
+    };
+    let grace = settings.shutdown_grace;
+    let deadline = signalled_at + grace;
+    // The jobs' share: until the deadline less a margin to record their hand-back and exit.
+    let jobs = pool.map(|pool| {
+        let share = deadline
+            .saturating_duration_since(Instant::now())
+            .saturating_sub(EXIT_MARGIN);
+        tokio::task::spawn_blocking(move || pool.shutdown(share))
+    });
+    if !server.is_finished() {
+        tokio::select! {
+            served = &mut server => {
+                served??;
+            }
+            _ = tokio::time::sleep_until(deadline.into()) => {
+                tracing::warn!(grace_secs = grace.as_secs(), "shutdown deadline passed with requests in flight; closing them");
+                server.abort();
+            }
         }
     }
-    // Running jobs stop at their next checkpoint and go back to the queue: nothing is lost.
-    if let Some(pool) = pool {
-        let report = tokio::task::spawn_blocking(move || pool.shutdown(grace)).await?;
+    if let Some(jobs) = jobs {
+        let report = jobs.await?;
         tracing::info!(requeued = ?report.requeued, still_running = ?report.still_running, "job workers stopped");
     }
-    tracing::info!("stopped");
+    tracing::info!(seconds = signalled_at.elapsed().as_secs_f64(), "stopped");
     Ok(())
 }

@@ -18,6 +18,8 @@ pub struct AppState {
     pub registry: Arc<DatasetRegistry>,
     /// Set once the start-up datasets are loaded; `/readyz` reports it.
     pub ready: Arc<AtomicBool>,
+    /// Set at the first stop signal: `/readyz` answers 503 from then on.
+    pub draining: Arc<AtomicBool>,
     /// Filled by [`super::router`] from the same route table that serves the requests.
     pub(crate) openapi_yaml: Arc<str>,
     /// The same document as JSON, which the API explorer lists.
@@ -42,6 +44,7 @@ impl AppState {
         Self {
             registry,
             ready: Arc::new(AtomicBool::new(false)),
+            draining: Arc::new(AtomicBool::new(false)),
             openapi_yaml: Arc::from(""),
             openapi_json: Arc::new(serde_json::Value::Null),
             jobs: None,
@@ -78,6 +81,14 @@ impl AppState {
 
     pub fn mark_ready(&self) {
         self.ready.store(true, Ordering::Release);
+    }
+
+    pub fn mark_draining(&self) {
+        self.draining.store(true, Ordering::Release);
+    }
+
+    pub fn is_draining(&self) -> bool {
+        self.draining.load(Ordering::Acquire)
     }
 
     pub fn is_ready(&self) -> bool {

@@ -18,6 +18,9 @@ impl Server {
             .arg(data_dir)
             .args(flags)
             .env("RUST_LOG", "info")
+            // No drain delay unless a test asks for one (`--drain-delay-secs`): most tests
+            // stop their server and would each wait it out.
+            .env("ELBOW_EFFORT_DRAIN_DELAY_SECS", "0")
             .stderr(Stdio::piped())
             .stdout(Stdio::null())
             .spawn()

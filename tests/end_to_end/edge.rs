@@ -346,3 +346,75 @@ async fn an_effort_only_replica_has_no_store_and_says_jobs_are_disabled() {
     let metrics = scrape(&server, &client).await;
     assert!(!metrics.contains("elbow_effort_jobs{"), "{metrics}");
 }
+
+#[tokio::test]
+async fn sigterm_makes_readyz_503_at_once_and_hands_the_running_job_back_within_the_grace() {
+    let data_dir = tempfile::tempdir().unwrap();
+    let flags = [
+        "--workers",
+        "1",
+        "--drain-delay-secs",
+        "3",
+        "--shutdown-grace-secs",
+        "10",
+    ];
+    let mut server = Server::start(data_dir.path(), &flags);
+    let client = reqwest::Client::new();
+    server.ready(&client).await;
+    // A fine sweep: far longer than the test, with checkpoints between its solves.
+    let job: serde_json::Value = client
+        .post(server.url("/sweeps"))
+        .json(&serde_json::json!({"h": 3.0}))
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    let id = job["id"].as_str().unwrap().to_string();
+    let running = server
+        .poll_job(&client, &id, std::time::Duration::from_secs(60), |j| {
+            j["state"] == "running"
+        })
+        .await;
+    assert_eq!(running["attempts"], 1, "{running}");
+
+    let signalled = std::time::Instant::now();
+    std::process::Command::new("kill")
+        .args(["-TERM", &server.pid().to_string()])
+        .status()
+        .unwrap();
+    // Within the drain delay the socket still answers, and readiness is withdrawn.
+    let mut readyz = 0;
+    while signalled.elapsed() < std::time::Duration::from_secs(2) {
+        readyz = client
+            .get(server.url("/readyz"))
+            .send()
+            .await
+            .unwrap()
+            .status()
+            .as_u16();
+        if readyz == 503 {
+            break;
+        }
+    }
+    assert_eq!(readyz, 503, "readyz after SIGTERM");
+    let status = server.terminate();
+    let took = signalled.elapsed();
+    assert!(status.success(), "{status}");
+    assert!(
+        took < std::time::Duration::from_secs(11),
+        "exit after {took:?}, grace 10 s"
+    );
+
+    // After a restart the job runs again on its first counted attempt: the interrupted one was
+    // handed back, not used up (a crash would make this 2).
+    let server = Server::start(data_dir.path(), &["--workers", "1"]);
+    server.ready(&client).await;
+    let again = server
+        .poll_job(&client, &id, std::time::Duration::from_secs(60), |j| {
+            j["state"] == "running"
+        })
+        .await;
+    assert_eq!(again["attempts"], 1, "{again}");
+}

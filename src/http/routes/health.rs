@@ -40,9 +40,14 @@ pub async fn healthz() -> Json<Health> {
 #[utoipa::path(get, path = "/readyz", tag = "operations",
     responses(
         (status = 200, description = "Datasets are loaded; effort queries will be answered", body = Health),
-        (status = 503, description = "Still loading or computing the start-up datasets", body = Problem, content_type = "application/problem+json"),
+        (status = 503, description = "Still loading or computing the start-up datasets, or shutting down (from the first stop signal)", body = Problem, content_type = "application/problem+json"),
     ))]
 pub async fn readyz(State(state): State<AppState>) -> Result<Json<Health>, ApiError> {
+    if state.is_draining() {
+        return Err(ApiError::NotReady(
+            "shutting down: this replica finishes what it has and takes no new work".into(),
+        ));
+    }
     if !state.is_ready() || state.registry.is_empty() {
         return Err(ApiError::NotReady(
             "the start-up datasets are still loading".into(),
