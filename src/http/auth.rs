@@ -9,8 +9,8 @@
 //! Only the SHA-256 of each key is kept, and a presented key is compared by its digest, with
 //! `subtle`'s constant-time equality, against every configured digest without stopping at a
 //! match: the time taken says neither which key nor how much of one was right. Without keys the
-//! layer is not installed at all (the routes are open, as before). Depends on: nothing in the
-//! crate.
+//! layer is not installed at all (the routes are open, as before). Depends on: `super::error`
+//! (the 401 problem).
 
 use std::sync::Arc;
 

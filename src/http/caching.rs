@@ -16,7 +16,8 @@
 //! The layer sits outside compression, so the ETag is the hash of the bytes sent: a gzip and an
 //! identity answer get different tags, as a strong validator must (RFC 9110 §8.8.1). Only a
 //! 200 to a GET is tagged; the body is read whole to hash it, which these routes' answers allow
-//! (none streams: the streamed batch answer is a POST). Depends on: nothing in the crate.
+//! (none streams: the streamed batch answer is a POST). Depends on: `super::error` (the 500
+//! problem of a body that fails).
 
 use axum::body::Body;
 use axum::extract::Request;

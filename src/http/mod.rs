@@ -7,7 +7,7 @@
 //! which are not API operations. [`plot`] draws the plots as SVG. Handlers read
 //! HTTP into the application's inputs and render its answers and errors: the use cases are
 //! `app`'s. Depends on: `app`, `jobs` (the queue it serves), `dataset`, `model` and `muscles`
-//! (the types it shows and documents), `sweep` (the engine hash `/metrics` names); never runs FE work on the async runtime.
+//! (the types it shows and documents), `sweep` (the engine hash of the metrics); never runs FE work on the async runtime.
 
 pub mod auth;
 pub mod caching;

@@ -6,7 +6,7 @@
 //! [`PREFIX`] (`elbow_effort_`), so that one scrape config — or one `{__name__=~"elbow_effort_.*"}`
 //! — finds all of them beside other services'; otherwise names follow Prometheus conventions:
 //! `*_total` counters, `*_seconds` histograms, `*_bytes`; the job gauges are set from the job
-//! store at each scrape. Depends on: `sweep` (the engine's source hash in `build_info`),
+//! store at each scrape. Depends on: `sweep` (the engine source hash in the build info),
 //! `jobs` and `dataset` (the statistics the gauges show).
 
 use std::cell::RefCell;
