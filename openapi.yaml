@@ -278,6 +278,12 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '406':
+          description: Without `format`, an Accept header that allows neither JSON nor CSV
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /effort:
     get:
       tags:
@@ -640,6 +646,14 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '401':
+          description: API keys are configured and the request has no valid one (`WWW-Authenticate` says how to present it)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - api_key: []
   /jobs/{id}:
     get:
       tags:
@@ -660,12 +674,20 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/Job'
+        '401':
+          description: API keys are configured and the request has no valid one (`WWW-Authenticate` says how to present it)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '404':
           description: Unknown job
           content:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+      security:
+      - api_key: []
     delete:
       tags:
       - jobs
@@ -694,6 +716,12 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/Job'
+        '401':
+          description: API keys are configured and the request has no valid one (`WWW-Authenticate` says how to present it)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '404':
           description: Unknown job
           content:
@@ -706,6 +734,8 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+      security:
+      - api_key: []
   /jobs/{id}/result:
     get:
       tags:
@@ -726,6 +756,12 @@ paths:
             application/json:
               schema:
                 type: object
+        '401':
+          description: API keys are configured and the request has no valid one (`WWW-Authenticate` says how to present it)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '404':
           description: Unknown job
           content:
@@ -738,6 +774,8 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+      security:
+      - api_key: []
   /jobs/{id}/result.vtu:
     get:
       tags:
@@ -764,8 +802,20 @@ paths:
             text/xml:
               schema:
                 type: string
+        '401':
+          description: API keys are configured and the request has no valid one (`WWW-Authenticate` says how to present it)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '404':
           description: Unknown job, or a job without a field (sweeps)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '406':
+          description: The Accept header allows neither application/xml nor text/xml
           content:
             application/problem+json:
               schema:
@@ -776,6 +826,8 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+      security:
+      - api_key: []
   /limits:
     get:
       tags:
@@ -939,9 +991,12 @@ paths:
       - operations
       summary: Prometheus metrics
       description: |-
-        Request counts and latency histograms per route and status, effort evaluations, the cache of
-        condensed FE segments (`fe_cache_entries`, `fe_cache_bytes`, …), and (with the job queue)
-        queue depth, jobs by state, job durations and FE stage timings.
+        Every name starts with `elbow_effort_`. Request counts and latency histograms per route and
+        status, effort evaluations, the cache of condensed FE segments (`elbow_effort_fe_cache_entries`,
+        `elbow_effort_fe_cache_bytes`, …), (with the job queue) queue depth, jobs by state, job
+        durations and FE stage timings; the process's resident memory, CPU seconds, open and maximum
+        file descriptors and threads (`elbow_effort_process_*`); and `elbow_effort_build_info{version,engine}`,
+        always 1.
       operationId: metrics
       responses:
         '200':
@@ -982,6 +1037,12 @@ paths:
             text/plain:
               schema:
                 type: string
+        '406':
+          description: The Accept header allows neither type
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /plots/curves.svg:
     get:
       tags:
@@ -1122,6 +1183,12 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '406':
+          description: The Accept header allows neither image/svg+xml nor text/xml
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '422':
           description: Angle outside the dataset's range (without extrapolate), or a load out of range
           content:
@@ -1179,6 +1246,12 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '406':
+          description: The Accept header allows neither image/svg+xml nor text/xml
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '503':
           description: No dataset loaded yet
           content:
@@ -1199,7 +1272,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Health'
         '503':
-          description: Still loading or computing the start-up datasets
+          description: Still loading or computing the start-up datasets, or shutting down (from the first stop signal)
           content:
             application/problem+json:
               schema:
@@ -1309,6 +1382,12 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '401':
+          description: API keys are configured and the request has no valid one (`WWW-Authenticate` says how to present it)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '415':
           description: Body is not JSON
           content:
@@ -1334,6 +1413,8 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+      security:
+      - api_key: []
   /sweeps:
     post:
       tags:
@@ -1423,6 +1504,12 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '401':
+          description: API keys are configured and the request has no valid one (`WWW-Authenticate` says how to present it)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '415':
           description: Body is not JSON
           content:
@@ -1448,6 +1535,8 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+      security:
+      - api_key: []
 components:
   schemas:
     BalanceRow:
@@ -3157,6 +3246,11 @@ components:
           type: string
         load:
           type: string
+  securitySchemes:
+    api_key:
+      type: http
+      scheme: bearer
+      description: 'An API key from --api-keys-file or ELBOW_EFFORT_API_KEYS, as `Authorization: Bearer <key>` (or `X-Api-Key: <key>`)'
 tags:
 - name: effort
   description: Muscle efforts

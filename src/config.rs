@@ -1,9 +1,9 @@
 //! Command-line and environment configuration (clap). Every flag of `serve` is also an
 //! environment variable `ELBOW_EFFORT_*`; `--help` lists both. An edge beside `cli`: clap types
 //! only, turned into the service's settings (`http::serve::ServiceSettings`, `HttpPolicy`) here
-//! and into the application's inputs by `cli`. Depends on: `http` for those two types,
-//! `app::batch` for the default body limit of the batch route, and `dataset::segments_cache`
-//! for the default size of the cache of condensed segments.
+//! and into the application's inputs by `cli`. Depends on: `http` for those two types and the
+//! API keys, `app::batch` for the default body limit of the batch route, and
+//! `dataset::segments_cache` for the default size of the cache of condensed segments.
 
 use std::net::IpAddr;
 use std::path::PathBuf;
@@ -60,6 +60,17 @@ pub enum LogFormat {
     Json,
 }
 
+/// What one `serve` process does (`--role`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum RoleArg {
+    /// Answer HTTP and run jobs (one process is the whole service).
+    All,
+    /// Answer HTTP and submit jobs, run none (workers elsewhere share the store).
+    Api,
+    /// Run jobs; serve only /healthz, /readyz and /metrics.
+    Worker,
+}
+
 #[derive(Debug, Clone, Args)]
 pub struct ServeConfig {
     /// Address to listen on (loopback by default; 0.0.0.0 inside a container).
@@ -91,9 +102,20 @@ pub struct ServeConfig {
     /// Origins allowed by CORS, comma-separated ("*" for any); none by default.
     #[arg(long, env = "ELBOW_EFFORT_CORS_ORIGINS", value_delimiter = ',')]
     pub cors_origins: Vec<String>,
-    /// Seconds to finish in-flight requests after SIGTERM/SIGINT before closing.
-    #[arg(long, env = "ELBOW_EFFORT_SHUTDOWN_GRACE_SECS", default_value_t = 20)]
+    /// Seconds from the first SIGTERM/SIGINT to the exit: the drain delay, in-flight requests
+    /// and the jobs' checkpoints all fit in it. Under Kubernetes' default 30 s; `docker stop`
+    /// waits only 10 s unless told more (`-t 25`, compose `stop_grace_period`).
+    #[arg(
+        long,
+        alias = "shutdown-grace",
+        env = "ELBOW_EFFORT_SHUTDOWN_GRACE_SECS",
+        default_value_t = 20
+    )]
     pub shutdown_grace_secs: u64,
+    /// Seconds after the stop signal during which the socket still accepts while /readyz
+    /// answers 503, so a load balancer stops routing here first (within the grace period).
+    #[arg(long, env = "ELBOW_EFFORT_DRAIN_DELAY_SECS", default_value_t = 5)]
+    pub drain_delay_secs: u64,
     /// FE job worker threads (default: one per core minus one, at least one).
     #[arg(long, env = "ELBOW_EFFORT_WORKERS")]
     pub workers: Option<usize>,
@@ -119,12 +141,34 @@ pub struct ServeConfig {
     /// times per lease); a replica that dies loses its jobs to the others after about this long.
     #[arg(long, env = "ELBOW_EFFORT_JOB_LEASE_SECS", default_value_t = 30.0)]
     pub job_lease_secs: f64,
+    /// What this process does: all (HTTP and jobs), api (HTTP, submits jobs, runs none) or
+    /// worker (runs jobs; serves only /healthz, /readyz, /metrics).
+    #[arg(long, env = "ELBOW_EFFORT_ROLE", value_enum, default_value_t = RoleArg::All)]
+    pub role: RoleArg,
+    /// An effort-only replica: no job store at all; the job routes answer 404 problems that
+    /// say jobs are disabled here.
+    #[arg(long, env = "ELBOW_EFFORT_NO_JOBS", conflicts_with = "role")]
+    pub no_jobs: bool,
+    /// A file of API keys, one per line (`#` comments, blank lines allowed): the job routes
+    /// then need `Authorization: Bearer <key>` or `X-Api-Key: <key>` (401 without).
+    #[arg(long, env = "ELBOW_EFFORT_API_KEYS_FILE")]
+    pub api_keys_file: Option<PathBuf>,
+    /// API keys, comma-separated (prefer the environment variable to the flag: a flag shows in
+    /// `ps`); added to those of --api-keys-file.
+    #[arg(long, env = "ELBOW_EFFORT_API_KEYS", hide_env_values = true)]
+    pub api_keys: Option<String>,
+    /// With API keys: protect every API route, not only the job routes (/healthz, /readyz and
+    /// /metrics stay open for probes and scrapers).
+    #[arg(long, env = "ELBOW_EFFORT_PROTECT_ALL")]
+    pub protect_all: bool,
 }
 
 impl ServeConfig {
-    /// What the service runs with.
-    pub fn service_settings(&self) -> crate::http::serve::ServiceSettings {
-        crate::http::serve::ServiceSettings {
+    /// What the service runs with; an error when the API keys cannot be read.
+    pub fn service_settings(
+        &self,
+    ) -> Result<crate::http::serve::ServiceSettings, crate::http::auth::ApiKeysError> {
+        Ok(crate::http::serve::ServiceSettings {
             bind: self.bind,
             port: self.port,
             data_dir: self.data_dir.clone(),
@@ -137,12 +181,19 @@ impl ServeConfig {
             database_url: self.database_url.clone(),
             // At least a second: leases are renewed a third of a lease apart, over the network.
             job_lease: std::time::Duration::from_secs_f64(self.job_lease_secs.clamp(1.0, 86_400.0)),
-            policy: self.http_policy(),
-        }
+            drain_delay: std::time::Duration::from_secs(self.drain_delay_secs),
+            role: match (self.no_jobs, self.role) {
+                (true, _) => crate::http::serve::Role::EffortOnly,
+                (false, RoleArg::All) => crate::http::serve::Role::All,
+                (false, RoleArg::Api) => crate::http::serve::Role::Api,
+                (false, RoleArg::Worker) => crate::http::serve::Role::Worker,
+            },
+            policy: self.http_policy()?,
+        })
     }
 
-    pub fn http_policy(&self) -> crate::http::HttpPolicy {
-        crate::http::HttpPolicy {
+    pub fn http_policy(&self) -> Result<crate::http::HttpPolicy, crate::http::auth::ApiKeysError> {
+        Ok(crate::http::HttpPolicy {
             request_timeout: std::time::Duration::from_secs(self.request_timeout_secs),
             body_limit_bytes: self.body_limit_bytes,
             batch_body_limit_bytes: self.batch_body_limit_bytes,
@@ -153,7 +204,30 @@ impl ServeConfig {
                 .map(|o| o.trim().to_string())
                 .filter(|o| !o.is_empty())
                 .collect(),
+            auth: self.auth_policy()?,
+        })
+    }
+
+    /// The keys of the file and of the variable together; `None` when neither is given.
+    fn auth_policy(
+        &self,
+    ) -> Result<Option<crate::http::auth::AuthPolicy>, crate::http::auth::ApiKeysError> {
+        use crate::http::auth::ApiKeys;
+        let mut keys = match &self.api_keys_file {
+            Some(path) => Some(ApiKeys::read(path)?),
+            None => None,
+        };
+        if let Some(text) = &self.api_keys {
+            let given = ApiKeys::parse(text, "ELBOW_EFFORT_API_KEYS")?;
+            keys = Some(match keys {
+                Some(from_file) => from_file.and(given),
+                None => given,
+            });
         }
+        Ok(keys.map(|keys| crate::http::auth::AuthPolicy {
+            keys,
+            protect_all: self.protect_all,
+        }))
     }
 }
 

@@ -56,6 +56,9 @@ pub enum ApiError {
         detail: String,
         valid: Option<Vec<String>>,
     },
+    /// 401: a protected route without a valid API key (`WWW-Authenticate` says how).
+    #[error("{0}")]
+    Unauthorized(String),
     /// 405: the route exists but not with this method.
     #[error("method not allowed on this route")]
     MethodNotAllowed,
@@ -138,6 +141,7 @@ impl ApiError {
         match self {
             Self::BadRequest { .. } => StatusCode::BAD_REQUEST,
             Self::NotFound { .. } => StatusCode::NOT_FOUND,
+            Self::Unauthorized(_) => StatusCode::UNAUTHORIZED,
             Self::MethodNotAllowed => StatusCode::METHOD_NOT_ALLOWED,
             Self::NotAcceptable(_) => StatusCode::NOT_ACCEPTABLE,
             Self::Unprocessable { .. } => StatusCode::UNPROCESSABLE_ENTITY,
@@ -157,6 +161,7 @@ impl ApiError {
         match self {
             Self::BadRequest { .. } => "urn:elbow-effort:problem:bad-request",
             Self::NotFound { .. } => "urn:elbow-effort:problem:not-found",
+            Self::Unauthorized(_) => "urn:elbow-effort:problem:unauthorized",
             Self::MethodNotAllowed => "urn:elbow-effort:problem:method-not-allowed",
             Self::NotAcceptable(_) => "urn:elbow-effort:problem:not-acceptable",
             Self::Unprocessable { .. } => "urn:elbow-effort:problem:out-of-range",
@@ -286,6 +291,12 @@ impl From<AppError> for ApiError {
             },
             AppError::Internal { source } => ApiError::Internal(source),
         }
+    }
+}
+
+impl From<super::negotiate::NotAcceptable> for ApiError {
+    fn from(err: super::negotiate::NotAcceptable) -> Self {
+        ApiError::NotAcceptable(err.to_string())
     }
 }
 

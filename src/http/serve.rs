@@ -10,7 +10,7 @@ use std::future::IntoFuture;
 use std::net::IpAddr;
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use tokio::net::TcpListener;
 
@@ -22,8 +22,32 @@ use crate::app::startup::{
 use crate::app::AppError;
 use crate::dataset::{DatasetRegistry, SegmentsCache};
 use crate::http::signals::StopSignals;
-use crate::http::{router_with, AppState, HttpPolicy};
+use crate::http::{router_with, worker_router, AppState, HttpPolicy};
 use crate::jobs::{default_workers, JobError, JobQueue, PoolConfig, QueueConfig, WorkerPool};
+
+/// What one process of the service does. `Api` and `Worker` split one service over processes
+/// that share a job store: HTTP replicas scale with requests, workers with FE work.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Role {
+    /// HTTP and job workers: one process is the whole service.
+    All,
+    /// HTTP, submitting jobs to the store; runs none.
+    Api,
+    /// Job workers; HTTP only for `/healthz`, `/readyz` and `/metrics` (probes, scrapes).
+    Worker,
+    /// HTTP without any job store (`--no-jobs`): the job routes answer 404 problems.
+    EffortOnly,
+}
+
+impl Role {
+    fn has_store(self) -> bool {
+        self != Self::EffortOnly
+    }
+
+    fn runs_jobs(self) -> bool {
+        matches!(self, Self::All | Self::Worker)
+    }
+}
 
 /// What `serve` is told (the command line and environment of `elbow-effort serve`).
 #[derive(Debug, Clone)]
@@ -40,8 +64,13 @@ pub struct ServiceSettings {
     pub job_memory_gib: f64,
     /// Models kept in the in-memory cache of condensed segments (at least 1).
     pub fe_cache_entries: usize,
-    /// How long in-flight requests may still take after the stop signal.
+    /// The whole shutdown, from the first stop signal to the exit: the drain delay, in-flight
+    /// requests and the jobs' checkpoints all fit in it.
     pub shutdown_grace: Duration,
+    /// After the stop signal, how long the socket still accepts while `/readyz` answers 503,
+    /// so that a load balancer stops routing here before connections are refused.
+    pub drain_delay: Duration,
+    pub role: Role,
     /// A PostgreSQL job store shared by replicas; `None` for SQLite under the data dir.
     pub database_url: Option<String>,
     /// How long a running job's claim lasts without renewal (shared store only).
@@ -83,6 +112,9 @@ pub enum ServeError {
     Task(#[from] tokio::task::JoinError),
 }
 
+/// Kept from the jobs' share of the grace period: time to record the hand-backs and exit.
+const EXIT_MARGIN: Duration = Duration::from_millis(500);
+
 /// Runs the service on a new tokio runtime until it is stopped.
 pub fn serve(settings: ServiceSettings) -> Result<(), ServeError> {
     std::fs::create_dir_all(&settings.data_dir).map_err(|source| ServeError::DataDir {
@@ -100,22 +132,28 @@ async fn run_service(settings: ServiceSettings, signals: StopSignals) -> Result<
     let limits = JobLimits {
         memory_bytes: (settings.job_memory_gib.max(0.1) * (1u64 << 30) as f64) as u64,
     };
-    let queue_config = QueueConfig {
-        capacity: settings.queue_capacity.max(1),
-        ..QueueConfig::default()
+    let queue = if settings.role.has_store() {
+        let queue_config = QueueConfig {
+            capacity: settings.queue_capacity.max(1),
+            ..QueueConfig::default()
+        };
+        let store_at = StoreLocation {
+            jobs_dir: jobs_dir(&settings.data_dir),
+            database_url: settings.database_url.clone(),
+            lease: settings.job_lease,
+        };
+        // On a blocking thread: the PostgreSQL client must never run on the async runtime's.
+        let queue =
+            tokio::task::spawn_blocking(move || JobQueue::open(store_at.open()?, queue_config))
+                .await?
+                .map_err(ServeError::JobStore)?;
+        follow_shared_sweeps(&queue, &registry);
+        tracing::info!(recovery = ?queue.recovery(), "job store open");
+        Some(queue)
+    } else {
+        tracing::info!("no job store (--no-jobs): the job routes answer 404");
+        None
     };
-    let store_at = StoreLocation {
-        jobs_dir: jobs_dir(&settings.data_dir),
-        database_url: settings.database_url.clone(),
-        lease: settings.job_lease,
-    };
-    // On a blocking thread: the PostgreSQL client must never run on the async runtime's.
-    let queue = tokio::task::spawn_blocking(move || JobQueue::open(store_at.open()?, queue_config))
-        .await?
-        .map_err(ServeError::JobStore)?;
-    follow_shared_sweeps(&queue, &registry);
-    let recovery = queue.recovery().clone();
-    tracing::info!(?recovery, "job store open");
     // The default model's condensed segments start at once, on a thread of their own: readiness
     // does not wait for them (`/readyz` says whether they are warm).
     let fe_cache = SegmentsCache::new(
@@ -123,9 +161,11 @@ async fn run_service(settings: ServiceSettings, signals: StopSignals) -> Result<
         settings.fe_cache_entries.max(1),
     );
     let default_segments = warm_default_segments(&fe_cache);
-    let state = AppState::new(Arc::clone(&registry))
-        .with_jobs(queue.clone(), limits)
+    let mut state = AppState::new(Arc::clone(&registry))
         .with_fe_cache(fe_cache.clone(), Some(default_segments));
+    if let Some(queue) = &queue {
+        state = state.with_jobs(queue.clone(), limits);
+    }
     let listener = TcpListener::bind((settings.bind, settings.port))
         .await
         .map_err(|source| ServeError::Listen {
@@ -141,42 +181,68 @@ async fn run_service(settings: ServiceSettings, signals: StopSignals) -> Result<
     let loader_queue = queue.clone();
     let loader = tokio::task::spawn_blocking(move || -> Result<(), AppError> {
         load_startup_datasets(&loader_state.registry, &data_dir)?;
-        let restored = register_finished_sweeps(&loader_queue, &loader_state.registry);
-        if restored > 0 {
-            tracing::info!(restored, "sweep datasets of earlier jobs registered");
+        if let Some(queue) = &loader_queue {
+            let restored = register_finished_sweeps(queue, &loader_state.registry);
+            if restored > 0 {
+                tracing::info!(restored, "sweep datasets of earlier jobs registered");
+            }
         }
         loader_state.mark_ready();
         Ok(())
     });
     // FE work runs on the pool's own threads, never on the async runtime.
-    let pool = WorkerPool::start(
-        &queue,
-        Arc::new(FeRunner {
-            limits,
-            cache: Some(fe_cache),
-        }),
-        Arc::new(FeHooks {
-            registry: Arc::clone(&registry),
-        }),
-        PoolConfig {
-            workers: settings.workers.unwrap_or_else(default_workers).max(1),
-            time_limit: Some(settings.job_time_limit.max(Duration::from_secs(1))),
-            ..PoolConfig::default()
-        },
-    )
-    .map_err(ServeError::Workers)?;
+    let pool = match &queue {
+        Some(queue) if settings.role.runs_jobs() => Some(
+            WorkerPool::start(
+                queue,
+                Arc::new(FeRunner {
+                    limits,
+                    cache: Some(fe_cache),
+                }),
+                Arc::new(FeHooks {
+                    registry: Arc::clone(&registry),
+                }),
+                PoolConfig {
+                    workers: settings.workers.unwrap_or_else(default_workers).max(1),
+                    time_limit: Some(settings.job_time_limit.max(Duration::from_secs(1))),
+                    ..PoolConfig::default()
+                },
+            )
+            .map_err(ServeError::Workers)?,
+        ),
+        _ => None,
+    };
+    tracing::info!(role = ?settings.role, workers = pool.is_some(), "role");
     tracing::info!(%address, data_dir = %settings.data_dir.display(), "listening on http://{address}");
 
-    // One signal, two listeners: the server stops accepting, and a deadline bounds how long
-    // in-flight requests may still take.
+    // The first signal starts one grace period. At once: `/readyz` answers 503 and the job
+    // workers are told to stop at their next checkpoint (a job handed back is re-queued without
+    // using up an attempt). After the drain delay — time for a load balancer to see the 503 and
+    // stop sending here — the socket stops accepting and in-flight requests finish. Whatever
+    // is still running when the grace ends is cut off; the process exits within it.
+    let (signal_tx, signal_rx) = tokio::sync::oneshot::channel::<Instant>();
     let (stop_tx, stop_rx) = tokio::sync::watch::channel(false);
+    let drain_delay = settings.drain_delay.min(settings.shutdown_grace);
+    let draining = state.clone();
     tokio::spawn(async move {
         let signal = signals.received().await;
-        tracing::info!(signal, "shutdown signal received");
+        let at = Instant::now();
+        draining.mark_draining();
+        tracing::info!(
+            signal,
+            drain_delay_secs = drain_delay.as_secs_f64(),
+            "shutdown signal received; /readyz now answers 503"
+        );
+        let _ = signal_tx.send(at);
+        tokio::time::sleep(drain_delay).await;
         let _ = stop_tx.send(true);
     });
-    let app = router_with(state, &settings.policy);
-    let mut server_stop = stop_rx.clone();
+    let app = if settings.role == Role::Worker {
+        worker_router(state, &settings.policy)
+    } else {
+        router_with(state, &settings.policy)
+    };
+    let mut server_stop = stop_rx;
     let server = axum::serve(listener, app).with_graceful_shutdown(async move {
         let _ = server_stop.wait_for(|stop| *stop).await;
     });
@@ -189,24 +255,38 @@ async fn run_service(settings: ServiceSettings, signals: StopSignals) -> Result<
         .map_err(ServeError::Datasets)?;
     tracing::info!(datasets = ?registry.ids(), "ready");
 
-    let grace = settings.shutdown_grace;
-    let mut deadline_stop = stop_rx;
-    let deadline = async move {
-        let _ = deadline_stop.wait_for(|stop| *stop).await;
-        tokio::time::sleep(grace).await;
-    };
-    tokio::select! {
+    let signalled_at = tokio::select! {
         served = &mut server => {
+            // The server ended without a signal: a failure (or it was never started).
             served??;
+            Instant::now()
         }
-        _ = deadline => {
-            tracing::warn!(grace_secs = grace.as_secs(), "shutdown deadline passed with requests in flight; closing them");
-            server.abort();
+        at = signal_rx => at.unwrap_or_else(|_| Instant::now()),
+    };
+    let grace = settings.shutdown_grace;
+    let deadline = signalled_at + grace;
+    // The jobs' share: until the deadline less a margin to record their hand-back and exit.
+    let jobs = pool.map(|pool| {
+        let share = deadline
+            .saturating_duration_since(Instant::now())
+            .saturating_sub(EXIT_MARGIN);
+        tokio::task::spawn_blocking(move || pool.shutdown(share))
+    });
+    if !server.is_finished() {
+        tokio::select! {
+            served = &mut server => {
+                served??;
+            }
+            _ = tokio::time::sleep_until(deadline.into()) => {
+                tracing::warn!(grace_secs = grace.as_secs(), "shutdown deadline passed with requests in flight; closing them");
+                server.abort();
+            }
         }
     }
-    // Running jobs stop at their next checkpoint and go back to the queue: nothing is lost.
-    let report = tokio::task::spawn_blocking(move || pool.shutdown(grace)).await?;
-    tracing::info!(requeued = ?report.requeued, still_running = ?report.still_running, "job workers stopped");
-    tracing::info!("stopped");
+    if let Some(jobs) = jobs {
+        let report = jobs.await?;
+        tracing::info!(requeued = ?report.requeued, still_running = ?report.still_running, "job workers stopped");
+    }
+    tracing::info!(seconds = signalled_at.elapsed().as_secs_f64(), "stopped");
     Ok(())
 }

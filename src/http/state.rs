@@ -18,6 +18,8 @@ pub struct AppState {
     pub registry: Arc<DatasetRegistry>,
     /// Set once the start-up datasets are loaded; `/readyz` reports it.
     pub ready: Arc<AtomicBool>,
+    /// Set at the first stop signal: `/readyz` answers 503 from then on.
+    pub draining: Arc<AtomicBool>,
     /// Filled by [`super::router`] from the same route table that serves the requests.
     pub(crate) openapi_yaml: Arc<str>,
     /// The same document as JSON, which the API explorer lists.
@@ -42,6 +44,7 @@ impl AppState {
         Self {
             registry,
             ready: Arc::new(AtomicBool::new(false)),
+            draining: Arc::new(AtomicBool::new(false)),
             openapi_yaml: Arc::from(""),
             openapi_json: Arc::new(serde_json::Value::Null),
             jobs: None,
@@ -65,13 +68,27 @@ impl AppState {
     }
 
     pub fn jobs(&self) -> Result<&JobsState, ApiError> {
-        self.jobs
-            .as_ref()
-            .ok_or_else(|| ApiError::NotReady("this service runs without a job queue".into()))
+        // 404, not 503: an effort-only replica (`--no-jobs`) will never have jobs, and a 503
+        // would tell clients and load balancers to retry here.
+        self.jobs.as_ref().ok_or_else(|| ApiError::NotFound {
+            parameter: None,
+            detail: "jobs are disabled on this replica (serve --no-jobs): it answers effort \
+                     queries only; submit and read jobs on a replica with a job store"
+                .into(),
+            valid: None,
+        })
     }
 
     pub fn mark_ready(&self) {
         self.ready.store(true, Ordering::Release);
+    }
+
+    pub fn mark_draining(&self) {
+        self.draining.store(true, Ordering::Release);
+    }
+
+    pub fn is_draining(&self) -> bool {
+        self.draining.load(Ordering::Acquire)
     }
 
     pub fn is_ready(&self) -> bool {
