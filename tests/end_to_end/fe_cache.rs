@@ -49,10 +49,19 @@ async fn a_restart_on_the_same_data_dir_reads_the_segments_back_without_computin
 
     let mut first = Server::start(dir.path(), &[]);
     warm(&first, &client).await;
-    assert_eq!(gauge(&first, &client, "elbow_effort_fe_cache_computed").await, 1.0);
-    assert_eq!(gauge(&first, &client, "elbow_effort_fe_cache_loaded").await, 0.0);
+    assert_eq!(
+        gauge(&first, &client, "elbow_effort_fe_cache_computed").await,
+        1.0
+    );
+    assert_eq!(
+        gauge(&first, &client, "elbow_effort_fe_cache_loaded").await,
+        0.0
+    );
     // 16 models by default (`--fe-cache-entries`).
-    assert_eq!(gauge(&first, &client, "elbow_effort_fe_cache_capacity").await, 16.0);
+    assert_eq!(
+        gauge(&first, &client, "elbow_effort_fe_cache_capacity").await,
+        16.0
+    );
     let before = client.get(first.url(question)).send().await.unwrap();
     assert_eq!(before.status(), 200);
     let before = before.text().await.unwrap();
@@ -67,9 +76,18 @@ async fn a_restart_on_the_same_data_dir_reads_the_segments_back_without_computin
     // The second service is also told a cache size of its own: the gauge reports it.
     let mut second = Server::start(dir.path(), &["--fe-cache-entries", "3"]);
     warm(&second, &client).await;
-    assert_eq!(gauge(&second, &client, "elbow_effort_fe_cache_capacity").await, 3.0);
-    assert_eq!(gauge(&second, &client, "elbow_effort_fe_cache_computed").await, 0.0);
-    assert_eq!(gauge(&second, &client, "elbow_effort_fe_cache_loaded").await, 1.0);
+    assert_eq!(
+        gauge(&second, &client, "elbow_effort_fe_cache_capacity").await,
+        3.0
+    );
+    assert_eq!(
+        gauge(&second, &client, "elbow_effort_fe_cache_computed").await,
+        0.0
+    );
+    assert_eq!(
+        gauge(&second, &client, "elbow_effort_fe_cache_loaded").await,
+        1.0
+    );
     let after = client.get(second.url(question)).send().await.unwrap();
     assert_eq!(after.status(), 200);
     assert_eq!(

@@ -147,10 +147,10 @@ async fn a_solve_is_submitted_polled_and_its_result_and_field_fetched() {
     assert_eq!(sample(r#"elbow_effort_jobs{state="queued"}"#), Some(0.0));
     assert_eq!(sample("elbow_effort_job_queue_depth "), Some(0.0));
     assert_eq!(
-        sample(r#"job_duration_seconds_count{kind="solve"}"#),
+        sample(r#"elbow_effort_job_duration_seconds_count{kind="solve"}"#),
         Some(1.0)
     );
-    let run_secs = sample(r#"job_duration_seconds_sum{kind="solve"}"#).unwrap();
+    let run_secs = sample(r#"elbow_effort_job_duration_seconds_sum{kind="solve"}"#).unwrap();
     for stage in [
         "meshing",
         "assembling",
@@ -159,7 +159,7 @@ async fn a_solve_is_submitted_polled_and_its_result_and_field_fetched() {
         "recovering",
     ] {
         let stage_secs = sample(&format!(
-            r#"fe_stage_seconds_sum{{kind="solve",stage="{stage}"}}"#
+            r#"elbow_effort_fe_stage_seconds_sum{{kind="solve",stage="{stage}"}}"#
         ))
         .unwrap_or_else(|| panic!("no {stage} timing:\n{metrics}"));
         assert!(
