@@ -2329,6 +2329,20 @@ components:
             Readiness only: whether the default model's condensed FE segments are in memory, so
             that `method=fe` on `fe` answers at once (`false`: still building in the background;
             such requests answer 503 with `Retry-After` meanwhile). Readiness does not wait for it.
+        job_store:
+          type:
+          - string
+          - 'null'
+          description: |-
+            Readiness only, on a replica with a job store: `ok` when the store answered just now,
+            `unavailable` when it did not (PostgreSQL down or unreachable: the job routes answer 503
+            with `Retry-After` meanwhile, and nothing is lost). Effort queries do not need the
+            store, so the replica stays ready either way; `job_store_detail` says why.
+        job_store_detail:
+          type:
+          - string
+          - 'null'
+          description: Why the job store is unavailable (readiness only).
         status:
           type: string
           description: '`ok` when the process serves requests; `ready` when it can answer effort queries.'

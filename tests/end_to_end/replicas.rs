@@ -418,7 +418,30 @@ async fn while_the_database_is_down_job_routes_answer_503_and_effort_keeps_answe
         tokio::time::sleep(Duration::from_millis(200)).await;
     }
     assert!(effort_answers > 10 && job_answers > 10);
+    // Still ready for effort queries, and saying why the job routes are not answering.
+    let ready: Value = get(&client, &server, "/readyz").await.json().await.unwrap();
+    assert_eq!(ready["status"], "ready", "{ready}");
+    assert_eq!(ready["job_store"], "unavailable", "{ready}");
+    assert!(
+        ready["job_store_detail"]
+            .as_str()
+            .is_some_and(|d| !d.is_empty()),
+        "{ready}"
+    );
     cluster.run("resume");
+    let deadline = Instant::now() + Duration::from_secs(30);
+    loop {
+        let ready: Value = get(&client, &server, "/readyz").await.json().await.unwrap();
+        if ready["job_store"] == "ok" {
+            assert!(ready.get("job_store_detail").is_none(), "{ready}");
+            break;
+        }
+        assert!(
+            Instant::now() < deadline,
+            "the store never came back: {ready}"
+        );
+        tokio::time::sleep(Duration::from_millis(200)).await;
+    }
 
     // The sweep that ran through the outage finishes once, on its first attempt.
     let done = server

@@ -23,7 +23,20 @@ pub struct Health {
     /// such requests answer 503 with `Retry-After` meanwhile). Readiness does not wait for it.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub fe_warm: Option<bool>,
+    /// Readiness only, on a replica with a job store: `ok` when the store answered just now,
+    /// `unavailable` when it did not (PostgreSQL down or unreachable: the job routes answer 503
+    /// with `Retry-After` meanwhile, and nothing is lost). Effort queries do not need the
+    /// store, so the replica stays ready either way; `job_store_detail` says why.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub job_store: Option<&'static str>,
+    /// Why the job store is unavailable (readiness only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub job_store_detail: Option<String>,
 }
+
+/// How long readiness waits for the job store before reporting it unavailable: under the 1 s
+/// that probes (Kubernetes' default `timeoutSeconds`) give the whole answer.
+const STORE_PROBE_TIMEOUT: std::time::Duration = std::time::Duration::from_millis(800);
 
 /// Liveness
 #[utoipa::path(get, path = "/healthz", tag = "operations",
@@ -33,6 +46,8 @@ pub async fn healthz() -> Json<Health> {
         status: "ok",
         datasets: None,
         fe_warm: None,
+        job_store: None,
+        job_store_detail: None,
     })
 }
 
@@ -53,6 +68,11 @@ pub async fn readyz(State(state): State<AppState>) -> Result<Json<Health>, ApiEr
             "the start-up datasets are still loading".into(),
         ));
     }
+    let (job_store, job_store_detail) = match probe_job_store(&state).await {
+        None => (None, None),
+        Some(Ok(())) => (Some("ok"), None),
+        Some(Err(why)) => (Some("unavailable"), Some(why)),
+    };
     Ok(Json(Health {
         status: "ready",
         datasets: Some(state.registry.ids()),
@@ -60,7 +80,27 @@ pub async fn readyz(State(state): State<AppState>) -> Result<Json<Health>, ApiEr
             .default_segments
             .as_ref()
             .map(|spec| state.fe_cache.is_warm(spec)),
+        job_store,
+        job_store_detail,
     }))
+}
+
+/// Asks the job store for its queue depth (one cheap query), off the runtime — the store is
+/// blocking I/O — and at most [`STORE_PROBE_TIMEOUT`]; `None` without a store.
+async fn probe_job_store(state: &AppState) -> Option<Result<(), String>> {
+    let queue = state.jobs.as_ref()?.queue.clone();
+    let asked = tokio::task::spawn_blocking(move || queue.store().queue_depth());
+    Some(
+        match tokio::time::timeout(STORE_PROBE_TIMEOUT, asked).await {
+            Ok(Ok(Ok(_))) => Ok(()),
+            Ok(Ok(Err(err))) => Err(err.to_string()),
+            Ok(Err(join)) => Err(format!("the probe failed: {join}")),
+            Err(_) => Err(format!(
+                "no answer within {} ms",
+                STORE_PROBE_TIMEOUT.as_millis()
+            )),
+        },
+    )
 }
 
 /// This API's OpenAPI 3.1 document
