@@ -128,6 +128,11 @@ pub struct ServeConfig {
     /// Memory one FE job may use, GiB; requests estimated above it (too small h) get 422.
     #[arg(long, env = "ELBOW_EFFORT_JOB_MEMORY_GIB", default_value_t = 12.0)]
     pub job_memory_gib: f64,
+    /// Memory all the FE job workers of this process may use at once, GiB (default: the value of
+    /// --job-memory-gib): a job starts only when its estimate fits beside the running jobs'
+    /// (it waits in the stage "waiting for memory"); one estimated above it gets 422.
+    #[arg(long, env = "ELBOW_EFFORT_JOB_MEMORY_BUDGET")]
+    pub job_memory_budget: Option<f64>,
     /// Models whose condensed FE segments are kept in memory for `method=fe` and immediate
     /// `/solve`s (least recently used dropped beyond it; each about 5 kB, docs/PERFORMANCE.md);
     /// dropped ones are read back from the data dir.
@@ -176,6 +181,7 @@ impl ServeConfig {
             queue_capacity: self.queue_capacity,
             job_time_limit: std::time::Duration::from_secs(self.job_time_limit_secs),
             job_memory_gib: self.job_memory_gib,
+            job_memory_budget_gib: self.job_memory_budget,
             fe_cache_entries: self.fe_cache_entries as usize,
             shutdown_grace: std::time::Duration::from_secs(self.shutdown_grace_secs),
             database_url: self.database_url.clone(),

@@ -23,7 +23,9 @@ use crate::app::AppError;
 use crate::dataset::{DatasetRegistry, SegmentsCache};
 use crate::http::signals::StopSignals;
 use crate::http::{router_with, worker_router, AppState, HttpPolicy};
-use crate::jobs::{default_workers, JobError, JobQueue, PoolConfig, QueueConfig, WorkerPool};
+use crate::jobs::{
+    default_workers, JobError, JobQueue, MemoryBudget, PoolConfig, QueueConfig, WorkerPool,
+};
 
 /// What one process of the service does. `Api` and `Worker` split one service over processes
 /// that share a job store: HTTP replicas scale with requests, workers with FE work.
@@ -62,6 +64,9 @@ pub struct ServiceSettings {
     pub job_time_limit: Duration,
     /// Memory one job may use, GiB.
     pub job_memory_gib: f64,
+    /// Memory all the job workers of this process may use at once, GiB (`None`: the same as
+    /// `job_memory_gib`, so one job at its limit runs alone).
+    pub job_memory_budget_gib: Option<f64>,
     /// Models kept in the in-memory cache of condensed segments (at least 1).
     pub fe_cache_entries: usize,
     /// The whole shutdown, from the first stop signal to the exit: the drain delay, in-flight
@@ -112,6 +117,27 @@ pub enum ServeError {
     Task(#[from] tokio::task::JoinError),
 }
 
+fn gib_bytes(gib: f64) -> u64 {
+    // At least 0.1 GiB: a zero or negative setting would refuse every job.
+    (gib.max(0.1) * (1u64 << 30) as f64) as u64
+}
+
+/// The limit a submitted job's estimate must fit: its own (`--job-memory-gib`) or, when that is
+/// smaller, the budget of all workers, since a job above the whole budget could never start.
+fn job_limits(job_memory_gib: f64, budget_gib: Option<f64>) -> JobLimits {
+    let job = gib_bytes(job_memory_gib);
+    match budget_gib.map(gib_bytes) {
+        Some(budget) if budget < job => JobLimits {
+            memory_bytes: budget,
+            setting: "--job-memory-budget",
+        },
+        _ => JobLimits {
+            memory_bytes: job,
+            setting: "--job-memory-gib",
+        },
+    }
+}
+
 /// Kept from the jobs' share of the grace period: time to record the hand-backs and exit.
 const EXIT_MARGIN: Duration = Duration::from_millis(500);
 
@@ -129,9 +155,12 @@ pub fn serve(settings: ServiceSettings) -> Result<(), ServeError> {
 
 async fn run_service(settings: ServiceSettings, signals: StopSignals) -> Result<(), ServeError> {
     let registry = Arc::new(DatasetRegistry::new());
-    let limits = JobLimits {
-        memory_bytes: (settings.job_memory_gib.max(0.1) * (1u64 << 30) as f64) as u64,
-    };
+    let limits = job_limits(settings.job_memory_gib, settings.job_memory_budget_gib);
+    let budget = MemoryBudget::new(gib_bytes(
+        settings
+            .job_memory_budget_gib
+            .unwrap_or(settings.job_memory_gib),
+    ));
     let queue = if settings.role.has_store() {
         let queue_config = QueueConfig {
             capacity: settings.queue_capacity.max(1),
@@ -205,6 +234,7 @@ async fn run_service(settings: ServiceSettings, signals: StopSignals) -> Result<
                 PoolConfig {
                     workers: settings.workers.unwrap_or_else(default_workers).max(1),
                     time_limit: Some(settings.job_time_limit.max(Duration::from_secs(1))),
+                    memory_budget: Some(budget),
                     ..PoolConfig::default()
                 },
             )

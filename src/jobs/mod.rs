@@ -12,6 +12,7 @@
 //!   idempotency, get, list, cancel, wait, results, statistics; start-up recovery.
 //! - [`worker`] — [`WorkerPool`] of std threads calling a [`JobRunner`] with a [`JobContext`]
 //!   (progress, checkpoints), and [`JobHooks`] to learn of successes and run timings.
+//! - [`budget`] — [`MemoryBudget`]: the memory all workers of a process share, by estimate.
 //! - [`error`] — [`JobError`].
 //!
 //! Life of a job: `submit` → queued → a worker claims it (oldest first) → running, reporting
@@ -25,6 +26,7 @@
 //! long work never lands on the async runtime), never `fem`, `model`, `sweep` or `dataset`:
 //! what a job computes is plugged in from above as a [`JobRunner`].
 
+pub mod budget;
 pub mod error;
 pub mod postgres;
 pub mod queue;
@@ -33,6 +35,7 @@ pub mod sqlite;
 pub mod store;
 pub mod worker;
 
+pub use budget::{Admission, ExceedsBudget, MemoryBudget, MemoryGrant};
 pub use error::JobError;
 pub use postgres::{PostgresJobStore, PostgresOptions, PG_SCHEMA_VERSION};
 pub use queue::{FinishedObserver, JobQueue, QueueConfig, WeakJobQueue};

@@ -17,6 +17,7 @@ use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
+use super::budget::{Admission, MemoryBudget};
 use super::error::JobError;
 use super::queue::JobQueue;
 use super::record::{JobOutput, JobRecord, JobState};
@@ -27,6 +28,14 @@ use super::store::Outcome;
 /// error with `?`.
 pub trait JobRunner: Send + Sync {
     fn run(&self, job: &JobRecord, ctx: &JobContext) -> Result<JobOutput, JobFailure>;
+
+    /// Peak bytes the run of `job` is expected to use, checked against the pool's
+    /// [`PoolConfig::memory_budget`] before it starts; `None` (the default) when unknown, and
+    /// such a job starts without taking any of the budget.
+    fn memory_estimate(&self, job: &JobRecord) -> Option<u64> {
+        let _ = job;
+        None
+    }
 }
 
 /// Any suitable closure is a runner (tests, small tools).
@@ -139,6 +148,10 @@ pub struct PoolConfig {
     /// How long an idle worker sleeps before looking at the store again when nobody wakes it
     /// (jobs submitted by another process).
     pub idle_poll: Duration,
+    /// The memory all this pool's workers share, by the runner's
+    /// [`JobRunner::memory_estimate`]: a job starts only when its estimate fits beside the
+    /// running jobs' (`super::budget`). `None`: no shared limit.
+    pub memory_budget: Option<MemoryBudget>,
 }
 
 impl Default for PoolConfig {
@@ -149,6 +162,7 @@ impl Default for PoolConfig {
             progress_interval: Duration::from_millis(250),
             heartbeat_interval: Duration::from_secs(1),
             idle_poll: Duration::from_secs(2),
+            memory_budget: None,
         }
     }
 }
@@ -393,11 +407,55 @@ impl Worker {
             // returns at once instead of missing that job.
             let seen = self.queue.work_generation();
             match self.queue.store().claim_next(&self.name) {
-                Ok(Some(job)) => self.run_job(job),
+                Ok(Some(job)) => self.admit(job),
                 Ok(None) => self.queue.wait_for_work(seen, self.config.idle_poll),
                 Err(err) => {
                     tracing::error!(worker = %self.name, error = %err, "cannot claim a job");
                     self.queue.wait_for_work(seen, self.config.idle_poll);
+                }
+            }
+        }
+    }
+
+    /// Runs a claimed job if its memory estimate fits the budget; otherwise hands it back to
+    /// the queue and waits for memory to be released (the oldest queued job is claimed first,
+    /// so the same job is tried again, and small jobs do not overtake it indefinitely).
+    fn admit(&self, job: JobRecord) {
+        let budget = self.config.memory_budget.as_ref();
+        let Some((budget, bytes)) = budget.zip(self.runner.memory_estimate(&job)) else {
+            return self.run_job(job);
+        };
+        match budget.try_acquire(bytes) {
+            Ok(Admission::Granted(grant)) => {
+                self.run_job(job);
+                // Only now, after the outcome is stored: a job admitted by this release starts
+                // after this one's `finished_at`.
+                drop(grant);
+            }
+            Ok(Admission::NoRoom { seen }) => {
+                let (id, worker) = (job.id.as_str(), self.name.as_str());
+                tracing::debug!(job = %id, bytes, "no memory for the job yet; handed back");
+                match self.while_unreachable(|| self.queue.store().release(id, worker)) {
+                    // A cancel asked meanwhile ends the job at the hand-back.
+                    Ok(after) if after.state.is_terminal() => self.queue.notify_finished(),
+                    Ok(_) => {}
+                    // Left running in the store: its lease (or the next start) recovers it.
+                    Err(err) => tracing::error!(job = %id, error = %err, "cannot hand a job back"),
+                }
+                budget.wait_for_release(seen, self.config.idle_poll, || {
+                    self.shared.stopping.load(Ordering::SeqCst)
+                });
+            }
+            Err(too_big) => {
+                let message = too_big.to_string();
+                let (id, worker) = (job.id.as_str(), self.name.as_str());
+                match self.while_unreachable(|| {
+                    self.queue
+                        .store()
+                        .finish(id, worker, Outcome::Failed(&message))
+                }) {
+                    Ok(_) => self.queue.notify_finished(),
+                    Err(err) => tracing::error!(job = %id, error = %err, "cannot fail a job"),
                 }
             }
         }

@@ -2,6 +2,7 @@
 //! pool, and recovery after a crash or a shutdown. One test binary; `support` holds what its
 //! modules share.
 
+mod budget;
 mod postgres;
 mod recovery;
 mod store;

@@ -181,6 +181,7 @@ pub fn pool_config(workers: usize) -> PoolConfig {
         progress_interval: Duration::ZERO,
         heartbeat_interval: Duration::ZERO,
         idle_poll: Duration::from_secs(3600),
+        memory_budget: None,
     }
 }
 

@@ -201,12 +201,17 @@ fn malformed(field: &str, detail: impl Into<String>) -> RequestError {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct JobLimits {
     pub memory_bytes: u64,
+    /// The server setting that set `memory_bytes` (`--job-memory-gib`, or `--job-memory-budget`
+    /// when the budget of all workers is the smaller), named in the refusal so an operator
+    /// knows which one to raise.
+    pub setting: &'static str,
 }
 
 impl Default for JobLimits {
     fn default() -> Self {
         Self {
             memory_bytes: 12 << 30,
+            setting: "--job-memory-gib",
         }
     }
 }
@@ -282,9 +287,10 @@ impl SolveRequest {
             return Err(out_of_range(
                 "h",
                 format!(
-                    "h = {h_mm} mm needs about {:.1} GiB, above this server's {:.1} GiB job limit; use h ≥ {:.1} mm",
+                    "h = {h_mm} mm needs about {:.1} GiB, above this server's {:.1} GiB job limit ({}); use h ≥ {:.1} mm",
                     gib(estimated_bytes),
                     gib(limits.memory_bytes),
+                    limits.setting,
                     h_min
                 ),
             ));

@@ -137,8 +137,9 @@ pub struct FeRunner {
     pub cache: Option<SegmentsCache>,
 }
 
-impl JobRunner for FeRunner {
-    fn run(&self, job: &JobRecord, ctx: &JobContext) -> Result<JobOutput, JobFailure> {
+impl FeRunner {
+    /// The plan of a stored job, as its run will make it.
+    fn plan(&self, job: &JobRecord) -> Result<(&'static dyn FeJob, Plan), JobFailure> {
         let fe_job = fe_job(&job.kind)
             .ok_or_else(|| JobFailure::failed(format!("no runner for job kind '{}'", job.kind)))?;
         let request: SolveRequest = serde_json::from_value(job.request.clone())
@@ -146,6 +147,19 @@ impl JobRunner for FeRunner {
         let plan = request
             .plan(fe_job.angle_rule(), &self.limits)
             .map_err(|e| JobFailure::failed(format!("request no longer valid: {e}")))?;
+        Ok((fe_job, plan))
+    }
+}
+
+impl JobRunner for FeRunner {
+    /// The plan's peak-memory estimate (`super::estimate`), what `--job-memory-budget` shares
+    /// out; `None` for a job that will fail at once anyway (its run says why).
+    fn memory_estimate(&self, job: &JobRecord) -> Option<u64> {
+        self.plan(job).ok().map(|(_, plan)| plan.estimated_bytes)
+    }
+
+    fn run(&self, job: &JobRecord, ctx: &JobContext) -> Result<JobOutput, JobFailure> {
+        let (fe_job, plan) = self.plan(job)?;
         // The engine reports progress through a closure; an interruption (cancel, time limit,
         // shutdown) is kept aside so the job ends in the state it asked for.
         let interrupted: Mutex<Option<Interrupted>> = Mutex::new(None);
