@@ -320,3 +320,42 @@ async fn run_service(settings: ServiceSettings, signals: StopSignals) -> Result<
     tracing::info!(seconds = signalled_at.elapsed().as_secs_f64(), "stopped");
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::app::jobs::{AngleRule, SolveRequest};
+
+    const GIB: u64 = 1 << 30;
+
+    #[test]
+    fn the_smaller_of_the_job_limit_and_the_budget_refuses_at_submission() {
+        assert_eq!(
+            job_limits(12.0, None),
+            JobLimits {
+                memory_bytes: 12 * GIB,
+                setting: "--job-memory-gib"
+            }
+        );
+        assert_eq!(job_limits(1.0, Some(4.0)).setting, "--job-memory-gib");
+        let budget = job_limits(12.0, Some(0.5));
+        assert_eq!(budget.memory_bytes, GIB / 2);
+        assert_eq!(budget.setting, "--job-memory-budget");
+    }
+
+    /// A request above a 0.5 GiB budget gets the 422 detail that names the budget's setting.
+    /// h = 2 mm on the default (hinge) model is estimated at 4.35 GB (the measured point of
+    /// `estimate_bytes`), far above 0.5 GiB, whatever the solver choice.
+    #[test]
+    fn a_request_above_the_whole_budget_is_refused_naming_it() {
+        let request: SolveRequest =
+            serde_json::from_value(serde_json::json!({"angle": 90, "h": 2.0, "solver": "direct"}))
+                .unwrap();
+        let err = request
+            .plan(AngleRule::Given, &job_limits(12.0, Some(0.5)))
+            .unwrap_err();
+        assert_eq!(err.field, "h");
+        assert!(err.detail.contains("--job-memory-budget"), "{}", err.detail);
+        assert!(!err.malformed);
+    }
+}
