@@ -179,10 +179,12 @@ pub fn default_workers() -> usize {
 /// What [`WorkerPool::shutdown`] did.
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct ShutdownReport {
-    /// Jobs stopped at a checkpoint and put back in the queue.
+    /// Jobs put back in the queue, their attempt not counted: stopped at a checkpoint, or
+    /// handed back at the deadline when their runner reached none in time.
     pub requeued: Vec<String>,
-    /// Jobs still running when the deadline passed (their runner reached no checkpoint in
-    /// time); they stay `running` in the store and are recovered at the next start.
+    /// Jobs the store would not take back at the deadline (it could not be reached); they
+    /// stay `running` there and are recovered at the next start (or by another replica once
+    /// their lease expires).
     pub still_running: Vec<String>,
 }
 
@@ -301,20 +303,42 @@ impl WorkerPool {
                 let _ = handle.join();
             }
         }
-        let still_running: Vec<String> = self.shared.current().values().cloned().collect();
-        let requeued = std::mem::take(
+        let mut requeued = std::mem::take(
             &mut *self
                 .shared
                 .requeued
                 .lock()
                 .unwrap_or_else(PoisonError::into_inner),
         );
-        if !still_running.is_empty() {
-            tracing::warn!(
-                jobs = ?still_running,
-                "job workers did not reach a checkpoint before the shutdown deadline; \
-                 their jobs will be recovered at the next start"
-            );
+        // A job whose worker did not reach a checkpoint in time is handed back here, in the
+        // worker's name, so a shutdown never uses up one of its attempts (the next start, or
+        // another replica, runs it again as a fresh attempt). The thread itself is left to the
+        // process's exit; should it still write before then, the store's fencing refuses it
+        // (the job is no longer held by that worker).
+        let mut still_running = Vec::new();
+        let current: Vec<(usize, String)> = self
+            .shared
+            .current()
+            .iter()
+            .map(|(index, id)| (*index, id.clone()))
+            .collect();
+        for (index, id) in current {
+            match self
+                .queue
+                .store()
+                .release(&id, &worker_name(&self.shared.process, index))
+            {
+                Ok(_) => requeued.push(id),
+                // Handed back by its own worker meanwhile, or no longer ours: nothing to do.
+                Err(JobError::LeaseLost { .. }) => {}
+                Err(err) => {
+                    tracing::warn!(job = %id, error = %err, "cannot hand back a job at the shutdown deadline; it will be recovered at the next start");
+                    still_running.push(id);
+                }
+            }
+        }
+        if !requeued.is_empty() {
+            tracing::info!(jobs = ?requeued, "jobs handed back to the queue at shutdown");
         }
         tracing::info!(requeued = requeued.len(), "job workers stopped");
         ShutdownReport {

@@ -156,6 +156,45 @@ fn a_cancel_requested_before_a_crash_is_honoured_on_restart() {
     assert_eq!(queue.get(&id).unwrap().state, JobState::Cancelled);
 }
 
+/// A runner that reaches no checkpoint before the shutdown deadline (a long factorisation) is
+/// still handed back at the deadline, in its worker's name: queued again with its attempt not
+/// counted, never left `running` for the next start to count as a crash.
+#[test]
+fn shutdown_hands_back_a_job_that_reaches_no_checkpoint_in_time() {
+    let dir = temp_dir();
+    let queue = open_sqlite_queue(dir.path(), QueueConfig::default());
+    let gate = Gate::new();
+    let g = Arc::clone(&gate);
+    let pool = WorkerPool::start(
+        &queue,
+        runner(move |job, ctx| {
+            g.arrive(job.id.clone());
+            // Deaf to the stop for longer than the deadline below.
+            std::thread::sleep(Duration::from_secs(2));
+            match ctx.checkpoint() {
+                Err(stop) => Err(stop.into()),
+                Ok(()) => unreachable!("the pool was shut down meanwhile"),
+            }
+        }),
+        Arc::new(NoHooks),
+        PoolConfig {
+            heartbeat_interval: Duration::from_secs(3600),
+            ..pool_config(1)
+        },
+    )
+    .unwrap();
+    let running = queue.submit(solve(1)).unwrap().job.id;
+    assert_eq!(gate.arrival(), running);
+
+    let report = pool.shutdown(Duration::from_millis(200));
+
+    assert_eq!(report.requeued, vec![running.clone()]);
+    assert!(report.still_running.is_empty());
+    let job = queue.get(&running).unwrap();
+    assert_eq!(job.state, JobState::Queued, "handed back, not left running");
+    assert_eq!(job.attempts, 0, "a shutdown is not an attempt");
+}
+
 #[test]
 fn shutdown_requeues_running_jobs() {
     let dir = temp_dir();
