@@ -2983,7 +2983,6 @@ components:
       - settings
       - mesh
       - model_hash
-      - vtu
       - timings
       properties:
         balance:
@@ -3007,8 +3006,12 @@ components:
         timings:
           type: object
         vtu:
-          type: object
-          description: Which configuration `result.vtu` holds.
+          type:
+          - object
+          - 'null'
+          description: |-
+            Which configuration `result.vtu` holds; `null` when the solve recovered no fields (an
+            immediate `"fields": false` answer, or a job without fields).
     SolverChoice:
       type: string
       description: The method of the sparse solves.

@@ -36,8 +36,9 @@ pub struct SolveResult {
     #[schema(value_type = Object)]
     pub mesh: sweep::MeshSummary,
     pub model_hash: String,
-    /// Which configuration `result.vtu` holds.
-    #[schema(value_type = Object)]
+    /// Which configuration `result.vtu` holds; `null` when the solve recovered no fields (an
+    /// immediate `"fields": false` answer, or a job without fields).
+    #[schema(value_type = Option<Object>)]
     pub vtu: Option<VtuConfiguration>,
     #[schema(value_type = Object)]
     pub timings: sweep::SweepTimings,
