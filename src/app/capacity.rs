@@ -19,15 +19,13 @@
 //! angle and dataset), `app::limits` (the limit and a selection's members), `app::fe_effort`
 //! (the FE's force pieces), `app::datasets` and `app::error`.
 
-use std::sync::Arc;
-
 use serde::Serialize;
 use utoipa::ToSchema;
 
 use crate::app::datasets::dataset;
 use crate::app::effort::{aperture_of, not_empty, parse_selection};
 use crate::app::error::AppError;
-use crate::app::fe_effort::{fe_model, FeModel};
+use crate::app::fe_effort::{fe_model_for, FeModel};
 use crate::app::limits::{check_fe_sharing, check_without, members, Limit};
 use crate::dataset::forms::LoadResponse;
 use crate::dataset::load_model::STANDARD_GRAVITY_M_S2;
@@ -174,10 +172,7 @@ pub fn capacity(
     request: &CapacityRequest,
 ) -> Result<CapacityAnswer, AppError> {
     let dataset = dataset(registry, request.dataset.as_deref())?;
-    let fe = match request.method {
-        Method::Fe => Some(fe_model(Arc::clone(&dataset), cache)?),
-        _ => None,
-    };
+    let fe = fe_model_for(request.method, &dataset, cache)?;
     let answers = members(&dataset, request.selection, request.without)?
         .into_iter()
         .map(|m| muscle_capacity(&dataset, fe.as_ref(), m, request))

@@ -22,7 +22,7 @@ use crate::app::error::AppError;
 use crate::dataset::query::PER_NEWTON_FLOOR;
 use crate::dataset::segments_cache::{Lookup, RETRY_AFTER_SECS};
 use crate::dataset::{Dataset, DatasetRegistry, Effort, EffortQuery, Method, SegmentsCache};
-use crate::model::fe::{CondensedSegments, PoseSolution};
+use crate::model::fe::{CondensedSegments, MuscleForce, PoseSolution};
 use crate::muscles::{Muscle, MuscleGroup, MuscleSelection};
 
 /// What every FE answer says of itself (`note`).
@@ -65,6 +65,19 @@ pub fn fe_model(dataset: Arc<Dataset>, cache: &SegmentsCache) -> Result<FeModel,
                 dataset.id()
             ),
         )),
+    }
+}
+
+/// The FE model of `dataset` when `method` is `fe` (refusals as [`fe_model`]'s), else `None`:
+/// what the range, capacity and plot use cases answer `method=fe` from.
+pub fn fe_model_for(
+    method: Method,
+    dataset: &Arc<Dataset>,
+    cache: &SegmentsCache,
+) -> Result<Option<FeModel>, AppError> {
+    match method {
+        Method::Fe => fe_model(Arc::clone(dataset), cache).map(Some),
+        _ => Ok(None),
     }
 }
 
@@ -178,15 +191,7 @@ impl FeModel {
         let Some(pose) = self.pose(angle_deg, group, load_n)? else {
             return Ok(self.slack_group_piece(angle_deg, group, load_n));
         };
-        let force = pose
-            .muscles
-            .iter()
-            .find(|m| m.muscle == muscle)
-            .ok_or_else(|| {
-                AppError::internal(format!(
-                    "the FE pose at {angle_deg}° has no rod for {muscle}"
-                ))
-            })?;
+        let force = rod_of(&pose, muscle)?;
         let range = pose.tension_only.valid_loads;
         let (gravity_n, per_newton) = if force.slack {
             (0.0, 0.0)
@@ -323,21 +328,25 @@ fn curve_query(query: &EffortQuery) -> EffortQuery {
     }
 }
 
+/// `muscle`'s rod in `pose` (every muscle of the load case has one: a miss is a bug).
+fn rod_of(pose: &PoseSolution, muscle: Muscle) -> Result<&MuscleForce, AppError> {
+    pose.muscles
+        .iter()
+        .find(|m| m.muscle == muscle)
+        .ok_or_else(|| {
+            AppError::internal(format!(
+                "the FE pose at {}° has no rod for {muscle}",
+                pose.aperture_deg
+            ))
+        })
+}
+
 /// The FE answer of one muscle from the curve's answer and the pose (`None`: its group slack).
 fn fe_effort(curve: Effort, pose: Option<&PoseSolution>) -> Result<Effort, AppError> {
     let (force_n, gravity_n, per_newton, slack) = match pose {
         None => (0.0, 0.0, 0.0, true),
         Some(pose) => {
-            let m = pose
-                .muscles
-                .iter()
-                .find(|m| m.muscle == curve.muscle)
-                .ok_or_else(|| {
-                    AppError::internal(format!(
-                        "the FE pose at {}° has no rod for {}",
-                        curve.angle_deg, curve.muscle
-                    ))
-                })?;
+            let m = rod_of(pose, curve.muscle)?;
             (m.force_n, m.gravity_n, m.per_newton, m.slack)
         }
     };

@@ -23,12 +23,10 @@ use utoipa::openapi::schema::{
 };
 use utoipa::ToSchema;
 
-use std::sync::Arc;
-
 use crate::app::datasets::dataset;
 use crate::app::effort::{load_of, not_empty, parse_selection};
 use crate::app::error::AppError;
-use crate::app::fe_effort::{fe_model, FeModel};
+use crate::app::fe_effort::{fe_model_for, FeModel};
 use crate::dataset::forms::{sampled_sign_changes, CrossingQuestion};
 use crate::dataset::query::{validate_load, MAX_ANGLE_DEG, MIN_ANGLE_DEG};
 use crate::dataset::{
@@ -282,10 +280,7 @@ pub fn limits(
     request: &LimitsRequest,
 ) -> Result<LimitsAnswer, AppError> {
     let dataset = dataset(registry, request.dataset.as_deref())?;
-    let fe = match request.method {
-        Method::Fe => Some(fe_model(Arc::clone(&dataset), cache)?),
-        _ => None,
-    };
+    let fe = fe_model_for(request.method, &dataset, cache)?;
     let range = if request.extrapolate {
         [MIN_ANGLE_DEG, MAX_ANGLE_DEG]
     } else {

@@ -17,12 +17,10 @@
 //! `app::limits` (the intervals shaded), `app::fe_effort` (the FE's effort), `app::datasets`
 //! (finding the dataset) and `app::error`.
 
-use std::sync::Arc;
-
 use crate::app::datasets::dataset;
 use crate::app::effort::{aperture_of, parse_selection, EffortInput, EffortRequest};
 use crate::app::error::AppError;
-use crate::app::fe_effort::{fe_model, FeModel};
+use crate::app::fe_effort::{fe_model_for, FeModel};
 use crate::app::limits::{limits, Limit, LimitsRequest, MAX_EFFORT_LIMIT_N};
 use crate::dataset::{
     Dataset, DatasetRegistry, Effort, EffortQuery, Method, MuscleMask, SegmentsCache, Sharing,
@@ -138,10 +136,7 @@ pub fn curves(
     }
     .validate()?;
     let dataset = dataset(registry, request.dataset.as_deref())?;
-    let fe = match request.query.method {
-        Method::Fe => Some(fe_model(Arc::clone(&dataset), cache)?),
-        _ => None,
-    };
+    let fe = fe_model_for(request.query.method, &dataset, cache)?;
     let [lo, hi] = dataset.info.angle_range_deg;
     let answer = match (marked, &fe) {
         (Some(_), Some(fe)) => Some(fe.efforts(request.selection, &request.query)?),
