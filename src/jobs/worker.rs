@@ -373,6 +373,7 @@ fn worker_name(process: &str, index: usize) -> String {
 fn keep_leases(queue: &JobQueue, shared: &PoolShared, lease: Duration) {
     let period = (lease / 3).max(Duration::from_millis(100));
     let mut next = Instant::now();
+    let mut takeback = Takeback::new(lease);
     while !shared.stopping.load(Ordering::SeqCst) {
         if Instant::now() < next {
             std::thread::sleep(Duration::from_millis(50).min(period));
@@ -396,8 +397,47 @@ fn keep_leases(queue: &JobQueue, shared: &PoolShared, lease: Duration) {
                 Err(err) => tracing::warn!(job = %id, error = %err, "cannot renew a job's lease"),
             }
         }
-        if let Err(err) = queue.recover_expired() {
+        let looked = if takeback.allowed(Instant::now()) {
+            queue.recover_expired().map(drop)
+        } else {
+            // Still reading the store, so that an outage within the grace restarts it.
+            queue.store().queue_depth().map(drop)
+        };
+        if let Err(err) = &looked {
             tracing::warn!(error = %err, "cannot look for jobs whose lease expired");
+        }
+        takeback.saw(&looked, Instant::now());
+    }
+}
+
+/// When this replica may take back expired leases. After it could not reach the store, it
+/// waits one full lease: while the database was away nobody could renew, so every lease may
+/// have run out, and a replica that is alive needs up to a renewal period (a third of a
+/// lease) to renew its jobs' leases once the database is back. Taking them back sooner would
+/// run a live job a second time; waiting delays only the takeover of a dead replica's jobs.
+#[derive(Debug, Clone, Copy)]
+struct Takeback {
+    lease: Duration,
+    /// The last time the store could not be reached.
+    unreachable_at: Option<Instant>,
+}
+
+impl Takeback {
+    fn new(lease: Duration) -> Self {
+        Self {
+            lease,
+            unreachable_at: None,
+        }
+    }
+
+    fn allowed(&self, now: Instant) -> bool {
+        self.unreachable_at
+            .is_none_or(|at| now.saturating_duration_since(at) >= self.lease)
+    }
+
+    fn saw(&mut self, looked: &Result<(), JobError>, now: Instant) {
+        if let Err(JobError::StoreUnavailable { .. }) = looked {
+            self.unreachable_at = Some(now);
         }
     }
 }
@@ -866,5 +906,37 @@ impl JobContext {
 
     fn lock(&self) -> MutexGuard<'_, ContextState> {
         self.state.lock().unwrap_or_else(PoisonError::into_inner)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn unreachable() -> Result<(), JobError> {
+        Err(JobError::StoreUnavailable {
+            retry_after_secs: 5,
+            source: "connection refused".into(),
+        })
+    }
+
+    #[test]
+    fn expired_leases_are_taken_back_one_full_lease_after_the_store_was_last_unreachable() {
+        let lease = Duration::from_secs(30);
+        let start = Instant::now();
+        let mut takeback = Takeback::new(lease);
+        assert!(
+            takeback.allowed(start),
+            "a replica that never lost the store"
+        );
+        takeback.saw(&unreachable(), start);
+        // A later failure restarts the wait; answers and other errors do not.
+        let last = start + Duration::from_secs(12);
+        takeback.saw(&unreachable(), last);
+        takeback.saw(&Ok(()), last + Duration::from_secs(1));
+        let other = Err(JobError::NotFound { id: "x".into() });
+        takeback.saw(&other, last + Duration::from_secs(2));
+        assert!(!takeback.allowed(last + lease - Duration::from_millis(1)));
+        assert!(takeback.allowed(last + lease));
     }
 }

@@ -7,7 +7,10 @@
 //! `scripts/pg-cluster.sh`); without it each test says so on stderr and passes without running.
 //! Each test has its own database and data dirs.
 
+use std::collections::{BTreeSet, HashMap};
 use std::io::Write;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::{Duration, Instant, SystemTime};
 
 use serde_json::{json, Value};
@@ -369,86 +372,329 @@ impl Drop for PrivateCluster {
     }
 }
 
-#[tokio::test]
-async fn while_the_database_is_down_job_routes_answer_503_and_effort_keeps_answering() {
+/// How long the outage test keeps the database stopped: the issue's acceptance figure.
+const OUTAGE: Duration = Duration::from_secs(30);
+
+/// One row of the `jobs` table as the watcher reads it.
+#[derive(Debug, Clone)]
+struct Row {
+    state: String,
+    worker: Option<String>,
+    attempts: i32,
+}
+
+/// Reads the `jobs` table directly (the API hides the worker), on a plain thread.
+fn rows(client: &mut postgres::Client) -> Result<HashMap<String, Row>, postgres::Error> {
+    let found = client.query("SELECT id, state, worker, attempts FROM jobs", &[])?;
+    Ok(found
+        .iter()
+        .map(|r| {
+            let row = Row {
+                state: r.get(1),
+                worker: r.get(2),
+                attempts: r.get(3),
+            };
+            (r.get::<_, String>(0), row)
+        })
+        .collect())
+}
+
+/// Every worker each job was seen running under, and the most attempts seen, sampled every
+/// 100 ms from the database until `stop` (reconnecting through the outage).
+#[derive(Debug, Default)]
+struct Watched {
+    workers: HashMap<String, BTreeSet<String>>,
+    max_attempts: HashMap<String, i32>,
+}
+
+fn watch_jobs(url: String, stop: Arc<AtomicBool>) -> std::thread::JoinHandle<Watched> {
+    std::thread::spawn(move || {
+        let mut watched = Watched::default();
+        let mut client = None;
+        while !stop.load(Ordering::SeqCst) {
+            if client.is_none() {
+                client = postgres::Client::connect(&url, postgres::NoTls).ok();
+            }
+            if let Some(c) = client.as_mut() {
+                match rows(c) {
+                    Ok(rows) => {
+                        for (id, row) in rows {
+                            let most = watched.max_attempts.entry(id.clone()).or_default();
+                            *most = (*most).max(row.attempts);
+                            if let (true, Some(worker)) = (row.state == "running", row.worker) {
+                                watched.workers.entry(id).or_default().insert(worker);
+                            }
+                        }
+                    }
+                    Err(_) => client = None,
+                }
+            }
+            std::thread::sleep(Duration::from_millis(100));
+        }
+        watched
+    })
+}
+
+/// `/effort` answers a load task saw: how many, and the first few that were not 200.
+#[derive(Debug, Default)]
+struct Load {
+    answers: u64,
+    failures: Vec<String>,
+}
+
+/// GETs `/effort` on `base` back to back (5 ms apart, angles 50°–150° in turn) until
+/// `stop`, counting every answer.
+fn effort_load(base: String, stop: Arc<AtomicBool>) -> tokio::task::JoinHandle<Load> {
+    tokio::spawn(async move {
+        let client = reqwest::Client::new();
+        let mut load = Load::default();
+        // Inside the brachialis range of the default dataset, which refuses 40° and 180°.
+        let mut angle = 50;
+        while !stop.load(Ordering::SeqCst) {
+            angle = if angle >= 150 { 50 } else { angle + 1 };
+            let url = format!("{base}/effort?muscle=brachialis&angle={angle}&load=10");
+            let outcome = client.get(&url).send().await;
+            load.answers += 1;
+            match outcome {
+                Ok(r) if r.status() == 200 => {}
+                Ok(r) if load.failures.len() < 5 => load.failures.push(r.status().to_string()),
+                Err(e) if load.failures.len() < 5 => load.failures.push(e.to_string()),
+                _ => {}
+            }
+            tokio::time::sleep(Duration::from_millis(5)).await;
+        }
+        load
+    })
+}
+
+/// A job route's answer while the database is away: 503, a Retry-After of at least 1 s, and
+/// the store-unavailable problem.
+async fn assert_store_unavailable(response: reqwest::Response, what: &str) {
+    assert_eq!(response.status(), 503, "{what}");
+    let retry_after = response.headers().get("retry-after").map(|v| {
+        v.to_str()
+            .ok()
+            .and_then(|t| t.parse::<u64>().ok())
+            .unwrap_or(0)
+    });
+    assert!(
+        retry_after.is_some_and(|s| s >= 1),
+        "{what}: {retry_after:?}"
+    );
+    let problem: Value = response.json().await.unwrap();
+    assert_eq!(
+        problem["type"], "urn:elbow-effort:problem:store-unavailable",
+        "{what}: {problem}"
+    );
+}
+
+async fn job_store_readiness(client: &reqwest::Client, server: &Server) -> Value {
+    let ready = get(client, server, "/readyz").await;
+    assert_eq!(ready.status(), 200, "ready for effort queries either way");
+    ready.json().await.unwrap()
+}
+
+fn unix_now() -> f64 {
+    SystemTime::now()
+        .duration_since(SystemTime::UNIX_EPOCH)
+        .unwrap()
+        .as_secs_f64()
+}
+
+/// The issue's acceptance: the database stopped for 30 s while two replicas run jobs (two
+/// running, three queued) and `/effort` is under load on both. `/effort` keeps answering 200,
+/// submits and polls answer 503 with Retry-After, `/readyz` says why; once the database is
+/// back every job succeeds, each claimed once (attempt 1, one worker) — the running ones by
+/// the worker that held them before the outage, the queued ones only after it.
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn a_30_s_database_outage_under_effort_load_loses_no_job_and_runs_none_twice() {
     // Its own cluster, since it stops it; the same switch as the other PostgreSQL tests.
-    if database("while_the_database_is_down_job_routes_answer_503_and_effort_keeps_answering")
+    if database("a_30_s_database_outage_under_effort_load_loses_no_job_and_runs_none_twice")
         .is_none()
     {
         return;
     }
     let cluster = PrivateCluster::start();
-    let dir = tempfile::tempdir().unwrap();
-    let server = replica(&dir, &cluster.url, &[]);
+    let (dir_a, dir_b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let (a, b) = (
+        replica(&dir_a, &cluster.url, &[]),
+        replica(&dir_b, &cluster.url, &[]),
+    );
+    let replicas = [&a, &b];
     let client = reqwest::Client::new();
-    server.ready(&client).await;
-    let sweep = post(&client, &server, "/sweeps", json!({"h": QUICK_H})).await;
-    let id = sweep["id"].as_str().unwrap().to_string();
-    server
-        .poll_job(&client, &id, Duration::from_secs(60), |j| {
+    a.ready(&client).await;
+    b.ready(&client).await;
+
+    // One long job per replica (each has one worker): a fine solve that runs through the
+    // outage, and a sweep that ends during it and must wait to record its outcome.
+    let mut long = Vec::new();
+    for (server, body) in [
+        (&a, json!({"angle": 73, "load": 150, "h": 3.0})),
+        (&b, json!({"h": 5.0})),
+    ] {
+        let kind = if body.get("angle").is_some() {
+            "/solve"
+        } else {
+            "/sweeps"
+        };
+        let id = post(&client, server, kind, body).await["id"]
+            .as_str()
+            .unwrap()
+            .to_string();
+        a.poll_job(&client, &id, Duration::from_secs(60), |j| {
             j["state"] == "running"
         })
         .await;
-
-    cluster.run("pause");
-    // Long enough for several lease renewals and claims to fail, short enough for CI.
-    let outage = Duration::from_secs(10);
-    let until = Instant::now() + outage;
-    let effort = "/effort?muscle=brachialis&angle=90&load=10";
-    let (mut effort_answers, mut job_answers) = (0, 0);
-    while Instant::now() < until {
-        assert_eq!(get(&client, &server, effort).await.status(), 200);
-        effort_answers += 1;
-        let job = get(&client, &server, &format!("/jobs/{id}")).await;
-        assert_eq!(job.status(), 503);
-        assert!(
-            job.headers()["retry-after"]
-                .to_str()
-                .unwrap()
-                .parse::<u64>()
-                .unwrap()
-                >= 1
-        );
-        let problem: Value = job.json().await.unwrap();
-        assert_eq!(
-            problem["type"],
-            "urn:elbow-effort:problem:store-unavailable"
-        );
-        job_answers += 1;
-        tokio::time::sleep(Duration::from_millis(200)).await;
+        long.push(id);
     }
-    assert!(effort_answers > 10 && job_answers > 10);
-    // Still ready for effort queries, and saying why the job routes are not answering.
-    let ready: Value = get(&client, &server, "/readyz").await.json().await.unwrap();
-    assert_eq!(ready["status"], "ready", "{ready}");
-    assert_eq!(ready["job_store"], "unavailable", "{ready}");
-    assert!(
-        ready["job_store_detail"]
-            .as_str()
-            .is_some_and(|d| !d.is_empty()),
-        "{ready}"
+    // Both workers busy: these wait in the queue through the outage.
+    let mut queued = Vec::new();
+    for (n, angle) in [61, 62, 63].into_iter().enumerate() {
+        let body = json!({"angle": angle, "load": 150, "h": QUICK_H});
+        let job = post(&client, replicas[n % 2], "/solve", body).await;
+        queued.push(job["id"].as_str().unwrap().to_string());
+    }
+    let url = cluster.url.clone();
+    let before = std::thread::spawn(move || {
+        rows(&mut postgres::Client::connect(&url, postgres::NoTls).unwrap()).unwrap()
+    })
+    .join()
+    .unwrap();
+    for id in &long {
+        assert_eq!(before[id].state, "running", "{id}: {before:?}");
+    }
+    for id in &queued {
+        assert_eq!(before[id].state, "queued", "{id}: {before:?}");
+    }
+    let holder = |id: &String| before[id].worker.clone().unwrap();
+    let process = |worker: String| worker.split('/').next().unwrap().to_string();
+    assert_ne!(
+        process(holder(&long[0])),
+        process(holder(&long[1])),
+        "one long job on each replica"
     );
-    cluster.run("resume");
-    let deadline = Instant::now() + Duration::from_secs(30);
-    loop {
-        let ready: Value = get(&client, &server, "/readyz").await.json().await.unwrap();
-        if ready["job_store"] == "ok" {
-            assert!(ready.get("job_store_detail").is_none(), "{ready}");
-            break;
-        }
-        assert!(
-            Instant::now() < deadline,
-            "the store never came back: {ready}"
-        );
-        tokio::time::sleep(Duration::from_millis(200)).await;
-    }
 
-    // The sweep that ran through the outage finishes once, on its first attempt.
-    let done = server
-        .poll_job(&client, &id, Duration::from_secs(180), |j| {
-            j["state"] != "running" && j["state"] != "queued"
-        })
-        .await;
-    assert_eq!(done["state"], "succeeded", "{done}");
-    assert_eq!(done["attempts"], 1, "{done}");
+    let stop_watch = Arc::new(AtomicBool::new(false));
+    let watcher = watch_jobs(cluster.url.clone(), Arc::clone(&stop_watch));
+    let stop_load = Arc::new(AtomicBool::new(false));
+    let loads: Vec<_> = [&a, &b, &a, &b]
+        .iter()
+        .map(|server| effort_load(server.base.clone(), Arc::clone(&stop_load)))
+        .collect();
+
+    let paused_at = unix_now();
+    cluster.run("pause");
+    let outage_started = Instant::now();
+    let every_job: Vec<&String> = long.iter().chain(&queued).collect();
+    let (mut polls_503, mut submits_503, mut tick) = (0, 0, 0usize);
+    let mut readiness_checked = false;
+    while outage_started.elapsed() < OUTAGE {
+        let server = replicas[tick % 2];
+        let id = every_job[tick % every_job.len()];
+        let poll = get(&client, server, &format!("/jobs/{id}")).await;
+        assert_store_unavailable(poll, &format!("GET /jobs/{id} on {}", server.base)).await;
+        polls_503 += 1;
+        if tick % 4 == 0 {
+            let body = json!({"angle": 100, "load": 150, "h": QUICK_H});
+            let submit = client.post(server.url("/solve")).json(&body).send();
+            let submit = submit.await.unwrap();
+            assert_store_unavailable(submit, &format!("POST /solve on {}", server.base)).await;
+            submits_503 += 1;
+        }
+        // Once the replicas have noticed, and both say why.
+        if !readiness_checked && outage_started.elapsed() > Duration::from_secs(2) {
+            for server in replicas {
+                let ready = job_store_readiness(&client, server).await;
+                assert_eq!(ready["status"], "ready", "{ready}");
+                assert_eq!(ready["job_store"], "unavailable", "{ready}");
+                let detail = ready["job_store_detail"].as_str().unwrap_or("");
+                assert!(!detail.is_empty(), "{ready}");
+            }
+            readiness_checked = true;
+        }
+        tick += 1;
+        tokio::time::sleep(Duration::from_millis(250)).await;
+    }
+    let resumed_at = unix_now();
+    let back = Instant::now();
+    cluster.run("resume");
+    let restart = back.elapsed();
+
+    for server in replicas {
+        let deadline = Instant::now() + Duration::from_secs(30);
+        loop {
+            let ready = job_store_readiness(&client, server).await;
+            if ready["job_store"] == "ok" {
+                assert!(ready.get("job_store_detail").is_none(), "{ready}");
+                break;
+            }
+            assert!(Instant::now() < deadline, "never back: {ready}");
+            tokio::time::sleep(Duration::from_millis(200)).await;
+        }
+    }
+    let store_back = back.elapsed();
+    let mut done = HashMap::new();
+    for id in &every_job {
+        let job = b
+            .poll_job(&client, id, Duration::from_secs(180), |j| {
+                j["state"] != "running" && j["state"] != "queued"
+            })
+            .await;
+        done.insert(id.to_string(), job);
+    }
+    let all_done = back.elapsed();
+    stop_load.store(true, Ordering::SeqCst);
+    stop_watch.store(true, Ordering::SeqCst);
+    let mut effort = Load::default();
+    for load in loads {
+        let load = load.await.unwrap();
+        effort.answers += load.answers;
+        effort.failures.extend(load.failures);
+    }
+    let watched = watcher.join().unwrap();
+
+    assert!(effort.failures.is_empty(), "{:?}", effort.failures);
+    assert!(effort.answers > 1000, "{} /effort answers", effort.answers);
+    // A 250 ms tick for 30 s: 120 polls and 30 submits on a quiet machine; fewer when loaded.
+    assert!(readiness_checked && polls_503 >= 50 && submits_503 >= 10);
+    for id in &every_job {
+        let job = &done[id.as_str()];
+        assert_eq!(job["state"], "succeeded", "{job}");
+        assert_eq!(job["attempts"], 1, "claimed once: {job}");
+        assert_eq!(watched.max_attempts[id.as_str()], 1, "{id}: {watched:?}");
+        let ran_by = &watched.workers[id.as_str()];
+        assert_eq!(ran_by.len(), 1, "{id} ran under one worker: {ran_by:?}");
+        let started = seconds(job["started_at"].as_str().unwrap());
+        let finished = seconds(job["finished_at"].as_str().unwrap());
+        assert!(started < finished, "{job}");
+        if long.contains(id) {
+            assert!(started < paused_at, "{job}");
+            assert_eq!(ran_by.first(), Some(&holder(id)), "kept by its holder");
+        } else {
+            assert!(started > resumed_at, "claimed after the outage: {job}");
+        }
+    }
+    let sweep: Value = get(&client, &a, &format!("/jobs/{}/result", long[1]))
+        .await
+        .json()
+        .await
+        .unwrap();
+    let dataset = sweep["dataset"].as_str().unwrap();
+    for server in replicas {
+        let path = format!("/datasets/{dataset}");
+        until_ok(&client, server, &path, Duration::from_secs(10)).await;
+    }
+    // Straight to the stream: the figures docs/SCALING.md quotes.
+    let _ = writeln!(
+        std::io::stderr(),
+        "outage {} s: /effort {} answers, all 200; job routes 503: {polls_503} polls, \
+         {submits_503} submits; from the restart's start: database up in {:.1} s, store ok on \
+         both in {:.1} s, all {} jobs succeeded in {:.1} s",
+        OUTAGE.as_secs(),
+        effort.answers,
+        restart.as_secs_f64(),
+        store_back.as_secs_f64(),
+        every_job.len(),
+        all_done.as_secs_f64()
+    );
 }
