@@ -129,13 +129,39 @@ paths:
         schema:
           type: string
         example: brachioradialis
+      - name: If-None-Match
+        in: header
+        description: 'ETags of copies the client holds (a comma-separated list, or `*`): if one matches the answer''s (weak comparison, RFC 9110 §13.1.2), the answer is a 304 without a body'
+        required: false
+        schema:
+          type: string
       responses:
         '200':
           description: The largest load within the limit
+          headers:
+            Cache-Control:
+              schema:
+                type: string
+              description: '`public, max-age=60`'
+            ETag:
+              schema:
+                type: string
+              description: 'A strong entity tag of the bytes sent (a compressed answer has its own): send it back in If-None-Match to revalidate'
           content:
             application/json:
               schema:
                 $ref: '#/components/schemas/CapacityAnswer'
+        '304':
+          description: 'Not modified: the copy whose ETag the request sent in If-None-Match is current. No body; the headers a cache refreshes its copy with.'
+          headers:
+            Cache-Control:
+              schema:
+                type: string
+              description: '`public, max-age=60`'
+            ETag:
+              schema:
+                type: string
+              description: 'A strong entity tag of the bytes sent (a compressed answer has its own): send it back in If-None-Match to revalidate'
         '400':
           description: A parameter is missing, repeated, unknown or malformed; not exactly one of `angle`/`flexion_deg`, or both `max_effort` and `max_utilization`
           content:
@@ -166,13 +192,40 @@ paths:
       - datasets
       summary: List datasets
       operationId: list_datasets
+      parameters:
+      - name: If-None-Match
+        in: header
+        description: 'ETags of copies the client holds (a comma-separated list, or `*`): if one matches the answer''s (weak comparison, RFC 9110 §13.1.2), the answer is a 304 without a body'
+        required: false
+        schema:
+          type: string
       responses:
         '200':
           description: Every loaded dataset
+          headers:
+            Cache-Control:
+              schema:
+                type: string
+              description: '`public, no-cache`'
+            ETag:
+              schema:
+                type: string
+              description: 'A strong entity tag of the bytes sent (a compressed answer has its own): send it back in If-None-Match to revalidate'
           content:
             application/json:
               schema:
                 $ref: '#/components/schemas/DatasetList'
+        '304':
+          description: 'Not modified: the copy whose ETag the request sent in If-None-Match is current. No body; the headers a cache refreshes its copy with.'
+          headers:
+            Cache-Control:
+              schema:
+                type: string
+              description: '`public, no-cache`'
+            ETag:
+              schema:
+                type: string
+              description: 'A strong entity tag of the bytes sent (a compressed answer has its own): send it back in If-None-Match to revalidate'
   /datasets/{id}:
     get:
       tags:
@@ -187,13 +240,39 @@ paths:
         schema:
           type: string
         example: paper
+      - name: If-None-Match
+        in: header
+        description: 'ETags of copies the client holds (a comma-separated list, or `*`): if one matches the answer''s (weak comparison, RFC 9110 §13.1.2), the answer is a 304 without a body'
+        required: false
+        schema:
+          type: string
       responses:
         '200':
           description: The dataset
+          headers:
+            Cache-Control:
+              schema:
+                type: string
+              description: '`public, max-age=31536000, immutable`; `public, no-cache` for the `fe` dataset, which a new release recomputes'
+            ETag:
+              schema:
+                type: string
+              description: 'A strong entity tag of the bytes sent (a compressed answer has its own): send it back in If-None-Match to revalidate'
           content:
             application/json:
               schema:
                 $ref: '#/components/schemas/DatasetDetail'
+        '304':
+          description: 'Not modified: the copy whose ETag the request sent in If-None-Match is current. No body; the headers a cache refreshes its copy with.'
+          headers:
+            Cache-Control:
+              schema:
+                type: string
+              description: '`public, max-age=31536000, immutable`; `public, no-cache` for the `fe` dataset, which a new release recomputes'
+            ETag:
+              schema:
+                type: string
+              description: 'A strong entity tag of the bytes sent (a compressed answer has its own): send it back in If-None-Match to revalidate'
         '404':
           description: Unknown dataset; `valid` lists the ids
           content:
@@ -214,13 +293,39 @@ paths:
         schema:
           type: string
         example: paper
+      - name: If-None-Match
+        in: header
+        description: 'ETags of copies the client holds (a comma-separated list, or `*`): if one matches the answer''s (weak comparison, RFC 9110 §13.1.2), the answer is a 304 without a body'
+        required: false
+        schema:
+          type: string
       responses:
         '200':
           description: Curves (Eq. 4) and surfaces (Eq. 12) with their statistics
+          headers:
+            Cache-Control:
+              schema:
+                type: string
+              description: '`public, max-age=31536000, immutable`; `public, no-cache` for the `fe` dataset, which a new release recomputes'
+            ETag:
+              schema:
+                type: string
+              description: 'A strong entity tag of the bytes sent (a compressed answer has its own): send it back in If-None-Match to revalidate'
           content:
             application/json:
               schema:
                 $ref: '#/components/schemas/Coefficients'
+        '304':
+          description: 'Not modified: the copy whose ETag the request sent in If-None-Match is current. No body; the headers a cache refreshes its copy with.'
+          headers:
+            Cache-Control:
+              schema:
+                type: string
+              description: '`public, max-age=31536000, immutable`; `public, no-cache` for the `fe` dataset, which a new release recomputes'
+            ETag:
+              schema:
+                type: string
+              description: 'A strong entity tag of the bytes sent (a compressed answer has its own): send it back in If-None-Match to revalidate'
         '404':
           description: Unknown dataset
           content:
@@ -253,9 +358,28 @@ paths:
           enum:
           - json
           - csv
+      - name: If-None-Match
+        in: header
+        description: 'ETags of copies the client holds (a comma-separated list, or `*`): if one matches the answer''s (weak comparison, RFC 9110 §13.1.2), the answer is a 304 without a body'
+        required: false
+        schema:
+          type: string
       responses:
         '200':
           description: The sweep table
+          headers:
+            Cache-Control:
+              schema:
+                type: string
+              description: '`public, max-age=31536000, immutable`; `public, no-cache` for the `fe` dataset, which a new release recomputes'
+            ETag:
+              schema:
+                type: string
+              description: 'A strong entity tag of the bytes sent (a compressed answer has its own): send it back in If-None-Match to revalidate'
+            Vary:
+              schema:
+                type: string
+              description: '`accept`: the media type is chosen by the request''s Accept header'
           content:
             application/json:
               schema:
@@ -266,6 +390,21 @@ paths:
               example: |
                 angle_deg,load_case,muscle,force_n,length_mm,moment_arm_mm,gravity_n,per_newton
                 44,flexors,long_biceps,244,373,,17.15,1.627
+        '304':
+          description: 'Not modified: the copy whose ETag the request sent in If-None-Match is current. No body; the headers a cache refreshes its copy with.'
+          headers:
+            Cache-Control:
+              schema:
+                type: string
+              description: '`public, max-age=31536000, immutable`; `public, no-cache` for the `fe` dataset, which a new release recomputes'
+            ETag:
+              schema:
+                type: string
+              description: 'A strong entity tag of the bytes sent (a compressed answer has its own): send it back in If-None-Match to revalidate'
+            Vary:
+              schema:
+                type: string
+              description: '`accept`: the media type is chosen by the request''s Accept header'
         '400':
           description: Unknown parameter or format
           content:
@@ -415,13 +554,39 @@ paths:
         schema:
           type: string
           example: brachioradialis
+      - name: If-None-Match
+        in: header
+        description: 'ETags of copies the client holds (a comma-separated list, or `*`): if one matches the answer''s (weak comparison, RFC 9110 §13.1.2), the answer is a 304 without a body'
+        required: false
+        schema:
+          type: string
       responses:
         '200':
           description: 'Effort of the muscle, or `{results: [...]}` for a group'
+          headers:
+            Cache-Control:
+              schema:
+                type: string
+              description: '`public, max-age=60`'
+            ETag:
+              schema:
+                type: string
+              description: 'A strong entity tag of the bytes sent (a compressed answer has its own): send it back in If-None-Match to revalidate'
           content:
             application/json:
               schema:
                 $ref: '#/components/schemas/EffortResponse'
+        '304':
+          description: 'Not modified: the copy whose ETag the request sent in If-None-Match is current. No body; the headers a cache refreshes its copy with.'
+          headers:
+            Cache-Control:
+              schema:
+                type: string
+              description: '`public, max-age=60`'
+            ETag:
+              schema:
+                type: string
+              description: 'A strong entity tag of the bytes sent (a compressed answer has its own): send it back in If-None-Match to revalidate'
         '400':
           description: A parameter is missing, repeated, unknown or malformed
           content:
@@ -583,6 +748,11 @@ paths:
       responses:
         '200':
           description: The process is up
+          headers:
+            Cache-Control:
+              schema:
+                type: string
+              description: '`no-store`'
           content:
             application/json:
               schema:
@@ -636,6 +806,11 @@ paths:
       responses:
         '200':
           description: A page of jobs, newest first
+          headers:
+            Cache-Control:
+              schema:
+                type: string
+              description: '`no-store`'
           content:
             application/json:
               schema:
@@ -670,6 +845,11 @@ paths:
       responses:
         '200':
           description: The job
+          headers:
+            Cache-Control:
+              schema:
+                type: string
+              description: '`no-store`'
           content:
             application/json:
               schema:
@@ -706,6 +886,11 @@ paths:
       responses:
         '200':
           description: Cancelled
+          headers:
+            Cache-Control:
+              schema:
+                type: string
+              description: '`no-store`'
           content:
             application/json:
               schema:
@@ -749,13 +934,39 @@ paths:
         required: true
         schema:
           type: string
+      - name: If-None-Match
+        in: header
+        description: 'ETags of copies the client holds (a comma-separated list, or `*`): if one matches the answer''s (weak comparison, RFC 9110 §13.1.2), the answer is a 304 without a body'
+        required: false
+        schema:
+          type: string
       responses:
         '200':
           description: 'A solve''s rows and balance, or a sweep''s `{"dataset": id}`'
+          headers:
+            Cache-Control:
+              schema:
+                type: string
+              description: '`private, max-age=31536000, immutable`'
+            ETag:
+              schema:
+                type: string
+              description: 'A strong entity tag of the bytes sent (a compressed answer has its own): send it back in If-None-Match to revalidate'
           content:
             application/json:
               schema:
                 type: object
+        '304':
+          description: 'Not modified: the copy whose ETag the request sent in If-None-Match is current. No body; the headers a cache refreshes its copy with.'
+          headers:
+            Cache-Control:
+              schema:
+                type: string
+              description: '`private, max-age=31536000, immutable`'
+            ETag:
+              schema:
+                type: string
+              description: 'A strong entity tag of the bytes sent (a compressed answer has its own): send it back in If-None-Match to revalidate'
         '401':
           description: API keys are configured and the request has no valid one (`WWW-Authenticate` says how to present it)
           content:
@@ -792,9 +1003,28 @@ paths:
         required: true
         schema:
           type: string
+      - name: If-None-Match
+        in: header
+        description: 'ETags of copies the client holds (a comma-separated list, or `*`): if one matches the answer''s (weak comparison, RFC 9110 §13.1.2), the answer is a 304 without a body'
+        required: false
+        schema:
+          type: string
       responses:
         '200':
           description: 'VTK XML unstructured grid: displacement, von Mises, rod forces'
+          headers:
+            Cache-Control:
+              schema:
+                type: string
+              description: '`private, max-age=31536000, immutable`'
+            ETag:
+              schema:
+                type: string
+              description: 'A strong entity tag of the bytes sent (a compressed answer has its own): send it back in If-None-Match to revalidate'
+            Vary:
+              schema:
+                type: string
+              description: '`accept`: the media type is chosen by the request''s Accept header'
           content:
             application/xml:
               schema:
@@ -802,6 +1032,21 @@ paths:
             text/xml:
               schema:
                 type: string
+        '304':
+          description: 'Not modified: the copy whose ETag the request sent in If-None-Match is current. No body; the headers a cache refreshes its copy with.'
+          headers:
+            Cache-Control:
+              schema:
+                type: string
+              description: '`private, max-age=31536000, immutable`'
+            ETag:
+              schema:
+                type: string
+              description: 'A strong entity tag of the bytes sent (a compressed answer has its own): send it back in If-None-Match to revalidate'
+            Vary:
+              schema:
+                type: string
+              description: '`accept`: the media type is chosen by the request''s Accept header'
         '401':
           description: API keys are configured and the request has no valid one (`WWW-Authenticate` says how to present it)
           content:
@@ -954,13 +1199,39 @@ paths:
         schema:
           type: string
         example: brachioradialis
+      - name: If-None-Match
+        in: header
+        description: 'ETags of copies the client holds (a comma-separated list, or `*`): if one matches the answer''s (weak comparison, RFC 9110 §13.1.2), the answer is a 304 without a body'
+        required: false
+        schema:
+          type: string
       responses:
         '200':
           description: The intervals within and over the limit
+          headers:
+            Cache-Control:
+              schema:
+                type: string
+              description: '`public, max-age=60`'
+            ETag:
+              schema:
+                type: string
+              description: 'A strong entity tag of the bytes sent (a compressed answer has its own): send it back in If-None-Match to revalidate'
           content:
             application/json:
               schema:
                 $ref: '#/components/schemas/LimitsAnswer'
+        '304':
+          description: 'Not modified: the copy whose ETag the request sent in If-None-Match is current. No body; the headers a cache refreshes its copy with.'
+          headers:
+            Cache-Control:
+              schema:
+                type: string
+              description: '`public, max-age=60`'
+            ETag:
+              schema:
+                type: string
+              description: 'A strong entity tag of the bytes sent (a compressed answer has its own): send it back in If-None-Match to revalidate'
         '400':
           description: A parameter is missing, repeated, unknown or malformed; not exactly one of `load`/`mass_kg` or of `max_effort`/`max_utilization`
           content:
@@ -1001,6 +1272,11 @@ paths:
       responses:
         '200':
           description: Prometheus text exposition format 0.0.4
+          headers:
+            Cache-Control:
+              schema:
+                type: string
+              description: '`no-store`'
           content:
             text/plain:
               schema:
@@ -1011,13 +1287,40 @@ paths:
       - muscles
       summary: List muscles
       operationId: list_muscles
+      parameters:
+      - name: If-None-Match
+        in: header
+        description: 'ETags of copies the client holds (a comma-separated list, or `*`): if one matches the answer''s (weak comparison, RFC 9110 §13.1.2), the answer is a 304 without a body'
+        required: false
+        schema:
+          type: string
       responses:
         '200':
           description: The seven elbow muscles
+          headers:
+            Cache-Control:
+              schema:
+                type: string
+              description: '`public, no-cache`'
+            ETag:
+              schema:
+                type: string
+              description: 'A strong entity tag of the bytes sent (a compressed answer has its own): send it back in If-None-Match to revalidate'
           content:
             application/json:
               schema:
                 $ref: '#/components/schemas/MuscleList'
+        '304':
+          description: 'Not modified: the copy whose ETag the request sent in If-None-Match is current. No body; the headers a cache refreshes its copy with.'
+          headers:
+            Cache-Control:
+              schema:
+                type: string
+              description: '`public, no-cache`'
+            ETag:
+              schema:
+                type: string
+              description: 'A strong entity tag of the bytes sent (a compressed answer has its own): send it back in If-None-Match to revalidate'
   /openapi.yaml:
     get:
       tags:
@@ -1027,9 +1330,29 @@ paths:
         YAML, as `application/yaml`; the same text as `text/plain` with `Accept: text/plain`, for
         clients (and generated ones) that read only text types.
       operationId: openapi_yaml
+      parameters:
+      - name: If-None-Match
+        in: header
+        description: 'ETags of copies the client holds (a comma-separated list, or `*`): if one matches the answer''s (weak comparison, RFC 9110 §13.1.2), the answer is a 304 without a body'
+        required: false
+        schema:
+          type: string
       responses:
         '200':
           description: The OpenAPI document (YAML)
+          headers:
+            Cache-Control:
+              schema:
+                type: string
+              description: '`public, no-cache`'
+            ETag:
+              schema:
+                type: string
+              description: 'A strong entity tag of the bytes sent (a compressed answer has its own): send it back in If-None-Match to revalidate'
+            Vary:
+              schema:
+                type: string
+              description: '`accept`: the media type is chosen by the request''s Accept header'
           content:
             application/yaml:
               schema:
@@ -1037,6 +1360,21 @@ paths:
             text/plain:
               schema:
                 type: string
+        '304':
+          description: 'Not modified: the copy whose ETag the request sent in If-None-Match is current. No body; the headers a cache refreshes its copy with.'
+          headers:
+            Cache-Control:
+              schema:
+                type: string
+              description: '`public, no-cache`'
+            ETag:
+              schema:
+                type: string
+              description: 'A strong entity tag of the bytes sent (a compressed answer has its own): send it back in If-None-Match to revalidate'
+            Vary:
+              schema:
+                type: string
+              description: '`accept`: the media type is chosen by the request''s Accept header'
         '406':
           description: The Accept header allows neither type
           content:
@@ -1161,9 +1499,28 @@ paths:
           example: 200.0
           maximum: 100000
           exclusiveMinimum: 0
+      - name: If-None-Match
+        in: header
+        description: 'ETags of copies the client holds (a comma-separated list, or `*`): if one matches the answer''s (weak comparison, RFC 9110 §13.1.2), the answer is a 304 without a body'
+        required: false
+        schema:
+          type: string
       responses:
         '200':
           description: 'The plot (SVG); the same text as `text/xml` with `Accept: text/xml`'
+          headers:
+            Cache-Control:
+              schema:
+                type: string
+              description: '`public, max-age=60`'
+            ETag:
+              schema:
+                type: string
+              description: 'A strong entity tag of the bytes sent (a compressed answer has its own): send it back in If-None-Match to revalidate'
+            Vary:
+              schema:
+                type: string
+              description: '`accept`: the media type is chosen by the request''s Accept header'
           content:
             image/svg+xml:
               schema:
@@ -1171,6 +1528,21 @@ paths:
             text/xml:
               schema:
                 type: string
+        '304':
+          description: 'Not modified: the copy whose ETag the request sent in If-None-Match is current. No body; the headers a cache refreshes its copy with.'
+          headers:
+            Cache-Control:
+              schema:
+                type: string
+              description: '`public, max-age=60`'
+            ETag:
+              schema:
+                type: string
+              description: 'A strong entity tag of the bytes sent (a compressed answer has its own): send it back in If-None-Match to revalidate'
+            Vary:
+              schema:
+                type: string
+              description: '`accept`: the media type is chosen by the request''s Accept header'
         '400':
           description: A parameter is missing, repeated, unknown or malformed
           content:
@@ -1224,9 +1596,28 @@ paths:
           type: string
           example: paper
           minLength: 1
+      - name: If-None-Match
+        in: header
+        description: 'ETags of copies the client holds (a comma-separated list, or `*`): if one matches the answer''s (weak comparison, RFC 9110 §13.1.2), the answer is a 304 without a body'
+        required: false
+        schema:
+          type: string
       responses:
         '200':
           description: 'The plot (SVG); the same text as `text/xml` with `Accept: text/xml`'
+          headers:
+            Cache-Control:
+              schema:
+                type: string
+              description: '`public, max-age=60`'
+            ETag:
+              schema:
+                type: string
+              description: 'A strong entity tag of the bytes sent (a compressed answer has its own): send it back in If-None-Match to revalidate'
+            Vary:
+              schema:
+                type: string
+              description: '`accept`: the media type is chosen by the request''s Accept header'
           content:
             image/svg+xml:
               schema:
@@ -1234,6 +1625,21 @@ paths:
             text/xml:
               schema:
                 type: string
+        '304':
+          description: 'Not modified: the copy whose ETag the request sent in If-None-Match is current. No body; the headers a cache refreshes its copy with.'
+          headers:
+            Cache-Control:
+              schema:
+                type: string
+              description: '`public, max-age=60`'
+            ETag:
+              schema:
+                type: string
+              description: 'A strong entity tag of the bytes sent (a compressed answer has its own): send it back in If-None-Match to revalidate'
+            Vary:
+              schema:
+                type: string
+              description: '`accept`: the media type is chosen by the request''s Accept header'
         '400':
           description: A parameter is missing, repeated, unknown or malformed, or a group named
           content:
@@ -1267,6 +1673,11 @@ paths:
       responses:
         '200':
           description: Datasets are loaded; effort queries will be answered
+          headers:
+            Cache-Control:
+              schema:
+                type: string
+              description: '`no-store`'
           content:
             application/json:
               schema:

@@ -25,6 +25,10 @@ use axum::http::{header, HeaderMap, HeaderValue, Method, StatusCode};
 use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 use sha2::{Digest, Sha256};
+use utoipa::openapi::header::{Header, HeaderBuilder};
+use utoipa::openapi::path::{Parameter, ParameterBuilder, ParameterIn};
+use utoipa::openapi::response::ResponseBuilder;
+use utoipa::openapi::{Object, OpenApi, RefOr, Required, Type};
 
 /// How long a response may be reused.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -62,6 +66,15 @@ pub struct RouteCaching {
     pub freshness: Option<Freshness>,
     /// The route picks its media type by `Accept` (`negotiate`): caches must key on it.
     pub vary_accept: bool,
+}
+
+impl RouteCaching {
+    /// Whether a 200 to a GET gets an `ETag` and `If-None-Match` may turn it into a 304: every
+    /// route with a freshness but live state, which is never stored and so never revalidated.
+    pub fn is_tagged(&self) -> bool {
+        self.freshness
+            .is_some_and(|freshness| freshness != Freshness::NoStore)
+    }
 }
 
 /// Seconds an answer computed from a dataset may be reused: the `fe` dataset under it changes
@@ -123,7 +136,7 @@ pub async fn cache_headers(request: Request, next: Next) -> Response {
     response
         .headers_mut()
         .insert(header::CACHE_CONTROL, freshness.header());
-    if !is_get || freshness == Freshness::NoStore {
+    if !is_get || !rules.is_tagged() {
         return response;
     }
     let (mut parts, body) = response.into_parts();
@@ -142,6 +155,113 @@ pub async fn cache_headers(request: Request, next: Next) -> Response {
         return not_modified(&parts.headers);
     }
     Response::from_parts(parts, Body::from(bytes))
+}
+
+/// Declares in the OpenAPI document what [`cache_headers`] does, from the same
+/// [`route_caching`] rules, so the two cannot drift: `Cache-Control` on the 200 of every route
+/// that has a freshness; on the GETs that are tagged ([`RouteCaching::is_tagged`]) also `ETag`,
+/// the `If-None-Match` parameter and the 304; `Vary` where the route negotiates.
+pub fn document(openapi: &mut OpenApi) {
+    for (path, item) in openapi.paths.paths.iter_mut() {
+        let rules = route_caching(path);
+        let Some(freshness) = rules.freshness else {
+            continue;
+        };
+        // What a 200 carries, whatever the method (the layer does not look at it).
+        let mut shared = vec![("Cache-Control", cache_control_header(path, freshness))];
+        if rules.vary_accept {
+            shared.push(("Vary", vary_header()));
+        }
+        let operations = [
+            item.get.as_mut(),
+            item.post.as_mut(),
+            item.put.as_mut(),
+            item.delete.as_mut(),
+            item.patch.as_mut(),
+        ];
+        for operation in operations.into_iter().flatten() {
+            if let Some(RefOr::T(ok)) = operation.responses.responses.get_mut("200") {
+                for (name, header) in &shared {
+                    ok.headers
+                        .insert(name.to_string(), RefOr::T(header.clone()));
+                }
+            }
+        }
+        let Some(get) = item.get.as_mut().filter(|_| rules.is_tagged()) else {
+            continue;
+        };
+        if let Some(RefOr::T(ok)) = get.responses.responses.get_mut("200") {
+            ok.headers
+                .insert("ETag".to_string(), RefOr::T(etag_header()));
+        }
+        let mut not_modified = ResponseBuilder::new()
+            .description(
+                "Not modified: the copy whose ETag the request sent in If-None-Match is \
+                 current. No body; the headers a cache refreshes its copy with.",
+            )
+            .header("ETag", etag_header());
+        for (name, header) in shared {
+            not_modified = not_modified.header(name, header);
+        }
+        get.responses
+            .responses
+            .insert("304".to_string(), RefOr::T(not_modified.build()));
+        get.parameters
+            .get_or_insert_with(Vec::new)
+            .push(RefOr::T(if_none_match_parameter()));
+    }
+}
+
+fn etag_header() -> Header {
+    HeaderBuilder::new()
+        .schema(Some(Object::with_type(Type::String)))
+        .description(Some(
+            "A strong entity tag of the bytes sent (a compressed answer has its own): send it \
+             back in If-None-Match to revalidate",
+        ))
+        .build()
+}
+
+/// The route's `Cache-Control` value; for a path naming a dataset, also the value of `fe`,
+/// the one dataset a release may recompute.
+fn cache_control_header(path: &str, freshness: Freshness) -> Header {
+    let value = |f: Freshness| f.header().to_str().unwrap_or_default().to_string();
+    let recomputed = path.replace("{id}", RECOMPUTED_DATASET);
+    let description = match route_caching(&recomputed).freshness {
+        Some(other) if path.starts_with("/datasets/") && other != freshness => format!(
+            "`{}`; `{}` for the `{RECOMPUTED_DATASET}` dataset, which a new release recomputes",
+            value(freshness),
+            value(other)
+        ),
+        _ => format!("`{}`", value(freshness)),
+    };
+    HeaderBuilder::new()
+        .schema(Some(Object::with_type(Type::String)))
+        .description(Some(description))
+        .build()
+}
+
+fn vary_header() -> Header {
+    HeaderBuilder::new()
+        .schema(Some(Object::with_type(Type::String)))
+        .description(Some(
+            "`accept`: the media type is chosen by the request's Accept header",
+        ))
+        .build()
+}
+
+fn if_none_match_parameter() -> Parameter {
+    ParameterBuilder::new()
+        .name("If-None-Match")
+        .parameter_in(ParameterIn::Header)
+        .required(Required::False)
+        .description(Some(
+            "ETags of copies the client holds (a comma-separated list, or `*`): if one matches \
+             the answer's (weak comparison, RFC 9110 §13.1.2), the answer is a 304 without a \
+             body",
+        ))
+        .schema(Some(Object::with_type(Type::String)))
+        .build()
 }
 
 /// A strong entity tag: the first 128 bits of the SHA-256 of the bytes sent, which no two

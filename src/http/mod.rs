@@ -118,9 +118,17 @@ fn api_router() -> OpenApiRouter<AppState> {
         .routes(routes!(routes::jobs::get_vtu))
 }
 
+/// The routes and the OpenAPI document of the service, the caching layer's headers declared
+/// in it ([`caching::document`]).
+fn router_and_document() -> (Router<AppState>, utoipa::openapi::OpenApi) {
+    let (router, mut api) = api_router().split_for_parts();
+    caching::document(&mut api);
+    (router, api)
+}
+
 /// The OpenAPI document of the service, as `openapi.yaml` holds it.
 pub fn openapi() -> utoipa::openapi::OpenApi {
-    api_router().split_for_parts().1
+    router_and_document().1
 }
 
 /// The OpenAPI document rendered as YAML.
@@ -137,7 +145,7 @@ pub fn router(state: AppState) -> Router {
 
 /// The complete service: routes, per-route metrics, and the middleware stack of `policy`.
 pub fn router_with(mut state: AppState, policy: &HttpPolicy) -> Router {
-    let (router, api) = api_router().split_for_parts();
+    let (router, api) = router_and_document();
     state.openapi_yaml = api
         .to_yaml()
         .expect("the OpenAPI document serialises to YAML")

@@ -81,6 +81,29 @@ async fn a_solve_is_submitted_polled_and_its_result_and_field_fetched() {
         assert!(b["max_von_mises_mpa"]["ulna"].as_f64().unwrap() > 0.0);
         assert_eq!(b["joint_reaction_n"].as_array().unwrap().len(), 3);
     }
+    // A finished job's result and field never change: revalidating either is a 304 with the
+    // same tag and no body (as openapi.yaml declares for both).
+    for path in [
+        format!("/jobs/{id}/result"),
+        format!("/jobs/{id}/result.vtu"),
+    ] {
+        let first = client.get(server.url(&path)).send().await.unwrap();
+        assert_eq!(first.status(), 200, "{path}");
+        assert_eq!(
+            first.headers()["cache-control"],
+            "private, max-age=31536000, immutable"
+        );
+        let tag = first.headers()["etag"].clone();
+        let again = client
+            .get(server.url(&path))
+            .header("if-none-match", tag.clone())
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(again.status(), 304, "{path}");
+        assert_eq!(again.headers()["etag"], tag, "{path}");
+        assert!(again.bytes().await.unwrap().is_empty(), "{path}");
+    }
     // The field opens: parse the VTU and check the von Mises array against the point count.
     let vtu = client
         .get(server.url(&format!("/jobs/{id}/result.vtu")))

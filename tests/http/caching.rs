@@ -11,6 +11,8 @@ use tower::ServiceExt;
 
 use crate::common::app;
 
+use serde_json::Value;
+
 struct Answer {
     status: StatusCode,
     headers: HeaderMap,
@@ -183,4 +185,91 @@ async fn live_state_is_never_stored_and_the_recomputed_dataset_is_revalidated() 
     assert_eq!(unknown.status, 404);
     assert!(unknown.headers.get("cache-control").is_none());
     assert!(unknown.headers.get("etag").is_none());
+}
+
+/// A request for every documented GET but the job results (the service tested here runs no
+/// jobs: `tests/end_to_end/jobs.rs` revalidates those on a real server).
+fn concrete_get(path: &str) -> Option<String> {
+    let uri = match path {
+        "/effort" => "/effort?muscle=all&angle=90&load=10".to_string(),
+        "/limits" => "/limits?muscle=all&load=10&max_utilization=0.5".to_string(),
+        "/capacity" => "/capacity?muscle=all&angle=90".to_string(),
+        "/plots/curves.svg" => "/plots/curves.svg?load=10".to_string(),
+        "/plots/surface.svg" => "/plots/surface.svg?muscle=BRD".to_string(),
+        "/jobs/{id}" => "/jobs/00000000-0000-4000-8000-000000000000".to_string(),
+        "/jobs/{id}/result" | "/jobs/{id}/result.vtu" => return None,
+        _ => path.replace("{id}", "paper"),
+    };
+    Some(uri)
+}
+
+/// The document's revalidation contract is the service's: on every GET the service answers
+/// `If-None-Match` with a bodiless 304 carrying the 200's ETag exactly where the document
+/// declares the 304, the If-None-Match parameter and an ETag on the 200, and sends
+/// Cache-Control and Vary exactly where the document declares them.
+#[tokio::test]
+async fn the_document_declares_etags_and_304_exactly_where_the_service_sends_them() {
+    let app = app();
+    let spec = serde_json::to_value(elbow_effort::http::openapi()).unwrap();
+    let mut revalidated = 0;
+    for (path, item) in spec["paths"].as_object().unwrap() {
+        let Some(get) = item.get("get") else {
+            continue;
+        };
+        let Some(uri) = concrete_get(path) else {
+            continue;
+        };
+        let first = get_with(&app, &uri, &[]).await;
+        if first.status != 200 {
+            // An unknown job: the 200's headers cannot be seen here.
+            assert!(path.starts_with("/jobs/"), "{uri}: {}", first.status);
+            continue;
+        }
+        let declared = |name: &str| !get["responses"]["200"]["headers"][name].is_null();
+        let sent = |name: &str| first.headers.get(name).is_some();
+        for name in ["ETag", "Cache-Control"] {
+            assert_eq!(declared(name), sent(name), "{name} on {uri}");
+        }
+        let varies = first
+            .headers
+            .get_all("vary")
+            .iter()
+            .flat_map(|v| v.to_str().unwrap().split(','))
+            .any(|token| token.trim().eq_ignore_ascii_case("accept"));
+        assert_eq!(declared("Vary"), varies, "Vary on {uri}");
+        let documents_304 = !get["responses"]["304"].is_null();
+        let parameters = get["parameters"].as_array().cloned().unwrap_or_default();
+        let takes_if_none_match = parameters
+            .iter()
+            .any(|p: &Value| p["name"] == "If-None-Match" && p["in"] == "header");
+        assert_eq!(documents_304, takes_if_none_match, "{uri}");
+
+        // Send back the tag, or any tag when there is none: only a tagged answer may be a 304.
+        let tag = first
+            .headers
+            .get("etag")
+            .map(|t| t.to_str().unwrap().to_string());
+        let offered = tag.clone().unwrap_or_else(|| "\"any\"".to_string());
+        let again = get_with(&app, &uri, &[("if-none-match", &offered)]).await;
+        assert_eq!(
+            again.status == 304,
+            documents_304,
+            "{uri}: {}",
+            again.status
+        );
+        if documents_304 {
+            assert!(again.body.is_empty(), "{uri}");
+            assert_eq!(header(&again, "etag"), tag.unwrap(), "{uri}");
+            assert_eq!(
+                header(&again, "cache-control"),
+                header(&first, "cache-control"),
+                "{uri}"
+            );
+            revalidated += 1;
+        } else {
+            assert!(tag.is_none(), "{uri}");
+        }
+    }
+    // The catalogues, the datasets and their parts, the computed answers and the document.
+    assert!(revalidated >= 11, "{revalidated} routes revalidated");
 }

@@ -18,13 +18,21 @@ fn spec() -> Value {
     serde_json::to_value(elbow_effort::http::openapi()).unwrap()
 }
 
-/// `/effort`'s parameters: one per query parameter, the form generated clients turn into
-/// `muscle`, `angle`, `load` … arguments.
+/// `/effort`'s query parameters: one per query parameter, the form generated clients turn into
+/// `muscle`, `angle`, `load` … arguments. (Its one header parameter, `If-None-Match`, is the
+/// caching layer's: `caching.rs`.)
 fn effort_parameters(spec: &Value) -> Vec<Value> {
-    spec["paths"]["/effort"]["get"]["parameters"]
+    let all = spec["paths"]["/effort"]["get"]["parameters"]
         .as_array()
-        .unwrap()
-        .clone()
+        .unwrap();
+    let (query, other): (Vec<Value>, Vec<Value>) =
+        all.iter().cloned().partition(|p| p["in"] == "query");
+    let other: Vec<(&str, &str)> = other
+        .iter()
+        .map(|p| (p["name"].as_str().unwrap(), p["in"].as_str().unwrap()))
+        .collect();
+    assert_eq!(other, [("If-None-Match", "header")]);
+    query
 }
 
 /// The schema of one of `/effort`'s parameters.
@@ -72,7 +80,6 @@ fn effort_parameters_are_exactly_those_the_parser_accepts() {
     // In the parser's order, which a generated client's signature follows.
     assert_eq!(names, EFFORT_PARAMETERS);
     for parameter in &parameters {
-        assert_eq!(parameter["in"], "query", "{parameter}");
         // A description on the parameter, where generators put it in the argument's docs.
         assert!(parameter["description"].is_string() || parameter["name"] == "muscle");
         assert!(parameter["schema"]["description"].is_null(), "{parameter}");
