@@ -803,6 +803,14 @@ impl JobStore for PostgresJobStore {
                     &[&(RECENT_RUNS as i64)],
                 )?
                 .try_get(0)?;
+            let busy: i64 = client
+                .query_one(
+                    "SELECT COUNT(DISTINCT worker) FROM jobs
+                     WHERE state = 'running' AND lease_until > now()",
+                    &[],
+                )?
+                .try_get(0)?;
+            stats.busy_workers = Some(count(busy));
             Ok(stats)
         })
     }

@@ -268,12 +268,20 @@ impl JobQueue {
     }
 
     /// Seconds until a queue slot is likely free: a slot frees when a running job ends and a
-    /// worker takes a queued one, so about one mean run time divided among the workers.
+    /// worker takes a queued one, so about one mean run time divided among the workers. With a
+    /// shared store those are the workers of every replica that hold a live claim
+    /// ([`QueueStats::busy_workers`]): when the queue is full every worker able to run a job is
+    /// running one. Without (or with none busy) this process's own workers.
     pub fn retry_after_secs(&self, stats: &QueueStats) -> u64 {
         let per_job = stats
             .mean_run_secs
             .unwrap_or_else(|| self.inner.config.assumed_run_time.as_secs_f64());
-        let workers = self.inner.workers.load(Ordering::Relaxed).max(1) as f64;
+        let local = self.inner.workers.load(Ordering::Relaxed) as u64;
+        let workers = stats
+            .busy_workers
+            .filter(|&n| n > 0)
+            .unwrap_or(local)
+            .max(1) as f64;
         let max = self.inner.config.max_retry_after.as_secs().max(1);
         ((per_job / workers).ceil() as u64).clamp(1, max)
     }

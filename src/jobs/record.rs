@@ -326,6 +326,9 @@ pub struct QueueStats {
     pub cancelled: u64,
     /// Mean run time of the most recent succeeded jobs ([`RECENT_RUNS`] of them), in seconds.
     pub mean_run_secs: Option<f64>,
+    /// Workers of every process sharing the store that hold a claim whose lease has not
+    /// expired; `None` for a store one process owns, whose queue counts its own workers.
+    pub busy_workers: Option<u64>,
 }
 
 /// How many recent succeeded runs [`QueueStats::mean_run_secs`] averages.

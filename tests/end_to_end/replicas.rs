@@ -698,3 +698,65 @@ async fn a_30_s_database_outage_under_effort_load_loses_no_job_and_runs_none_twi
         all_done.as_secs_f64()
     );
 }
+
+/// Back-pressure across replicas: with a full queue the Retry-After is a mean run time shared
+/// by the workers of both replicas. Before any job has succeeded the queue assumes a 60 s run
+/// (`QueueConfig::assumed_run_time`), so two busy workers, one per replica, make it 30 s on
+/// either replica — where counting its own single worker would say 60.
+#[tokio::test]
+async fn a_full_queue_tells_a_retry_after_shared_by_both_replicas_workers() {
+    let Some(url) = database("a_full_queue_tells_a_retry_after_shared_by_both_replicas_workers")
+    else {
+        return;
+    };
+    let flags = ["--queue-capacity", "1"];
+    let (dir_a, dir_b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let (a, b) = (replica(&dir_a, &url, &flags), replica(&dir_b, &url, &flags));
+    let client = reqwest::Client::new();
+    a.ready(&client).await;
+    b.ready(&client).await;
+    // Fine sweeps, long enough to keep both workers busy while the queue is checked.
+    let mut jobs = Vec::new();
+    for server in [&a, &b] {
+        let job = post(&client, server, "/sweeps", json!({"h": 3.0})).await;
+        let id = job["id"].as_str().unwrap().to_string();
+        a.poll_job(&client, &id, Duration::from_secs(60), |j| {
+            j["state"] == "running"
+        })
+        .await;
+        jobs.push(id);
+    }
+    let waiting = post(&client, &a, "/sweeps", json!({"h": QUICK_H})).await;
+    jobs.push(waiting["id"].as_str().unwrap().to_string());
+
+    let assumed_run_secs = 60;
+    for server in [&a, &b] {
+        let full = client
+            .post(server.url("/sweeps"))
+            .json(&json!({"h": QUICK_H, "angles": [50, 90, 130]}))
+            .send()
+            .await
+            .unwrap();
+        assert_eq!(full.status(), 503, "{}", server.base);
+        let retry: u64 = full.headers()["retry-after"]
+            .to_str()
+            .unwrap()
+            .parse()
+            .unwrap();
+        assert_eq!(retry, assumed_run_secs / 2, "on {}", server.base);
+    }
+    // Still both running (so no run time was measured meanwhile): the figure above was the
+    // assumed one.
+    for id in &jobs[..2] {
+        let job: Value = get(&client, &b, &format!("/jobs/{id}"))
+            .await
+            .json()
+            .await
+            .unwrap();
+        assert_eq!(job["state"], "running", "{job}");
+    }
+    for id in &jobs {
+        let cancel = client.delete(a.url(&format!("/jobs/{id}"))).send().await;
+        assert!(cancel.unwrap().status().is_success());
+    }
+}

@@ -75,6 +75,38 @@ fn only_an_expired_lease_is_taken_back_and_a_renewed_one_never() {
 }
 
 #[test]
+fn busy_workers_are_the_claims_of_every_replica_whose_lease_is_live() {
+    let Some(server) = server("busy_workers_are_the_claims_of_every_replica_whose_lease_is_live")
+    else {
+        return;
+    };
+    let dir = place(&Backend::Postgres(server));
+    let lease = Duration::from_secs(1);
+    let store = open_store_with_lease(&dir, lease);
+    let (dead, alive) = (created(&*store), created(&*store));
+    created(&*store);
+    assert_eq!(store.stats().unwrap().busy_workers, Some(0));
+    // Two replicas' workers, one claim each; the third job waits.
+    assert_eq!(store.claim_next("a/worker-0").unwrap().unwrap().id, dead);
+    assert_eq!(store.claim_next("b/worker-0").unwrap().unwrap().id, alive);
+    let stats = store.stats().unwrap();
+    assert_eq!((stats.busy_workers, stats.queued), (Some(2), 1));
+    // Replica a stops renewing: once its lease has run out it no longer counts, even before
+    // anyone takes the job back (it is still `running`).
+    let deadline = Instant::now() + PATIENCE;
+    loop {
+        assert!(!store.heartbeat(&alive, "b/worker-0").unwrap());
+        let stats = store.stats().unwrap();
+        if stats.busy_workers == Some(1) {
+            assert_eq!(stats.running, 2);
+            break;
+        }
+        assert!(Instant::now() < deadline, "a's lease never expired");
+        std::thread::sleep(lease / 3);
+    }
+}
+
+#[test]
 fn a_job_whose_lease_keeps_expiring_is_given_up_after_max_attempts() {
     let Some(server) = server("a_job_whose_lease_keeps_expiring_is_given_up_after_max_attempts")
     else {

@@ -216,6 +216,25 @@ fn the_retry_after_estimate_is_the_mean_run_time_shared_by_the_workers(backend: 
     assert_eq!(queue.retry_after_secs(&recent(90.0)), 45, "two workers");
     assert_eq!(queue.retry_after_secs(&recent(0.2)), 1, "at least a second");
     assert_eq!(queue.retry_after_secs(&recent(1e6)), 100, "at most the cap");
+    // A shared store counts the busy workers of every replica; one that sees none falls back
+    // on this process's own. A store one process owns leaves the count to the queue.
+    let cluster = |busy: u64| QueueStats {
+        busy_workers: Some(busy),
+        ..recent(90.0)
+    };
+    assert_eq!(
+        queue.retry_after_secs(&cluster(3)),
+        30,
+        "three across replicas"
+    );
+    assert_eq!(
+        queue.retry_after_secs(&cluster(0)),
+        45,
+        "none busy: our two"
+    );
+    let shared = matches!(backend, Backend::Postgres(_));
+    let busy = queue.stats().unwrap().busy_workers;
+    assert_eq!(busy, shared.then_some(0), "no claim yet");
     pool.shutdown(Duration::from_secs(5));
     assert_eq!(queue.workers(), 0);
 }
