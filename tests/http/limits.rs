@@ -305,12 +305,16 @@ async fn effort_accepts_flexion_and_answers_both_angles() {
     assert_eq!(paper["elbow_moment_nm"], Value::Null);
 }
 
+/// The operation's query parameters; the one other it has is the caching layer's
+/// `If-None-Match` header (`caching.rs` checks it against the service).
 fn query_parameters(path: &str) -> Vec<Value> {
     let spec = serde_json::to_value(elbow_effort::http::openapi()).unwrap();
-    spec["paths"][path]["get"]["parameters"]
-        .as_array()
-        .unwrap()
-        .clone()
+    let all = spec["paths"][path]["get"]["parameters"].as_array().unwrap();
+    let (query, other): (Vec<Value>, Vec<Value>) =
+        all.iter().cloned().partition(|p| p["in"] == "query");
+    let other: Vec<&str> = other.iter().map(|p| p["name"].as_str().unwrap()).collect();
+    assert_eq!(other, ["If-None-Match"], "{path}");
+    query
 }
 
 /// Each parameter is its own query parameter (what generated clients need), named as the
