@@ -20,6 +20,7 @@ use elbow_effort::fem::{
     generate, DofSet, FemError, IterationProgress, IterativeOptions, LoadCase, Material, Model,
     Preconditioning, Rbe2Dofs, SolidBlock, SolidKind, SolverMethod, SolverOptions, System,
 };
+use elbow_effort::fem::iterative::csr::{FullCsr, MAX_BLOCK};
 use std::sync::Mutex;
 
 const LENGTH: f64 = 80.0;
@@ -172,4 +173,62 @@ fn the_monitor_hears_each_block_and_can_cancel_between_iterations() {
     assert!(heard.iter().all(|p| (0.0..1.0).contains(&p.fraction())));
     // Without the monitor's veto the same system converges.
     assert!(s.solve(&m, &[load]).is_ok());
+}
+
+/// The bar's load case scaled and turned: the c-th of a family of distinct right-hand sides.
+fn turned_load(m: &Model, c: usize) -> LoadCase {
+    let hub = m.nodes.len() - 1;
+    let t = c as f64;
+    LoadCase::named(&format!("case {c}"))
+        .with_force(hub, [30.0 * t.cos(), -20.0 + t, 100.0 * t.sin()])
+        .with_moment(hub, [50.0 * t, 0.0, 500.0 - 40.0 * t])
+        .with_gravity([0.0, -9810.0 * (c % 3) as f64, 0.0])
+}
+
+#[test]
+fn a_block_of_products_equals_each_product_alone_to_the_bit() {
+    // What the block kernels must keep: column c of A·X is A·x_c summed in the same order, so
+    // side-by-side solves are those of each column alone (a wrong stride, a mixed-up column or
+    // an accumulator carried between rows changes bits here).
+    let (m, _) = bar(3);
+    let s = System::new(&m, SolverOptions::default()).unwrap();
+    let (pattern, values) = s.matrix_parts();
+    let a = FullCsr::from_upper(pattern, values);
+    let n = a.n;
+    for k in 1..=MAX_BLOCK {
+        let x: Vec<f64> = (0..n * k).map(|i| ((i as f64) * 0.37).sin()).collect();
+        let mut y = vec![0.0; n * k];
+        a.apply_block(&x, &mut y, k);
+        for c in 0..k {
+            let xc: Vec<f64> = (0..n).map(|i| x[i * k + c]).collect();
+            let mut yc = vec![0.0; n];
+            a.apply(&xc, &mut yc);
+            assert!(
+                (0..n).all(|i| y[i * k + c].to_bits() == yc[i].to_bits()),
+                "column {c} of a block of {k}"
+            );
+        }
+    }
+}
+
+#[test]
+fn ten_load_cases_side_by_side_equal_each_solved_alone() {
+    // Ten columns: one full block of eight and a block of two. Each alone is the reference;
+    // side by side only the coarse factor's multi-column pass may order its sums differently,
+    // so the answers agree to round-off (1e-12 relative), far inside the 1e-10 tolerance.
+    let (m, _) = bar(3);
+    let loads: Vec<LoadCase> = (0..10).map(|c| turned_load(&m, c)).collect();
+    let opts = iterative(Preconditioning::TwoLevel, 1e-10);
+    let mut together = System::new(&m, opts).unwrap();
+    let block = together.solve(&m, &loads).unwrap();
+    let block_iterations = together.stats().iterations;
+    for (c, load) in loads.iter().enumerate() {
+        let mut alone = System::new(&m, opts).unwrap();
+        let one = alone.solve(&m, std::slice::from_ref(load)).unwrap();
+        let d = relative_difference(&block[c].u, &one[0].u);
+        assert!(d <= 1e-12, "case {c}: side by side differs by {d:.2e}");
+        let (b, a) = (block_iterations[c], alone.stats().iterations[0]);
+        assert!(b.abs_diff(a) <= 1, "case {c}: {b} iterations side by side, {a} alone");
+        assert!(block[c].relative_residual <= 1.0001e-10);
+    }
 }

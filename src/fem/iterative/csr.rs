@@ -4,6 +4,13 @@
 //! upper-triangle storage the Cholesky path keeps ([`crate::fem::assembly::sym_matvec`]) cannot
 //! give, since it scatters into rows.
 //!
+//! Products with a block of k vectors at once ([`FullCsr::apply_block`]) read the matrix once
+//! for all k: on this machine a product is bound by memory traffic, and the matrix (12 bytes an
+//! entry) is most of it, so k right-hand sides solved side by side cost far less than k solves.
+//! A block is stored row-major (entry (i, c) at `i·k + c`), so the k values a matrix entry
+//! multiplies are adjacent. Each column's sums are made in the same order as a single product's:
+//! column c of a block product equals the product with column c alone, to the bit.
+//!
 //! Depends on: [`crate::fem::assembly`] (the upper-triangle pattern it is built from) and rayon.
 
 use crate::fem::assembly::Pattern;
@@ -11,6 +18,9 @@ use rayon::prelude::*;
 
 /// Rows handed to one rayon task: large enough that scheduling costs nothing next to the work.
 const ROWS_PER_TASK: usize = 4096;
+
+/// The widest block of vectors the product kernels are specialised for.
+pub const MAX_BLOCK: usize = 8;
 
 /// A symmetric matrix stored in full (both triangles), CSR.
 #[derive(Clone, Debug)]
@@ -117,18 +127,45 @@ impl FullCsr {
 
     /// y = A x, rows in parallel.
     pub fn apply(&self, x: &[f64], y: &mut [f64]) {
-        y.par_chunks_mut(ROWS_PER_TASK)
+        self.apply_k::<1>(x, y);
+    }
+
+    /// Y = A X for a row-major block of `k` vectors (1 ≤ k ≤ [`MAX_BLOCK`]).
+    pub fn apply_block(&self, x: &[f64], y: &mut [f64], k: usize) {
+        match k {
+            1 => self.apply_k::<1>(x, y),
+            2 => self.apply_k::<2>(x, y),
+            3 => self.apply_k::<3>(x, y),
+            4 => self.apply_k::<4>(x, y),
+            5 => self.apply_k::<5>(x, y),
+            6 => self.apply_k::<6>(x, y),
+            7 => self.apply_k::<7>(x, y),
+            8 => self.apply_k::<8>(x, y),
+            _ => panic!("a block of {k} vectors: the kernels take 1 to {MAX_BLOCK}"),
+        }
+    }
+
+    /// The product kernel for blocks of exactly `K` vectors (K known at compile time, so the
+    /// inner loop is unrolled and the accumulators stay in registers).
+    fn apply_k<const K: usize>(&self, x: &[f64], y: &mut [f64]) {
+        debug_assert_eq!(x.len(), self.n * K);
+        debug_assert_eq!(y.len(), self.n * K);
+        y.par_chunks_mut(ROWS_PER_TASK * K)
             .enumerate()
             .for_each(|(chunk, ys)| {
                 let first = chunk * ROWS_PER_TASK;
-                for (k, yi) in ys.iter_mut().enumerate() {
+                for (k, yi) in ys.chunks_exact_mut(K).enumerate() {
                     let i = first + k;
                     let (s, e) = (self.row_ptr[i], self.row_ptr[i + 1]);
-                    let mut acc = 0.0;
+                    let mut acc = [0.0; K];
                     for (c, v) in self.col[s..e].iter().zip(&self.val[s..e]) {
-                        acc += v * x[*c as usize];
+                        let at = *c as usize * K;
+                        let xs = &x[at..at + K];
+                        for j in 0..K {
+                            acc[j] += v * xs[j];
+                        }
                     }
-                    *yi = acc;
+                    yi.copy_from_slice(&acc);
                 }
             });
     }

@@ -9,9 +9,13 @@
 //! [`crate::fem::SolverMethod::Iterative`]; every caller of the system (the tension-only loop,
 //! condensation's block solves, recovery) then solves iteratively without knowing it.
 //!
+//! Right-hand sides are solved side by side, up to [`MAX_BLOCK`] at a time (each column its own
+//! CG, sharing the passes over the matrix: [`pcg::solve_block`]); a pose's two load cases, and
+//! condensation's dozens of columns, cost far less than one solve after another.
+//!
 //! Memory (per free unknown, from the structures built here): the full CSR takes 12 bytes a
 //! stored entry (both triangles, 32-bit columns), the Cholesky path's upper triangle 16; PCG and
-//! the cycle hold about a dozen vectors of n_free f64.
+//! the cycle hold about fifteen vectors of n_free f64 per column of the block.
 //!
 //! Depends on: [`crate::fem::assembly`], [`crate::fem::constraint`], [`crate::fem::dofs`],
 //! [`crate::fem::mesh`], [`crate::fem::error`], and through the submodules on
@@ -26,7 +30,7 @@ use crate::fem::constraint::Reduction;
 use crate::fem::dofs::DofMap;
 use crate::fem::error::FemError;
 use crate::fem::mesh::Model;
-use csr::FullCsr;
+use csr::{FullCsr, MAX_BLOCK};
 use pcg::{PcgOutcome, PcgSettings, Preconditioner};
 use pmg::{inverse_diagonal, Chebyshev, Jacobi, TwoLevel};
 use serde::Serialize;
@@ -80,25 +84,28 @@ impl Default for IterativeOptions {
 /// Where an iterative solve is, as the monitor hears it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct IterationProgress {
-    /// Right-hand side being solved (0-based) and how many there are.
+    /// First right-hand side of the block being solved (0-based).
     pub column: usize,
+    /// Right-hand sides in the block being solved (side by side, from `column` on).
+    pub width: usize,
     /// Number of right-hand sides of this solve.
     pub columns: usize,
-    /// Iterations so far on this right-hand side.
+    /// Iterations so far on this block.
     pub iterations: usize,
-    /// ‖r‖/‖f_r‖ so far.
+    /// ‖r‖/‖f_r‖ so far, the largest over the block's columns.
     pub relative_residual: f64,
     /// The tolerance it is heading for.
     pub tolerance: f64,
 }
 
 impl IterationProgress {
-    /// Fraction of this solve done, by right-hand sides and, within one, by the decades of
+    /// Fraction of this solve done, by right-hand sides and, within a block, by the decades of
     /// residual reduction achieved out of those asked for (CG reduces them at a steady rate).
     pub fn fraction(&self) -> f64 {
         let decades = (-self.tolerance.log10()).max(1.0);
         let within = (-self.relative_residual.max(1e-300).log10() / decades).clamp(0.0, 1.0);
-        ((self.column as f64 + within) / self.columns.max(1) as f64).clamp(0.0, 1.0)
+        let done = self.column as f64 + self.width as f64 * within;
+        (done / self.columns.max(1) as f64).clamp(0.0, 1.0)
     }
 }
 
@@ -205,7 +212,8 @@ impl Iterative {
         self.last.lock().map(|v| v.clone()).unwrap_or_default()
     }
 
-    /// Solves every column of `rhs` in place (each from a zero start).
+    /// Solves every column of `rhs` in place (each from a zero start), [`MAX_BLOCK`] columns
+    /// side by side at a time.
     pub fn solve_in_place(
         &self,
         mut rhs: faer::MatMut<'_, f64>,
@@ -219,38 +227,46 @@ impl Iterative {
             block: self.opts.report_every,
         };
         let mut outcomes = Vec::with_capacity(columns);
-        let mut x = vec![0.0; n];
-        for column in 0..columns {
-            let b: Vec<f64> = (0..n).map(|i| rhs[(i, column)]).collect();
-            let outcome =
-                self.solve_one(
-                    &b,
-                    &mut x,
-                    &settings,
-                    &mut |iterations, rel| match monitor {
-                        Some(m) => m(IterationProgress {
-                            column,
-                            columns,
-                            iterations,
-                            relative_residual: rel,
-                            tolerance: settings.relative_tolerance,
-                        }),
-                        None => Ok(()),
-                    },
-                )?;
-            outcomes.push(outcome);
-            if !outcome.converged {
+        let mut first = 0;
+        while first < columns {
+            let width = (columns - first).min(MAX_BLOCK);
+            let mut b = vec![0.0; n * width];
+            for (i, row) in b.chunks_exact_mut(width).enumerate() {
+                for (c, v) in row.iter_mut().enumerate() {
+                    *v = rhs[(i, first + c)];
+                }
+            }
+            let mut x = vec![0.0; n * width];
+            let block = self.solve_block(&b, &mut x, width, &settings, &mut |iterations, rel| {
+                match monitor {
+                    Some(m) => m(IterationProgress {
+                        column: first,
+                        width,
+                        columns,
+                        iterations,
+                        relative_residual: rel,
+                        tolerance: settings.relative_tolerance,
+                    }),
+                    None => Ok(()),
+                }
+            })?;
+            outcomes.extend_from_slice(&block);
+            if let Some(bad) = block.iter().find(|o| !o.converged) {
+                let residual = bad.relative_residual;
                 if let Ok(mut last) = self.last.lock() {
                     *last = outcomes;
                 }
                 return Err(FemError::Inaccurate {
-                    residual: outcome.relative_residual,
+                    residual,
                     limit: settings.relative_tolerance,
                 });
             }
-            for (i, xi) in x.iter().enumerate() {
-                rhs[(i, column)] = *xi;
+            for (i, row) in x.chunks_exact(width).enumerate() {
+                for (c, v) in row.iter().enumerate() {
+                    rhs[(i, first + c)] = *v;
+                }
             }
+            first += width;
         }
         if let Ok(mut last) = self.last.lock() {
             *last = outcomes;
@@ -258,74 +274,109 @@ impl Iterative {
         Ok(())
     }
 
-    /// One right-hand side to a true relative residual ‖b − A x‖/‖b‖ ≤ tol where it can be
-    /// had: PCG, then, while the true residual is above tol and falling (the recurrence residual drifts from it by round-off
-    /// growing with κ — the elbow's rods, cartilage and bone span five decades of stiffness),
-    /// PCG again on the residual equation A δ = b − A x, x ← x + δ (iterative refinement).
-    fn solve_one(
+    /// A row-major block of `k` right-hand sides, each to a true relative residual
+    /// ‖b − A x‖/‖b‖ ≤ tol where it can be had: PCG, then, for each column whose true residual
+    /// is above tol and falling (the recurrence residual drifts from it by round-off growing
+    /// with κ — the elbow's rods, cartilage and bone span five decades of stiffness), PCG again
+    /// on the residual equation A δ = b − A x, x ← x + δ (iterative refinement). A column that
+    /// is done takes a zero right-hand side in later rounds, so it costs nothing but its share
+    /// of the block's products. `report(iterations, worst relative residual)`.
+    fn solve_block(
         &self,
         b: &[f64],
         x: &mut [f64],
+        k: usize,
         settings: &PcgSettings,
         report: &mut dyn FnMut(usize, f64) -> Result<(), String>,
-    ) -> Result<PcgOutcome, FemError> {
-        let n = b.len();
-        let b_norm = pcg::dot(b, b).sqrt();
+    ) -> Result<Vec<PcgOutcome>, FemError> {
+        let b_norm: Vec<f64> = pcg::dots(b, b, k).iter().map(|v| v.sqrt()).collect();
         x.fill(0.0);
-        if b_norm == 0.0 {
-            return Ok(PcgOutcome {
+        let mut outcomes: Vec<PcgOutcome> = b_norm
+            .iter()
+            .map(|&bn| PcgOutcome {
                 iterations: 0,
-                relative_residual: 0.0,
+                relative_residual: if bn > 0.0 { 1.0 } else { 0.0 },
                 converged: true,
-            });
-        }
+            })
+            .collect();
+        let mut done: Vec<bool> = b_norm.iter().map(|&bn| bn == 0.0).collect();
         let mut r = b.to_vec();
-        let mut delta = vec![0.0; n];
-        let mut ax = vec![0.0; n];
-        let mut total = 0;
-        let mut rel = 1.0;
+        let mut delta = vec![0.0; b.len()];
+        let mut ax = vec![0.0; b.len()];
+        let mut spent = 0;
         for _ in 0..=REFINEMENTS {
-            let r_norm = pcg::dot(&r, &r).sqrt();
+            if done.iter().all(|&d| d) {
+                break;
+            }
+            // This round's right-hand sides: the residuals of the columns still going.
+            let r_norm: Vec<f64> = pcg::dots(&r, &r, k).iter().map(|v| v.sqrt()).collect();
+            for row in r.chunks_exact_mut(k) {
+                for c in 0..k {
+                    if done[c] {
+                        row[c] = 0.0;
+                    }
+                }
+            }
+            let tolerances: Vec<f64> = (0..k)
+                .map(|c| match done[c] || r_norm[c] == 0.0 {
+                    true => 1.0,
+                    false => settings.relative_tolerance * b_norm[c] / r_norm[c],
+                })
+                .collect();
+            let scale: Vec<f64> = (0..k)
+                .map(|c| match done[c] || b_norm[c] == 0.0 {
+                    true => 0.0,
+                    false => r_norm[c] / b_norm[c],
+                })
+                .collect();
             let inner = PcgSettings {
-                relative_tolerance: settings.relative_tolerance * b_norm / r_norm,
-                max_iterations: settings.max_iterations.saturating_sub(total),
+                max_iterations: settings.max_iterations.saturating_sub(spent),
                 ..*settings
             };
-            let scale = r_norm / b_norm;
-            let outcome = pcg::solve(
+            let round = pcg::solve_block(
                 &self.a,
                 self.pre.as_dyn(),
                 &r,
                 &mut delta,
+                &tolerances,
                 &inner,
-                &mut |k, q| report(total + k, q * scale),
+                &mut |it, rel| {
+                    let worst = (0..k).map(|c| rel[c] * scale[c]).fold(0.0, f64::max);
+                    report(spent + it, worst)
+                },
             )
             .map_err(FemError::Interrupted)?;
-            total += outcome.iterations;
+            spent += round.iter().map(|o| o.iterations).max().unwrap_or(0);
+            for c in 0..k {
+                if !done[c] {
+                    outcomes[c].iterations += round[c].iterations;
+                }
+            }
             pcg::axpy(1.0, &delta, x);
-            self.a.apply(x, &mut ax);
-            for i in 0..n {
-                r[i] = b[i] - ax[i];
+            self.a.apply_block(x, &mut ax, k);
+            for ((ri, bi), ai) in r.iter_mut().zip(b).zip(&ax) {
+                *ri = bi - ai;
             }
-            let before = rel;
-            rel = pcg::dot(&r, &r).sqrt() / b_norm;
-            if !outcome.converged {
-                return Ok(PcgOutcome {
-                    iterations: total,
-                    relative_residual: rel,
-                    converged: false,
-                });
-            }
-            // Done, or at the attainable accuracy (a refinement that no longer halves the
-            // residual): the caller's residual bound judges what is left.
-            if rel <= settings.relative_tolerance || rel > 0.5 * before {
-                break;
+            let true_norm = pcg::dots(&r, &r, k);
+            for c in 0..k {
+                if done[c] {
+                    continue;
+                }
+                let before = outcomes[c].relative_residual;
+                let rel = true_norm[c].sqrt() / b_norm[c];
+                outcomes[c].relative_residual = rel;
+                if !round[c].converged {
+                    outcomes[c].converged = false;
+                    done[c] = true;
+                    continue;
+                }
+                // Done, or at the attainable accuracy (a refinement that no longer halves the
+                // residual): the caller's residual bound judges what is left.
+                if rel <= settings.relative_tolerance || rel > 0.5 * before {
+                    done[c] = true;
+                }
             }
         }
-        Ok(PcgOutcome {
-            iterations: total,
-            relative_residual: rel,
-            converged: true,
-        })
+        Ok(outcomes)
     }
 }

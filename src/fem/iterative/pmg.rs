@@ -1,6 +1,11 @@
 //! The preconditioners: point Jacobi (the baseline), a Chebyshev polynomial smoother on the
 //! tet10 system, and the two-level p-multigrid that the iterative solve uses.
 //!
+//! Every preconditioner applies to a row-major block of k vectors at once (see
+//! [`crate::fem::iterative::csr`]): the Chebyshev polynomial's coefficients do not depend on the
+//! vector, so the block shares every product with the matrix, and the coarse factor solves the
+//! k columns in one pass.
+//!
 //! Two-level cycle (symmetric, so CG may use it): pre-smooth with the Chebyshev polynomial of
 //! D⁻¹A, correct on the coarse space, post-smooth with the same polynomial. The coarse space is
 //! the tet4 one on the corner nodes: every free unknown of the reduced system is coarse except a
@@ -29,6 +34,7 @@ use crate::fem::dofs::DofMap;
 use crate::fem::error::FemError;
 use crate::fem::iterative::csr::FullCsr;
 use crate::fem::iterative::pcg::{axpy, dot, Preconditioner};
+use crate::fem::iterative::csr::MAX_BLOCK;
 use crate::fem::mesh::Model;
 use crate::fem::ordering;
 use crate::fem::reference::{SolidKind, TET10_EDGES};
@@ -75,11 +81,20 @@ impl Jacobi {
     }
 }
 
+/// Z = D⁻¹ R on a row-major block of `k` columns.
+fn scale_rows(inv_diag: &[f64], r: &[f64], z: &mut [f64], k: usize, factor: f64) {
+    z.par_chunks_mut(k)
+        .zip(r.par_chunks(k).zip(inv_diag.par_iter()))
+        .for_each(|(zr, (rr, di))| {
+            for c in 0..k {
+                zr[c] = factor * rr[c] * di;
+            }
+        });
+}
+
 impl Preconditioner for Jacobi {
-    fn apply(&self, _a: &FullCsr, r: &[f64], z: &mut [f64]) {
-        z.par_iter_mut()
-            .zip(r.par_iter().zip(self.inv_diag.par_iter()))
-            .for_each(|(zi, (ri, di))| *zi = ri * di);
+    fn apply(&self, _a: &FullCsr, r: &[f64], z: &mut [f64], k: usize) {
+        scale_rows(&self.inv_diag, r, z, k, 1.0);
     }
 }
 
@@ -103,32 +118,44 @@ impl Chebyshev {
         }
     }
 
-    /// x ≈ A⁻¹ r from x = 0; when `residual` is given it receives r − A x (one more product).
-    fn smooth(&self, a: &FullCsr, r: &[f64], x: &mut [f64], residual: Option<&mut [f64]>) {
-        let n = r.len();
+    /// X ≈ A⁻¹ R from X = 0 on a row-major block of `k` columns; when `residual` is given it
+    /// receives R − A X (one more product).
+    fn smooth(
+        &self,
+        a: &FullCsr,
+        r: &[f64],
+        x: &mut [f64],
+        k: usize,
+        residual: Option<&mut [f64]>,
+    ) {
         let theta = 0.5 * (self.hi + self.lo);
         let delta = 0.5 * (self.hi - self.lo);
         let sigma = theta / delta;
         let mut rho = 1.0 / sigma;
         let mut res = r.to_vec();
-        let mut d: Vec<f64> = (0..n).map(|i| self.inv_diag[i] * r[i] / theta).collect();
-        let mut ad = vec![0.0; n];
+        let mut d = vec![0.0; r.len()];
+        scale_rows(&self.inv_diag, r, &mut d, k, 1.0 / theta);
+        let mut ad = vec![0.0; r.len()];
         x.copy_from_slice(&d);
-        for k in 1..=self.degree {
-            let last = k == self.degree;
+        for step in 1..=self.degree {
+            let last = step == self.degree;
             if last && residual.is_none() {
                 break;
             }
-            a.apply(&d, &mut ad);
+            a.apply_block(&d, &mut ad, k);
             axpy(-1.0, &ad, &mut res);
             if last {
                 break;
             }
             let rho_new = 1.0 / (2.0 * sigma - rho);
             let (c1, c2) = (rho_new * rho, 2.0 * rho_new / delta);
-            d.par_iter_mut()
-                .zip(res.par_iter().zip(self.inv_diag.par_iter()))
-                .for_each(|(di, (ri, inv))| *di = c1 * *di + c2 * inv * ri);
+            d.par_chunks_mut(k)
+                .zip(res.par_chunks(k).zip(self.inv_diag.par_iter()))
+                .for_each(|(dr, (rr, inv))| {
+                    for c in 0..k {
+                        dr[c] = c1 * dr[c] + c2 * inv * rr[c];
+                    }
+                });
             axpy(1.0, &d, x);
             rho = rho_new;
         }
@@ -139,8 +166,8 @@ impl Chebyshev {
 }
 
 impl Preconditioner for Chebyshev {
-    fn apply(&self, a: &FullCsr, r: &[f64], z: &mut [f64]) {
-        self.smooth(a, r, z, None);
+    fn apply(&self, a: &FullCsr, r: &[f64], z: &mut [f64], k: usize) {
+        self.smooth(a, r, z, k, None);
     }
 }
 
@@ -309,25 +336,31 @@ impl Prolongation {
         }
     }
 
-    /// x_f = P x_c.
-    pub fn prolong(&self, xc: &[f64], xf: &mut [f64]) {
-        xf.par_iter_mut().enumerate().for_each(|(r, out)| {
-            let mut s = 0.0;
-            for k in self.row_ptr[r]..self.row_ptr[r + 1] {
-                s += self.row_val[k] * xc[self.row_col[k] as usize];
+    /// X_f = P X_c on row-major blocks of `k` columns.
+    pub fn prolong(&self, xc: &[f64], xf: &mut [f64], k: usize) {
+        xf.par_chunks_mut(k).enumerate().for_each(|(r, out)| {
+            let mut s = [0.0; MAX_BLOCK];
+            for e in self.row_ptr[r]..self.row_ptr[r + 1] {
+                let (v, at) = (self.row_val[e], self.row_col[e] as usize * k);
+                for c in 0..k {
+                    s[c] += v * xc[at + c];
+                }
             }
-            *out = s;
+            out.copy_from_slice(&s[..k]);
         });
     }
 
-    /// r_c = Pᵀ r_f.
-    pub fn restrict(&self, rf: &[f64], rc: &mut [f64]) {
-        rc.par_iter_mut().enumerate().for_each(|(c, out)| {
-            let mut s = 0.0;
-            for k in self.col_ptr[c]..self.col_ptr[c + 1] {
-                s += self.col_val[k] * rf[self.col_row[k] as usize];
+    /// R_c = Pᵀ R_f on row-major blocks of `k` columns.
+    pub fn restrict(&self, rf: &[f64], rc: &mut [f64], k: usize) {
+        rc.par_chunks_mut(k).enumerate().for_each(|(col, out)| {
+            let mut s = [0.0; MAX_BLOCK];
+            for e in self.col_ptr[col]..self.col_ptr[col + 1] {
+                let (v, at) = (self.col_val[e], self.col_row[e] as usize * k);
+                for c in 0..k {
+                    s[c] += v * rf[at + c];
+                }
             }
-            *out = s;
+            out.copy_from_slice(&s[..k]);
         });
     }
 
@@ -527,12 +560,12 @@ impl CoarseFactor {
         self.symbolic.len_val()
     }
 
-    /// x = A_c⁻¹ b in place.
-    fn solve_in_place(&self, x: &mut [f64]) {
-        let n = x.len();
-        let mut m = Mat::<f64>::from_fn(n, 1, |i, _| x[i]);
+    /// X = A_c⁻¹ B in place, on a row-major block of `k` columns (one pass of the factor).
+    fn solve_in_place(&self, x: &mut [f64], k: usize) {
+        let n = x.len() / k;
+        let mut m = Mat::<f64>::from_fn(n, k, |i, c| x[i * k + c]);
         let par = Par::rayon(0);
-        let req = self.symbolic.solve_in_place_scratch::<f64>(1, par);
+        let req = self.symbolic.solve_in_place_scratch::<f64>(k, par);
         let mut mem = MemBuffer::new(req);
         LltRef::<usize, f64>::new(&self.symbolic, &self.l_values).solve_in_place_with_conj(
             Conj::No,
@@ -540,8 +573,10 @@ impl CoarseFactor {
             par,
             MemStack::new(&mut mem),
         );
-        for (i, xi) in x.iter_mut().enumerate() {
-            *xi = m[(i, 0)];
+        for (i, row) in x.chunks_exact_mut(k).enumerate() {
+            for (c, xi) in row.iter_mut().enumerate() {
+                *xi = m[(i, c)];
+            }
         }
     }
 }
@@ -598,21 +633,21 @@ impl TwoLevel {
 }
 
 impl Preconditioner for TwoLevel {
-    fn apply(&self, a: &FullCsr, r: &[f64], z: &mut [f64]) {
-        let n = r.len();
-        let mut res = vec![0.0; n];
-        self.smoother.smooth(a, r, z, Some(&mut res));
-        let mut rc = vec![0.0; self.p.n_coarse];
-        self.p.restrict(&res, &mut rc);
-        self.coarse.solve_in_place(&mut rc);
-        let mut ef = vec![0.0; n];
-        self.p.prolong(&rc, &mut ef);
+    fn apply(&self, a: &FullCsr, r: &[f64], z: &mut [f64], k: usize) {
+        let len = r.len();
+        let mut res = vec![0.0; len];
+        self.smoother.smooth(a, r, z, k, Some(&mut res));
+        let mut rc = vec![0.0; self.p.n_coarse * k];
+        self.p.restrict(&res, &mut rc, k);
+        self.coarse.solve_in_place(&mut rc, k);
+        let mut ef = vec![0.0; len];
+        self.p.prolong(&rc, &mut ef, k);
         axpy(1.0, &ef, z);
-        a.apply(z, &mut res);
+        a.apply_block(z, &mut res, k);
         res.par_iter_mut()
             .zip(r.par_iter())
             .for_each(|(ri, bi)| *ri = bi - *ri);
-        self.smoother.smooth(a, &res, &mut ef, None);
+        self.smoother.smooth(a, &res, &mut ef, k, None);
         axpy(1.0, &ef, z);
     }
 }
