@@ -11,6 +11,7 @@
 //! cargo bench --bench iterative_solver                         # h = 3.5 2.33 1.75, hinge
 //! cargo bench --bench iterative_solver -- --joint ties 3.5     # cartilage-tie joint
 //! cargo bench --bench iterative_solver -- --only iterative 1.4 # one method
+//! cargo bench --bench iterative_solver -- --degree 2 3.5       # Chebyshev degree (default 3)
 //! ```
 //!
 //! Jacobi runs only where h ≥ 2.33 mm (its iteration count grows like 1/h; at 1.75 mm it would
@@ -36,10 +37,11 @@ fn peak_rss_gib() -> f64 {
         .map_or(f64::NAN, |kb| kb / (1024.0 * 1024.0))
 }
 
-fn options(method: &str) -> SolverOptions {
+fn options(method: &str, degree: usize) -> SolverOptions {
     let iterative = |preconditioner| SolverOptions {
         method: SolverMethod::Iterative(IterativeOptions {
             preconditioner,
+            smoother_degree: degree,
             // The issue's bench tolerance; the service's default is 1e-10.
             relative_tolerance: 1e-8,
             max_iterations: 100_000,
@@ -55,7 +57,7 @@ fn options(method: &str) -> SolverOptions {
     }
 }
 
-fn child(h: f64, method: &str, joint: JointModel) {
+fn child(h: f64, method: &str, joint: JointModel, degree: usize) {
     let file = ModelFile::default_model();
     let t = Instant::now();
     let elbow = ElbowFe::build(&file, h, joint).expect("the model builds");
@@ -67,7 +69,7 @@ fn child(h: f64, method: &str, joint: JointModel) {
         LoadCase::named("unit_wrist_load").with_force(full.wrist, [d.x, d.y, d.z]),
     ];
     let t = Instant::now();
-    let mut system = System::new(&full.model, options(method)).expect("system");
+    let mut system = System::new(&full.model, options(method, degree)).expect("system");
     let setup_s = t.elapsed().as_secs_f64();
     let t = Instant::now();
     let sols = system.solve(&full.model, &cases).expect("solve");
@@ -96,17 +98,24 @@ fn main() {
             "ties" => JointModel::CartilageTies,
             _ => JointModel::Hinge,
         };
-        child(args[1].parse().expect("h"), &args[2], joint);
+        child(
+            args[1].parse().expect("h"),
+            &args[2],
+            joint,
+            args[4].parse().expect("degree"),
+        );
         return;
     }
     let mut joint = "hinge".to_string();
     let mut only: Option<String> = None;
+    let mut degree = IterativeOptions::default().smoother_degree.to_string();
     let mut sizes: Vec<f64> = Vec::new();
     let mut it = args.iter();
     while let Some(a) = it.next() {
         match a.as_str() {
             "--joint" => joint = it.next().expect("--joint hinge|ties").clone(),
             "--only" => only = it.next().cloned(),
+            "--degree" => degree = it.next().expect("--degree N").clone(),
             h => sizes.push(h.parse().expect("a mesh size in mm")),
         }
     }
@@ -123,7 +132,7 @@ fn main() {
                 continue;
             }
             let status = Command::new(&exe)
-                .args(["child", &h.to_string(), method, &joint])
+                .args(["child", &h.to_string(), method, &joint, &degree])
                 .status()
                 .expect("child runs");
             if !status.success() {

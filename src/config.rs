@@ -429,6 +429,16 @@ pub enum JointArg {
     CartilageTies,
 }
 
+/// The method of a sweep's sparse solves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SolverArg {
+    /// Sparse Cholesky (the default).
+    Direct,
+    /// PCG with the two-level p-multigrid preconditioner: memory grows like the mesh, for
+    /// meshes whose factor does not fit (h below about 1.7 mm here).
+    Iterative,
+}
+
 #[derive(Debug, Clone, Args)]
 pub struct SweepArgs {
     /// Model file (JSON); default: the shipped default model.
@@ -443,6 +453,12 @@ pub struct SweepArgs {
     /// Joint model (default: the model's).
     #[arg(long, value_enum)]
     pub joint: Option<JointArg>,
+    /// Method of the sparse solves (default: direct).
+    #[arg(long, value_enum)]
+    pub solver: Option<SolverArg>,
+    /// Skip the stress recovery and the field file (forces, lengths and statics only).
+    #[arg(long)]
+    pub no_fields: bool,
     /// Write the sweep and its fits here (the format of fixtures/fe_sweep.json).
     #[arg(long)]
     pub out: Option<std::path::PathBuf>,

@@ -20,11 +20,12 @@
 //! [`SweepSettings::solver`] picks the method of the sparse solves: [`Solver::Direct`] (sparse
 //! Cholesky, the default) or [`Solver::Iterative`] (PCG with the two-level p-multigrid
 //! preconditioner, [`crate::fem::iterative`]), whose memory grows like the mesh and not like the
-//! factor's fill. An iterative sweep solves every pose in full, with either joint: the hinge
-//! joint's condensation would need one solve per retained DOF (a few hundred right-hand sides)
-//! where a pose needs two, so it stays direct; so does the nonlinear re-solve, whose tangent
-//! changes every Newton step. Progress comes per block of iterations, and a stop from
-//! [`Progress`] lands between two of them.
+//! factor's fill. The hinge joint's condensation then solves its columns (one per retained DOF
+//! and load case, a few dozen a segment) side by side in blocks, to the tighter tolerance the
+//! condensation needs ([`crate::model::fe::CONDENSATION_TOLERANCE`]); the cartilage-tie joint
+//! solves every pose in full. The nonlinear re-solve stays direct: its tangent changes every
+//! Newton step. Progress comes per block of iterations (the condensation's inside its
+//! "factorizing" stage), and a stop from [`Progress`] lands between two of them.
 //!
 //! Depends on: `model` (its FE model and file), `fem` directly (solver options, stress
 //! recovery, mesh quality) and `crate::muscles`; never on HTTP, jobs or datasets.
@@ -381,7 +382,7 @@ pub fn run_keeping_segments(
                     solve_each_nonlinearly(&elbow, settings, &cases, progress, &mut timings)?;
                 (solutions, stresses, field, nonlinear, None)
             }
-            (Geometry::Linear, JointModel::Hinge) if settings.solver.is_direct() => {
+            (Geometry::Linear, JointModel::Hinge) => {
                 let (solutions, stresses, field, segments) =
                     solve_condensed(&elbow, settings, &cases, progress, &mut timings, vtu)?;
                 let (solutions, stresses, field, nonlinear) =
@@ -522,7 +523,11 @@ fn solve_condensed(
 ) -> Result<SolvedCondensed, SweepError> {
     let t = Instant::now();
     step(progress, "factorizing", 0.1)?;
-    let mut condensed = elbow.condense(fem::SolverOptions::default())?;
+    // The iterative method's block solves of the condensation report inside 0.1–0.6.
+    let monitor = |fraction: f64| progress.report("factorizing", 0.1 + 0.5 * fraction);
+    let mut condensed = elbow
+        .condense_monitored(settings.solver.options(), Some(&monitor))
+        .map_err(|e| interrupted_or(e, "factorizing"))?;
     timings.factorizing_s = t.elapsed().as_secs_f64();
     let t = Instant::now();
     let mut solutions = Vec::with_capacity(cases.len());

@@ -10,6 +10,8 @@ use crate::app::error::AppError;
 use crate::dataset::fe::{fixture_json, write_atomically};
 use crate::model::file::{check_h, JointModel};
 use crate::model::ModelFile;
+/// The solver choice a sweep command takes (the sweep's own type).
+pub use crate::sweep::Solver;
 use crate::sweep::{self, Progress, SweepResult, SweepSettings};
 
 /// What to sweep; every `None` is the model's own.
@@ -20,6 +22,10 @@ pub struct SweepCommand<'a> {
     pub h_mm: Option<f64>,
     pub angles_deg: Option<Vec<f64>>,
     pub joint: Option<JointModel>,
+    /// Method of the sparse solves; `None` for the direct default.
+    pub solver: Option<Solver>,
+    /// Recover stresses and fields (`None`: yes, as a sweep does by default).
+    pub fields: Option<bool>,
 }
 
 /// A file the sweep could not be written to.
@@ -54,6 +60,12 @@ pub fn plan_sweep(command: &SweepCommand<'_>) -> Result<SweepPlan, AppError> {
     }
     if let Some(joint) = command.joint {
         settings.joint = joint;
+    }
+    if let Some(solver) = command.solver {
+        settings.solver = solver;
+    }
+    if let Some(fields) = command.fields {
+        settings.fields = fields;
     }
     Ok(SweepPlan { file, settings })
 }

@@ -28,11 +28,11 @@ use crate::app::jobs::{
 };
 use crate::app::limits::{limits as limits_of, LimitsInput};
 use crate::app::startup::offline_registry;
-use crate::app::sweep::{plan_sweep, save_fixture, SweepCommand};
+use crate::app::sweep::{plan_sweep, save_fixture, Solver, SweepCommand};
 use crate::app::verify::{render_report, run_verification};
 use crate::config::{
     BatchArgs, CapacityArgs, CompareArgs, EffortArgs, FitArgs, HealthcheckArgs, JointArg,
-    LimitsArgs, SolveArgs, SweepArgs, VerifyArgs,
+    LimitsArgs, SolveArgs, SolverArg, SweepArgs, VerifyArgs,
 };
 use crate::dataset::{Method, SegmentsCache};
 use crate::model::file::JointModel;
@@ -208,6 +208,11 @@ pub fn sweep(args: &SweepArgs) -> Result<String, CliError> {
             JointArg::Hinge => JointModel::Hinge,
             JointArg::CartilageTies => JointModel::CartilageTies,
         }),
+        solver: args.solver.map(|solver| match solver {
+            SolverArg::Direct => Solver::Direct,
+            SolverArg::Iterative => Solver::Iterative,
+        }),
+        fields: args.no_fields.then_some(false),
     };
     let plan = plan_sweep(&command)?;
     let bar = progress_bar()?;

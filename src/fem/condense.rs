@@ -4,7 +4,8 @@
 //! K* = K_RR − K_RC K_CC⁻¹ K_CR,    f* = f_R − K_RC K_CC⁻¹ f_C
 //! ```
 //!
-//! Depends on: [`crate::fem::solve`], [`crate::fem::assembly`], [`crate::fem::constraint`],
+//! Depends on: [`crate::fem::solve`], [`crate::fem::iterative`] (the monitor of its block
+//! solves), [`crate::fem::assembly`], [`crate::fem::constraint`],
 //! [`crate::fem::dofs`], [`crate::fem::mesh`], [`crate::fem::error`]. The
 //! retained translations are made supports of a copy of the model, so the solver's reduced
 //! matrix is K_CC (factorized once); the couplings K_CR and K_RR come from one pass over the
@@ -16,6 +17,7 @@
 use crate::fem::assembly;
 use crate::fem::constraint::Role;
 use crate::fem::error::FemError;
+use crate::fem::iterative::{IterationMonitor, IterationProgress};
 use crate::fem::mesh::{Dof, DofSet, LoadCase, Model};
 use crate::fem::solve::{load_vector_full, Solution, SolverOptions, System};
 use faer::Mat;
@@ -43,6 +45,20 @@ pub fn condense(
     retained: &[usize],
     loads: &[LoadCase],
     opts: SolverOptions,
+) -> Result<Condensed, FemError> {
+    condense_monitored(model, retained, loads, opts, None)
+}
+
+/// [`condense`] with a monitor for the iterative method: it hears the block solves of
+/// K_CC⁻¹ [K_CR | f_C] as one solve of all its columns (so its fraction runs from 0 to 1 over
+/// the whole condensation), and an error from it stops the condensation there
+/// ([`FemError::Interrupted`]).
+pub fn condense_monitored(
+    model: &Model,
+    retained: &[usize],
+    loads: &[LoadCase],
+    opts: SolverOptions,
+    monitor: Option<IterationMonitor<'_>>,
 ) -> Result<Condensed, FemError> {
     let mut m = model.clone();
     let numbering = crate::fem::dofs::DofMap::new(model);
@@ -157,7 +173,16 @@ pub fn condense(
                 }
             }
         }
-        system.solve_reduced_in_place(y.as_mut())?;
+        let first = start;
+        let of_all = |p: IterationProgress| match monitor {
+            Some(m) => m(IterationProgress {
+                column: first + p.column,
+                columns: ncol,
+                ..p
+            }),
+            None => Ok(()),
+        };
+        system.solve_reduced_monitored(y.as_mut(), Some(&of_all))?;
         for c in start..end {
             for (i, col) in kcr.iter().enumerate() {
                 let s: f64 = col.iter().map(|&(r, v)| v * y[(r, c - start)]).sum();

@@ -16,11 +16,11 @@
 //! triples it, far beyond 1.5×; the smoother alone is a fixed polynomial of D⁻¹K, which
 //! shrinks κ by a constant factor only, so it grows like 1/h too.
 
+use elbow_effort::fem::iterative::csr::{FullCsr, MAX_BLOCK};
 use elbow_effort::fem::{
     generate, DofSet, FemError, IterationProgress, IterativeOptions, LoadCase, Material, Model,
     Preconditioning, Rbe2Dofs, SolidBlock, SolidKind, SolverMethod, SolverOptions, System,
 };
-use elbow_effort::fem::iterative::csr::{FullCsr, MAX_BLOCK};
 use std::sync::Mutex;
 
 const LENGTH: f64 = 80.0;
@@ -228,7 +228,10 @@ fn ten_load_cases_side_by_side_equal_each_solved_alone() {
         let d = relative_difference(&block[c].u, &one[0].u);
         assert!(d <= 1e-12, "case {c}: side by side differs by {d:.2e}");
         let (b, a) = (block_iterations[c], alone.stats().iterations[0]);
-        assert!(b.abs_diff(a) <= 1, "case {c}: {b} iterations side by side, {a} alone");
+        assert!(
+            b.abs_diff(a) <= 1,
+            "case {c}: {b} iterations side by side, {a} alone"
+        );
         assert!(block[c].relative_residual <= 1.0001e-10);
     }
 }

@@ -65,3 +65,38 @@ fn hinge_forces_equal_the_direct_solve_to_1e_6() {
 fn cartilage_tie_forces_equal_the_direct_solve_to_1e_6() {
     compare(JointModel::CartilageTies, 94.0, MuscleGroup::Flexors);
 }
+
+#[test]
+fn condensed_hinge_forces_equal_the_direct_condensation_to_1e_6() {
+    // The sweep's hinge path: both segments condensed by PCG (block solves of all their
+    // retained columns), then each pose a dense solve. The direct condensation is the reference.
+    let file = ModelFile::default_model();
+    let elbow = ElbowFe::build(&file, H_MM, JointModel::Hinge).expect("the default model builds");
+    let direct = elbow.condense(Solver::Direct.options()).unwrap();
+    let iterative = elbow.condense(Solver::Iterative.options()).unwrap();
+    for (angle, group) in [
+        (94.0, MuscleGroup::Flexors),
+        (134.0, MuscleGroup::Extensors),
+    ] {
+        let (d, _) = direct.solve(angle, group, 150.0).unwrap();
+        let (i, _) = iterative.solve(angle, group, 150.0).unwrap();
+        let largest = d
+            .muscles
+            .iter()
+            .map(|m| m.force_n.abs())
+            .fold(0.0, f64::max);
+        assert!(largest > 1.0, "a loaded pose: {largest} N");
+        for (a, b) in i.muscles.iter().zip(&d.muscles) {
+            assert_eq!(a.muscle, b.muscle);
+            let rel = (a.force_n - b.force_n).abs() / largest;
+            assert!(
+                rel <= 1e-6,
+                "{angle}° {}: iterative {} N vs direct {} N ({rel:.1e} of the largest)",
+                a.muscle,
+                a.force_n,
+                b.force_n
+            );
+        }
+        assert_eq!(i.tension_only.slack, d.tension_only.slack);
+    }
+}

@@ -237,8 +237,12 @@ impl Iterative {
                 }
             }
             let mut x = vec![0.0; n * width];
-            let block = self.solve_block(&b, &mut x, width, &settings, &mut |iterations, rel| {
-                match monitor {
+            let block = self.solve_block(
+                &b,
+                &mut x,
+                width,
+                &settings,
+                &mut |iterations, rel| match monitor {
                     Some(m) => m(IterationProgress {
                         column: first,
                         width,
@@ -248,8 +252,8 @@ impl Iterative {
                         tolerance: settings.relative_tolerance,
                     }),
                     None => Ok(()),
-                }
-            })?;
+                },
+            )?;
             outcomes.extend_from_slice(&block);
             if let Some(bad) = block.iter().find(|o| !o.converged) {
                 let residual = bad.relative_residual;

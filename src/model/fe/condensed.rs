@@ -26,6 +26,22 @@ use crate::model::file::JointModel;
 use crate::model::muscle::MuscleGroup;
 use crate::model::pose::flexion_rad;
 
+/// The iterative method's tolerance for the condensation's solves. K* is a Schur complement of
+/// stiff bone seen through soft rods: an error ε in a column of K_CC⁻¹ K_CR comes back in the
+/// rod forces multiplied by about the ratio of the two stiffnesses. At h = 8 mm, condensing with
+/// PCG to 1e-10 moved the forces by 5e-6 of the largest (against the direct condensation), to
+/// 1e-12 by 2e-8 (tests/model/iterative.rs holds 1e-6). The segments alone (bone, no rods or
+/// cartilage) are well enough conditioned that 1e-12 is reached.
+pub const CONDENSATION_TOLERANCE: f64 = 1e-12;
+
+/// `opts` with an iterative tolerance no looser than [`CONDENSATION_TOLERANCE`].
+fn condensation_options(mut opts: fem::SolverOptions) -> fem::SolverOptions {
+    if let fem::SolverMethod::Iterative(it) = &mut opts.method {
+        it.relative_tolerance = it.relative_tolerance.min(CONDENSATION_TOLERANCE);
+    }
+    opts
+}
+
 impl ElbowFe {
     /// Spider nodes of the hinge (forearm model), insertions and wrist: the forearm's interface.
     fn forearm_interface(&self) -> Vec<usize> {
@@ -43,6 +59,18 @@ impl ElbowFe {
 
     /// Condenses both segments onto their interfaces (hinge joint only).
     pub fn condense(&self, opts: fem::SolverOptions) -> Result<CondensedElbow<'_>, ModelError> {
+        self.condense_monitored(opts, None)
+    }
+
+    /// [`ElbowFe::condense`] with a monitor for the iterative method: `monitor(fraction)` hears
+    /// the condensation's progress from 0 to 1 (the upper arm's columns, then the forearm's, in
+    /// proportion to their counts), and an error from it stops the condensation there.
+    pub fn condense_monitored(
+        &self,
+        opts: fem::SolverOptions,
+        monitor: Option<&(dyn Fn(f64) -> Result<(), String> + Sync)>,
+    ) -> Result<CondensedElbow<'_>, ModelError> {
+        let opts = condensation_options(opts);
         if self.joint != JointModel::Hinge {
             return Err(ModelError::JointModel(
                 "condensation needs the hinge joint: cartilage-tie pairs change with the pose"
@@ -52,13 +80,30 @@ impl ElbowFe {
         let g = self.gravity();
         let mut upper_retained = self.spiders.upper_hinges.clone();
         upper_retained.push(self.spiders.humerus_frame);
-        let upper = fem::condense::condense(
+        let interface = self.forearm_interface();
+        // Columns of each condensation (retained DOFs and load cases), to share the fraction.
+        let columns = |nodes: &[usize], model: &fem::Model, cases: usize| {
+            let dofs = fem::dofs::DofMap::new(model);
+            let per_node = |&n: &usize| if dofs.has_rotations(n) { 6 } else { 3 };
+            (nodes.iter().map(per_node).sum::<usize>() + cases) as f64
+        };
+        let upper_columns = columns(&upper_retained, &self.upper.fem, 1);
+        let forearm_columns = columns(&interface, &self.forearm.fem, 3);
+        let upper_share = upper_columns / (upper_columns + forearm_columns);
+        let part = |offset: f64, share: f64| {
+            move |p: fem::IterationProgress| match monitor {
+                Some(m) => m(offset + share * p.fraction()),
+                None => Ok(()),
+            }
+        };
+        let upper_part = part(0.0, upper_share);
+        let upper = fem::condense::condense_monitored(
             &self.upper.fem,
             &upper_retained,
             &[fem::LoadCase::named("gravity").with_gravity(arr(g))],
             opts,
+            Some(&upper_part),
         )?;
-        let interface = self.forearm_interface();
         // Gravity in the forearm frame changes with the pose: condense one unit-direction case
         // per axis of magnitude |g| and combine them per pose.
         let unit_cases: Vec<fem::LoadCase> = (0..3)
@@ -68,7 +113,14 @@ impl ElbowFe {
                 fem::LoadCase::named(&format!("gravity_{k}")).with_gravity(v)
             })
             .collect();
-        let forearm = fem::condense::condense(&self.forearm.fem, &interface, &unit_cases, opts)?;
+        let forearm_part = part(upper_share, 1.0 - upper_share);
+        let forearm = fem::condense::condense_monitored(
+            &self.forearm.fem,
+            &interface,
+            &unit_cases,
+            opts,
+            Some(&forearm_part),
+        )?;
         let slot = |node: usize| {
             interface
                 .iter()
