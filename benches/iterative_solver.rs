@@ -4,7 +4,14 @@
 //! System solve). Prints, per mesh size and method: nodes, free unknowns, set-up time
 //! (assembly, ordering, factorization or preconditioner), solve time, PCG iterations per load
 //! case, the true relative residual and the process's peak resident memory (VmHWM from
-//! /proc/self/status). Every configuration runs in a child process of its own, one at a time,
+//! /proc/self/status).
+//!
+//! Beside the residual ‖f − K u‖/‖f‖ it prints two figures that say how far f64 lets it fall
+//! (computed here, on the reduced system both methods solve): the round-off floor
+//! ε‖ |K||u| + |f| ‖/‖f‖ — the size of the error made just in forming f − K u, below which no
+//! computed residual can be trusted (Higham, *Accuracy and Stability of Numerical Algorithms*,
+//! §7.1) — and the residual of the Jacobi-scaled system D^{-1/2} K D^{-1/2}, whose rows all
+//! weigh alike (the raw residual is dominated by the bone's stiff rows). Every configuration runs in a child process of its own, one at a time,
 //! so each peak is that configuration's alone.
 //!
 //! ```text
@@ -21,8 +28,11 @@
 use std::process::Command;
 use std::time::Instant;
 
+use elbow_effort::fem::iterative::csr::FullCsr;
+use elbow_effort::fem::solve::load_vector_full;
 use elbow_effort::fem::{
-    IterativeOptions, LoadCase, Preconditioning, SolverMethod, SolverOptions, System,
+    IterativeOptions, LoadCase, Model, Preconditioning, Solution, SolverMethod, SolverOptions,
+    System,
 };
 use elbow_effort::model::fe::{load_direction, ElbowFe};
 use elbow_effort::model::file::JointModel;
@@ -57,6 +67,41 @@ fn options(method: &str, degree: usize) -> SolverOptions {
     }
 }
 
+/// (raw relative residual, round-off floor, Jacobi-scaled relative residual) of one solution,
+/// the worst over its load cases.
+fn residual_report(
+    system: &System,
+    model: &Model,
+    cases: &[LoadCase],
+    sols: &[Solution],
+) -> [f64; 3] {
+    let (pattern, values) = system.matrix_parts();
+    let k = FullCsr::from_upper(pattern, values);
+    let red = system.reduction();
+    let diag = k.diagonal();
+    let mut abs_k = k.clone();
+    abs_k.val.iter_mut().for_each(|v| *v = v.abs());
+    let mut worst = [0.0f64; 3];
+    for (case, sol) in cases.iter().zip(sols) {
+        let f = red.restrict(&load_vector_full(model, system.dofs(), case).expect("load"));
+        let u: Vec<f64> = red.free_to_full.iter().map(|&d| sol.u[d]).collect();
+        let (mut ku, mut aku) = (vec![0.0; k.n], vec![0.0; k.n]);
+        k.apply(&u, &mut ku);
+        let abs_u: Vec<f64> = u.iter().map(|v| v.abs()).collect();
+        abs_k.apply(&abs_u, &mut aku);
+        let norm = |v: &mut dyn Iterator<Item = f64>| v.map(|x| x * x).sum::<f64>().sqrt();
+        let f_norm = norm(&mut f.iter().copied());
+        let raw = norm(&mut (0..k.n).map(|i| f[i] - ku[i])) / f_norm;
+        let floor = f64::EPSILON * norm(&mut (0..k.n).map(|i| aku[i] + f[i].abs())) / f_norm;
+        let scaled = norm(&mut (0..k.n).map(|i| (f[i] - ku[i]) / diag[i].sqrt()))
+            / norm(&mut (0..k.n).map(|i| f[i] / diag[i].sqrt()));
+        for (w, v) in worst.iter_mut().zip([raw, floor, scaled]) {
+            *w = w.max(v);
+        }
+    }
+    worst
+}
+
 fn child(h: f64, method: &str, joint: JointModel, degree: usize) {
     let file = ModelFile::default_model();
     let t = Instant::now();
@@ -75,10 +120,10 @@ fn child(h: f64, method: &str, joint: JointModel, degree: usize) {
     let sols = system.solve(&full.model, &cases).expect("solve");
     let solve_s = t.elapsed().as_secs_f64();
     let st = system.stats();
-    let residual = sols.iter().map(|s| s.relative_residual).fold(0.0, f64::max);
+    let [residual, floor, scaled] = residual_report(&system, &full.model, &cases, &sols);
     let wrist = sols[1].displacement(full.wrist);
     println!(
-        "h {h:5.2} mm {method:>9}: {:>8} nodes {:>8} unknowns | mesh {mesh_s:6.1} s, set-up {setup_s:7.1} s, solve {solve_s:7.1} s | iterations {:?} | residual {residual:.1e} | L nnz {:.1}M | unit wrist u_y {:.6e} mm | peak {:.2} GiB",
+        "h {h:5.2} mm {method:>9}: {:>8} nodes {:>8} unknowns | mesh {mesh_s:6.1} s, set-up {setup_s:7.1} s, solve {solve_s:7.1} s | iterations {:?} | residual {residual:.1e} (floor {floor:.1e}, scaled {scaled:.1e}) | L nnz {:.1}M | unit wrist u_y {:.6e} mm | peak {:.2} GiB",
         full.model.nodes.len(),
         st.n_free,
         st.iterations,

@@ -139,12 +139,18 @@ fn is_true(b: &bool) -> bool {
 }
 
 /// The key of a model's condensed segments: the engine's sources, the model file, the mesh
-/// size and the joint (what the condensation depends on, and nothing else).
-pub fn segments_key(file: &ModelFile, h_mm: f64, joint: JointModel) -> String {
+/// size, the joint and the solver (what the condensation depends on, and nothing else). The
+/// direct solver adds nothing, so the keys of segments cached before the choice existed stay.
+/// Segments condensed by either solver give forces within 1e-6 of each other
+/// (tests/model/iterative.rs), but an answer says which made it, so they are kept apart.
+pub fn segments_key(file: &ModelFile, h_mm: f64, joint: JointModel, solver: Solver) -> String {
     let mut hasher = Sha256::new();
     hasher.update(format!("condensed segments, engine {ENGINE_SOURCE_HASH}\n"));
     hasher.update(file.canonical_json());
     hasher.update(format!("\nh {h_mm:?} joint {joint:?}"));
+    if !solver.is_direct() {
+        hasher.update(format!(" solver {solver:?}"));
+    }
     hex(&hasher.finalize())
 }
 
@@ -163,14 +169,16 @@ fn one_build_at_a_time() -> std::sync::MutexGuard<'static, ()> {
     FE_BUILD.lock().unwrap_or_else(|e| e.into_inner())
 }
 
-/// Meshes and condenses `file` at `h_mm` (hinge joint): the condensed segments a pose solve
-/// needs, without the factorisations.
-pub fn condensed_segments(file: &ModelFile, h_mm: f64) -> Result<CondensedSegments, SweepError> {
+/// Meshes and condenses `file` at `h_mm` (hinge joint) with `solver`: the condensed segments a
+/// pose solve needs, without the factorisations.
+pub fn condensed_segments(
+    file: &ModelFile,
+    h_mm: f64,
+    solver: Solver,
+) -> Result<CondensedSegments, SweepError> {
     let _alone = one_build_at_a_time();
     let elbow = ElbowFe::build(file, h_mm, JointModel::Hinge)?;
-    Ok(elbow
-        .condense(fem::SolverOptions::default())?
-        .into_segments())
+    Ok(elbow.condense(solver.options())?.into_segments())
 }
 
 impl SweepSettings {

@@ -178,7 +178,12 @@ pub fn load_startup_datasets(registry: &DatasetRegistry, data_dir: &Path) -> Res
 pub fn default_segments() -> SegmentsSpec {
     let file = ModelFile::default_model();
     let settings = SweepSettings::of_model(&file);
-    SegmentsSpec::new(Arc::new(file), settings.h_mm, settings.joint)
+    SegmentsSpec::new(
+        Arc::new(file),
+        settings.h_mm,
+        settings.joint,
+        settings.solver,
+    )
 }
 
 /// Starts the default model's condensed segments in the background — read back from the

@@ -77,6 +77,7 @@ impl Geometry {
                 Arc::new(file.clone()),
                 sweep.settings.h_mm,
                 sweep.settings.joint,
+                sweep.settings.solver,
             ),
         };
         let rows: Vec<(f64, f64)> = sweep

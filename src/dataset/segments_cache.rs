@@ -32,23 +32,28 @@ pub const DEFAULT_CAPACITY: usize = 16;
 /// again after this finds it ready or nearly.
 pub const RETRY_AFTER_SECS: u64 = 5;
 
-/// What the cache is asked for: a model at a mesh size and joint, with its key.
+/// What the cache is asked for: a model at a mesh size and joint, condensed by a solver, with
+/// its key.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SegmentsSpec {
     pub file: Arc<ModelFile>,
     pub h_mm: f64,
     pub joint: JointModel,
-    /// [`sweep::segments_key`] of the three.
+    /// The solver that condenses them: a dataset made by the iterative one (a mesh whose
+    /// factor does not fit) has its segments condensed by it too.
+    pub solver: sweep::Solver,
+    /// [`sweep::segments_key`] of the four.
     pub key: String,
 }
 
 impl SegmentsSpec {
-    pub fn new(file: Arc<ModelFile>, h_mm: f64, joint: JointModel) -> Self {
-        let key = sweep::segments_key(&file, h_mm, joint);
+    pub fn new(file: Arc<ModelFile>, h_mm: f64, joint: JointModel, solver: sweep::Solver) -> Self {
+        let key = sweep::segments_key(&file, h_mm, joint, solver);
         Self {
             file,
             h_mm,
             joint,
+            solver,
             key,
         }
     }
@@ -260,7 +265,8 @@ impl SegmentsCache {
         let (outcome, origin) = match self.read(&spec.key) {
             Some(segments) => (Ok(segments), "read"),
             None => (
-                sweep::condensed_segments(&spec.file, spec.h_mm).map_err(|e| e.to_string()),
+                sweep::condensed_segments(&spec.file, spec.h_mm, spec.solver)
+                    .map_err(|e| e.to_string()),
                 "computed",
             ),
         };

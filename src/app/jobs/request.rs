@@ -91,8 +91,9 @@ pub enum SolverChoice {
     Auto,
     /// Sparse Cholesky (hinge joint: on the condensed segments).
     Direct,
-    /// Preconditioned conjugate gradients with a two-level p-multigrid preconditioner, every
-    /// pose on the whole model; memory grows like the mesh (linear geometry only).
+    /// Preconditioned conjugate gradients with a two-level p-multigrid preconditioner (hinge
+    /// joint: both segments condensed by it, their columns solved side by side; cartilage ties:
+    /// every pose on the whole model); memory grows like the mesh (linear geometry only).
     Iterative,
 }
 

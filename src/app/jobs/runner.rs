@@ -187,6 +187,7 @@ fn segments_of(plan: &Plan) -> Option<SegmentsSpec> {
             std::sync::Arc::new(plan.file.clone()),
             plan.settings.h_mm,
             plan.settings.joint,
+            plan.settings.solver,
         )
     })
 }
