@@ -11,7 +11,10 @@
 //! ε‖ |K||u| + |f| ‖/‖f‖ — the size of the error made just in forming f − K u, below which no
 //! computed residual can be trusted (Higham, *Accuracy and Stability of Numerical Algorithms*,
 //! §7.1) — and the residual of the Jacobi-scaled system D^{-1/2} K D^{-1/2}, whose rows all
-//! weigh alike (the raw residual is dominated by the bone's stiff rows). Every configuration runs in a child process of its own, one at a time,
+//! weigh alike (the raw residual is dominated by the bone's stiff rows). And it prints the
+//! residual formed accurately: each row's f − Σ K_ij u_j in compensated arithmetic (Ogita, Rump
+//! and Oishi's Dot2, error-free products by FMA and sums by TwoSum; as accurate as if formed in
+//! twice the precision), so what is left is the solution's error and not the residual's. Every configuration runs in a child process of its own, one at a time,
 //! so each peak is that configuration's alone.
 //!
 //! ```text
@@ -67,21 +70,41 @@ fn options(method: &str, degree: usize) -> SolverOptions {
     }
 }
 
-/// (raw relative residual, round-off floor, Jacobi-scaled relative residual) of one solution,
-/// the worst over its load cases.
+/// a + b = s + e exactly (Knuth's TwoSum).
+fn two_sum(a: f64, b: f64) -> (f64, f64) {
+    let s = a + b;
+    let z = s - a;
+    (s, (a - (s - z)) + (b - z))
+}
+
+/// f_i − Σ_j K_ij u_j of row i, accumulated in compensated arithmetic (Dot2).
+fn accurate_residual_row(k: &FullCsr, i: usize, f: f64, u: &[f64]) -> f64 {
+    let (mut s, mut c) = (f, 0.0);
+    for (j, v) in k.row(i) {
+        let p = -v * u[j];
+        let e = (-v).mul_add(u[j], -p); // the product's rounding error, exactly
+        let (t, q) = two_sum(s, p);
+        s = t;
+        c += q + e;
+    }
+    s + c
+}
+
+/// (raw relative residual, round-off floor, Jacobi-scaled relative residual, accurately formed
+/// relative residual) of one solution, the worst over its load cases.
 fn residual_report(
     system: &System,
     model: &Model,
     cases: &[LoadCase],
     sols: &[Solution],
-) -> [f64; 3] {
+) -> [f64; 4] {
     let (pattern, values) = system.matrix_parts();
     let k = FullCsr::from_upper(pattern, values);
     let red = system.reduction();
     let diag = k.diagonal();
     let mut abs_k = k.clone();
     abs_k.val.iter_mut().for_each(|v| *v = v.abs());
-    let mut worst = [0.0f64; 3];
+    let mut worst = [0.0f64; 4];
     for (case, sol) in cases.iter().zip(sols) {
         let f = red.restrict(&load_vector_full(model, system.dofs(), case).expect("load"));
         let u: Vec<f64> = red.free_to_full.iter().map(|&d| sol.u[d]).collect();
@@ -95,7 +118,9 @@ fn residual_report(
         let floor = f64::EPSILON * norm(&mut (0..k.n).map(|i| aku[i] + f[i].abs())) / f_norm;
         let scaled = norm(&mut (0..k.n).map(|i| (f[i] - ku[i]) / diag[i].sqrt()))
             / norm(&mut (0..k.n).map(|i| f[i] / diag[i].sqrt()));
-        for (w, v) in worst.iter_mut().zip([raw, floor, scaled]) {
+        let accurate =
+            norm(&mut (0..k.n).map(|i| accurate_residual_row(&k, i, f[i], &u))) / f_norm;
+        for (w, v) in worst.iter_mut().zip([raw, floor, scaled, accurate]) {
             *w = w.max(v);
         }
     }
@@ -120,16 +145,19 @@ fn child(h: f64, method: &str, joint: JointModel, degree: usize) {
     let sols = system.solve(&full.model, &cases).expect("solve");
     let solve_s = t.elapsed().as_secs_f64();
     let st = system.stats();
-    let [residual, floor, scaled] = residual_report(&system, &full.model, &cases, &sols);
+    // The peak before the residual report, which holds two more copies of the matrix.
+    let peak = peak_rss_gib();
+    let reported = sols.iter().map(|s| s.relative_residual).fold(0.0, f64::max);
+    let [residual, floor, scaled, accurate] = residual_report(&system, &full.model, &cases, &sols);
     let wrist = sols[1].displacement(full.wrist);
     println!(
-        "h {h:5.2} mm {method:>9}: {:>8} nodes {:>8} unknowns | mesh {mesh_s:6.1} s, set-up {setup_s:7.1} s, solve {solve_s:7.1} s | iterations {:?} | residual {residual:.1e} (floor {floor:.1e}, scaled {scaled:.1e}) | L nnz {:.1}M | unit wrist u_y {:.6e} mm | peak {:.2} GiB",
+        "h {h:5.2} mm {method:>9}: {:>8} nodes {:>8} unknowns | mesh {mesh_s:6.1} s, set-up {setup_s:7.1} s, solve {solve_s:7.1} s | iterations {:?} | residual {residual:.1e} (solver's {reported:.1e}, formed accurately {accurate:.1e}, floor {floor:.1e}, scaled {scaled:.1e}) | L nnz {:.1}M | unit wrist u_y {:.6e} mm | peak {:.2} GiB",
         full.model.nodes.len(),
         st.n_free,
         st.iterations,
         st.nnz_l as f64 / 1e6,
         wrist[1],
-        peak_rss_gib()
+        peak
     );
 }
 

@@ -580,15 +580,21 @@ impl System {
             if ur.iter().any(|v| !v.is_finite()) {
                 return Err(FemError::Singular { dofs: Vec::new() });
             }
-            match &self.iterative {
-                Some(it) => it.matrix().apply(&ur, &mut ku),
-                None => assembly::sym_matvec(&self.pat, &self.values, &ur, &mut ku),
-            }
-            let (mut num, mut den) = (0.0, 0.0);
-            for i in 0..n {
-                num += (ku[i] - b[(i, c)]).powi(2);
-                den += b[(i, c)].powi(2);
-            }
+            let bc: Vec<f64> = (0..n).map(|i| b[(i, c)]).collect();
+            // The iterative method's residual is formed as its refinement forms it, in
+            // compensated arithmetic; the direct one's plainly, as before.
+            let residual: Vec<f64> = match &self.iterative {
+                Some(it) => {
+                    it.matrix().residual_block_accurate(&bc, &ur, &mut ku, 1);
+                    ku.clone()
+                }
+                None => {
+                    assembly::sym_matvec(&self.pat, &self.values, &ur, &mut ku);
+                    (0..n).map(|i| bc[i] - ku[i]).collect()
+                }
+            };
+            let num: f64 = residual.iter().map(|v| v * v).sum();
+            let den: f64 = bc.iter().map(|v| v * v).sum();
             let res = if den > 0.0 {
                 (num / den).sqrt()
             } else {

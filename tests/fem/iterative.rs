@@ -235,3 +235,29 @@ fn ten_load_cases_side_by_side_equal_each_solved_alone() {
         assert!(block[c].relative_residual <= 1.0001e-10);
     }
 }
+
+#[test]
+fn the_refinement_s_residual_is_formed_without_the_rounding_of_a_plain_product() {
+    // Row 0 of A is [2⁵⁴, 1, −2⁵⁴]: with x = (t, t, t) and b = 0 the exact residual is −t,
+    // but a plain sum rounds 2⁵⁴·t + t to 2⁵⁴·t (the spacing of doubles there is 4t, so no
+    // tie) and gets 0. Compensated summation recovers −t exactly (t = 1, 2: a block of two).
+    use elbow_effort::fem::assembly::Pattern;
+    let pattern = Pattern {
+        n: 3,
+        col_ptr: vec![0, 1, 3, 6],
+        row_idx: vec![0, 0, 1, 0, 1, 2],
+    };
+    let big = 2f64.powi(54);
+    let values = [big, 1.0, 1.0, -big, 0.0, big];
+    let a = FullCsr::from_upper(&pattern, &values);
+    let x = [1.0, 2.0, 1.0, 2.0, 1.0, 2.0];
+    let b = [0.0; 6];
+    let mut plain = [0.0; 6];
+    a.apply_block(&x, &mut plain, 2);
+    assert_eq!((-plain[0], -plain[1]), (0.0, 0.0), "the plain product rounds");
+    let mut r = [0.0; 6];
+    a.residual_block_accurate(&b, &x, &mut r, 2);
+    assert_eq!((r[0], r[1]), (-1.0, -2.0));
+    // Rows without cancellation agree with the plain product: row 1 is 1·t + 1·t + 0 = 2t.
+    assert_eq!((r[2], r[3]), (-2.0, -4.0));
+}

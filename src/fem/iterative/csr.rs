@@ -145,6 +145,38 @@ impl FullCsr {
         }
     }
 
+    /// R = B − A X for a row-major block of `k` vectors, each row's sum formed in compensated
+    /// arithmetic (Ogita, Rump and Oishi's Dot2: every product's rounding error recovered
+    /// exactly by a fused multiply-add, every addition's by Knuth's TwoSum, the errors summed
+    /// apart), as accurate as if formed in twice the precision and then rounded. Formed plainly,
+    /// b − A x carries an error of about ε‖|A||x|‖, which on the elbow (bone five decades
+    /// stiffer than the rods) is 1e-8 to 1e-7 of ‖b‖: the refinement could not tell its
+    /// progress from that noise. About three plain products' work; made once a refinement round.
+    pub fn residual_block_accurate(&self, b: &[f64], x: &[f64], r: &mut [f64], k: usize) {
+        r.par_chunks_mut(ROWS_PER_TASK * k)
+            .enumerate()
+            .for_each(|(chunk, rs)| {
+                let first = chunk * ROWS_PER_TASK;
+                for (row, ri) in rs.chunks_exact_mut(k).enumerate() {
+                    let i = first + row;
+                    let (s, e) = (self.row_ptr[i], self.row_ptr[i + 1]);
+                    for (c, out) in ri.iter_mut().enumerate() {
+                        let (mut sum, mut err) = (b[i * k + c], 0.0);
+                        for (col, v) in self.col[s..e].iter().zip(&self.val[s..e]) {
+                            let xv = x[*col as usize * k + c];
+                            let p = -v * xv;
+                            let p_err = (-v).mul_add(xv, -p);
+                            let t = sum + p;
+                            let z = t - sum;
+                            err += ((sum - (t - z)) + (p - z)) + p_err;
+                            sum = t;
+                        }
+                        *out = sum + err;
+                    }
+                }
+            });
+    }
+
     /// The product kernel for blocks of exactly `K` vectors (K known at compile time, so the
     /// inner loop is unrolled and the accumulators stay in registers).
     fn apply_k<const K: usize>(&self, x: &[f64], y: &mut [f64]) {

@@ -282,7 +282,8 @@ impl Iterative {
     /// ‖b − A x‖/‖b‖ ≤ tol where it can be had: PCG, then, for each column whose true residual
     /// is above tol and falling (the recurrence residual drifts from it by round-off growing
     /// with κ — the elbow's rods, cartilage and bone span five decades of stiffness), PCG again
-    /// on the residual equation A δ = b − A x, x ← x + δ (iterative refinement). A column that
+    /// on the residual equation A δ = b − A x, x ← x + δ (iterative refinement, with b − A x
+    /// formed in compensated arithmetic so that it is the solution's error and not noise). A column that
     /// is done takes a zero right-hand side in later rounds, so it costs nothing but its share
     /// of the block's products. `report(iterations, worst relative residual)`.
     fn solve_block(
@@ -306,7 +307,6 @@ impl Iterative {
         let mut done: Vec<bool> = b_norm.iter().map(|&bn| bn == 0.0).collect();
         let mut r = b.to_vec();
         let mut delta = vec![0.0; b.len()];
-        let mut ax = vec![0.0; b.len()];
         let mut spent = 0;
         for _ in 0..=REFINEMENTS {
             if done.iter().all(|&d| d) {
@@ -357,10 +357,9 @@ impl Iterative {
                 }
             }
             pcg::axpy(1.0, &delta, x);
-            self.a.apply_block(x, &mut ax, k);
-            for ((ri, bi), ai) in r.iter_mut().zip(b).zip(&ax) {
-                *ri = bi - ai;
-            }
+            // The true residual, formed accurately: what the next round solves for, and what
+            // says whether this one helped (see FullCsr::residual_block_accurate).
+            self.a.residual_block_accurate(b, x, &mut r, k);
             let true_norm = pcg::dots(&r, &r, k);
             for c in 0..k {
                 if done[c] {

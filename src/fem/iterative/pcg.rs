@@ -66,6 +66,35 @@ pub fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
         });
 }
 
+/// Vectors lent out and taken back, so that a preconditioner applied every iteration does not
+/// allocate its temporaries anew each time: a block of vectors at the paper's mesh size is tens
+/// of megabytes, which the allocator maps fresh from the kernel (and the first touch of every
+/// page faults) each time — 91 of 513 CPU-seconds of a 1.4 mm sweep were system time before.
+#[derive(Default)]
+pub struct Workspace {
+    free: std::sync::Mutex<Vec<Vec<f64>>>,
+}
+
+impl Workspace {
+    /// A vector of `len` entries, contents unspecified (callers overwrite it whole).
+    pub fn take(&self, len: usize) -> Vec<f64> {
+        let reused = self.free.lock().ok().and_then(|mut free| {
+            let at = free.iter().position(|v| v.capacity() >= len)?;
+            Some(free.swap_remove(at))
+        });
+        let mut v = reused.unwrap_or_default();
+        v.resize(len, 0.0);
+        v
+    }
+
+    /// Gives a vector back for a later [`Workspace::take`].
+    pub fn give(&self, v: Vec<f64>) {
+        if let Ok(mut free) = self.free.lock() {
+            free.push(v);
+        }
+    }
+}
+
 /// Per-column Σ aᵢbᵢ of two row-major blocks of `k` columns, in parallel chunks summed in
 /// chunk order (the same result on any thread count; for k = 1 the same as [`dot`]).
 pub fn dots(a: &[f64], b: &[f64], k: usize) -> Vec<f64> {

@@ -34,7 +34,7 @@ use crate::fem::dofs::DofMap;
 use crate::fem::error::FemError;
 use crate::fem::iterative::csr::FullCsr;
 use crate::fem::iterative::csr::MAX_BLOCK;
-use crate::fem::iterative::pcg::{axpy, dot, Preconditioner};
+use crate::fem::iterative::pcg::{axpy, dot, Preconditioner, Workspace};
 use crate::fem::mesh::Model;
 use crate::fem::ordering;
 use crate::fem::reference::{SolidKind, TET10_EDGES};
@@ -104,6 +104,7 @@ pub struct Chebyshev {
     lo: f64,
     hi: f64,
     degree: usize,
+    scratch: Workspace,
 }
 
 impl Chebyshev {
@@ -115,6 +116,7 @@ impl Chebyshev {
             lo: hi / ratio,
             hi,
             degree: degree.max(1),
+            scratch: Workspace::default(),
         }
     }
 
@@ -132,10 +134,11 @@ impl Chebyshev {
         let delta = 0.5 * (self.hi - self.lo);
         let sigma = theta / delta;
         let mut rho = 1.0 / sigma;
-        let mut res = r.to_vec();
-        let mut d = vec![0.0; r.len()];
+        let mut res = self.scratch.take(r.len());
+        res.copy_from_slice(r);
+        let mut d = self.scratch.take(r.len());
         scale_rows(&self.inv_diag, r, &mut d, k, 1.0 / theta);
-        let mut ad = vec![0.0; r.len()];
+        let mut ad = self.scratch.take(r.len());
         x.copy_from_slice(&d);
         for step in 1..=self.degree {
             let last = step == self.degree;
@@ -161,6 +164,9 @@ impl Chebyshev {
         }
         if let Some(out) = residual {
             out.copy_from_slice(&res);
+        }
+        for v in [res, d, ad] {
+            self.scratch.give(v);
         }
     }
 }
@@ -586,6 +592,7 @@ pub struct TwoLevel {
     smoother: Chebyshev,
     p: Prolongation,
     coarse: CoarseFactor,
+    scratch: Workspace,
 }
 
 impl TwoLevel {
@@ -609,6 +616,7 @@ impl TwoLevel {
             smoother,
             p,
             coarse,
+            scratch: Workspace::default(),
         })
     }
 
@@ -635,12 +643,12 @@ impl TwoLevel {
 impl Preconditioner for TwoLevel {
     fn apply(&self, a: &FullCsr, r: &[f64], z: &mut [f64], k: usize) {
         let len = r.len();
-        let mut res = vec![0.0; len];
+        let mut res = self.scratch.take(len);
         self.smoother.smooth(a, r, z, k, Some(&mut res));
-        let mut rc = vec![0.0; self.p.n_coarse * k];
+        let mut rc = self.scratch.take(self.p.n_coarse * k);
         self.p.restrict(&res, &mut rc, k);
         self.coarse.solve_in_place(&mut rc, k);
-        let mut ef = vec![0.0; len];
+        let mut ef = self.scratch.take(len);
         self.p.prolong(&rc, &mut ef, k);
         axpy(1.0, &ef, z);
         a.apply_block(z, &mut res, k);
@@ -649,5 +657,8 @@ impl Preconditioner for TwoLevel {
             .for_each(|(ri, bi)| *ri = bi - *ri);
         self.smoother.smooth(a, &res, &mut ef, k, None);
         axpy(1.0, &ef, z);
+        for v in [res, rc, ef] {
+            self.scratch.give(v);
+        }
     }
 }
