@@ -16,6 +16,7 @@
 //! triples it, far beyond 1.5×; the smoother alone is a fixed polynomial of D⁻¹K, which
 //! shrinks κ by a constant factor only, so it grows like 1/h too.
 
+use elbow_effort::fem::iterative::csr::{FullCsr, MAX_BLOCK};
 use elbow_effort::fem::{
     generate, DofSet, FemError, IterationProgress, IterativeOptions, LoadCase, Material, Model,
     Preconditioning, Rbe2Dofs, SolidBlock, SolidKind, SolverMethod, SolverOptions, System,
@@ -172,4 +173,91 @@ fn the_monitor_hears_each_block_and_can_cancel_between_iterations() {
     assert!(heard.iter().all(|p| (0.0..1.0).contains(&p.fraction())));
     // Without the monitor's veto the same system converges.
     assert!(s.solve(&m, &[load]).is_ok());
+}
+
+/// The bar's load case scaled and turned: the c-th of a family of distinct right-hand sides.
+fn turned_load(m: &Model, c: usize) -> LoadCase {
+    let hub = m.nodes.len() - 1;
+    let t = c as f64;
+    LoadCase::named(&format!("case {c}"))
+        .with_force(hub, [30.0 * t.cos(), -20.0 + t, 100.0 * t.sin()])
+        .with_moment(hub, [50.0 * t, 0.0, 500.0 - 40.0 * t])
+        .with_gravity([0.0, -9810.0 * (c % 3) as f64, 0.0])
+}
+
+#[test]
+fn a_block_of_products_equals_each_product_alone_to_the_bit() {
+    // What the block kernels must keep: column c of A·X is A·x_c summed in the same order, so
+    // side-by-side solves are those of each column alone (a wrong stride, a mixed-up column or
+    // an accumulator carried between rows changes bits here).
+    let (m, _) = bar(3);
+    let s = System::new(&m, SolverOptions::default()).unwrap();
+    let (pattern, values) = s.matrix_parts();
+    let a = FullCsr::from_upper(pattern, values);
+    let n = a.n;
+    for k in 1..=MAX_BLOCK {
+        let x: Vec<f64> = (0..n * k).map(|i| ((i as f64) * 0.37).sin()).collect();
+        let mut y = vec![0.0; n * k];
+        a.apply_block(&x, &mut y, k);
+        for c in 0..k {
+            let xc: Vec<f64> = (0..n).map(|i| x[i * k + c]).collect();
+            let mut yc = vec![0.0; n];
+            a.apply(&xc, &mut yc);
+            assert!(
+                (0..n).all(|i| y[i * k + c].to_bits() == yc[i].to_bits()),
+                "column {c} of a block of {k}"
+            );
+        }
+    }
+}
+
+#[test]
+fn ten_load_cases_side_by_side_equal_each_solved_alone() {
+    // Ten columns: one full block of eight and a block of two. Each alone is the reference;
+    // side by side only the coarse factor's multi-column pass may order its sums differently,
+    // so the answers agree to round-off (1e-12 relative), far inside the 1e-10 tolerance.
+    let (m, _) = bar(3);
+    let loads: Vec<LoadCase> = (0..10).map(|c| turned_load(&m, c)).collect();
+    let opts = iterative(Preconditioning::TwoLevel, 1e-10);
+    let mut together = System::new(&m, opts).unwrap();
+    let block = together.solve(&m, &loads).unwrap();
+    let block_iterations = together.stats().iterations;
+    for (c, load) in loads.iter().enumerate() {
+        let mut alone = System::new(&m, opts).unwrap();
+        let one = alone.solve(&m, std::slice::from_ref(load)).unwrap();
+        let d = relative_difference(&block[c].u, &one[0].u);
+        assert!(d <= 1e-12, "case {c}: side by side differs by {d:.2e}");
+        let (b, a) = (block_iterations[c], alone.stats().iterations[0]);
+        assert!(
+            b.abs_diff(a) <= 1,
+            "case {c}: {b} iterations side by side, {a} alone"
+        );
+        assert!(block[c].relative_residual <= 1.0001e-10);
+    }
+}
+
+#[test]
+fn the_refinement_s_residual_is_formed_without_the_rounding_of_a_plain_product() {
+    // Row 0 of A is [2⁵⁴, 1, −2⁵⁴]: with x = (t, t, t) and b = 0 the exact residual is −t,
+    // but a plain sum rounds 2⁵⁴·t + t to 2⁵⁴·t (the spacing of doubles there is 4t, so no
+    // tie) and gets 0. Compensated summation recovers −t exactly (t = 1, 2: a block of two).
+    use elbow_effort::fem::assembly::Pattern;
+    let pattern = Pattern {
+        n: 3,
+        col_ptr: vec![0, 1, 3, 6],
+        row_idx: vec![0, 0, 1, 0, 1, 2],
+    };
+    let big = 2f64.powi(54);
+    let values = [big, 1.0, 1.0, -big, 0.0, big];
+    let a = FullCsr::from_upper(&pattern, &values);
+    let x = [1.0, 2.0, 1.0, 2.0, 1.0, 2.0];
+    let b = [0.0; 6];
+    let mut plain = [0.0; 6];
+    a.apply_block(&x, &mut plain, 2);
+    assert_eq!((-plain[0], -plain[1]), (0.0, 0.0), "the plain product rounds");
+    let mut r = [0.0; 6];
+    a.residual_block_accurate(&b, &x, &mut r, 2);
+    assert_eq!((r[0], r[1]), (-1.0, -2.0));
+    // Rows without cancellation agree with the plain product: row 1 is 1·t + 1·t + 0 = 2t.
+    assert_eq!((r[2], r[3]), (-2.0, -4.0));
 }
