@@ -118,8 +118,7 @@ fn residual_report(
         let floor = f64::EPSILON * norm(&mut (0..k.n).map(|i| aku[i] + f[i].abs())) / f_norm;
         let scaled = norm(&mut (0..k.n).map(|i| (f[i] - ku[i]) / diag[i].sqrt()))
             / norm(&mut (0..k.n).map(|i| f[i] / diag[i].sqrt()));
-        let accurate =
-            norm(&mut (0..k.n).map(|i| accurate_residual_row(&k, i, f[i], &u))) / f_norm;
+        let accurate = norm(&mut (0..k.n).map(|i| accurate_residual_row(&k, i, f[i], &u))) / f_norm;
         for (w, v) in worst.iter_mut().zip([raw, floor, scaled, accurate]) {
             *w = w.max(v);
         }

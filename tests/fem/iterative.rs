@@ -254,7 +254,11 @@ fn the_refinement_s_residual_is_formed_without_the_rounding_of_a_plain_product()
     let b = [0.0; 6];
     let mut plain = [0.0; 6];
     a.apply_block(&x, &mut plain, 2);
-    assert_eq!((-plain[0], -plain[1]), (0.0, 0.0), "the plain product rounds");
+    assert_eq!(
+        (-plain[0], -plain[1]),
+        (0.0, 0.0),
+        "the plain product rounds"
+    );
     let mut r = [0.0; 6];
     a.residual_block_accurate(&b, &x, &mut r, 2);
     assert_eq!((r[0], r[1]), (-1.0, -2.0));
