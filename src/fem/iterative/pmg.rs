@@ -2,9 +2,9 @@
 //! tet10 system, and the two-level p-multigrid that the iterative solve uses.
 //!
 //! Every preconditioner applies to a row-major block of k vectors at once (see
-//! [`crate::fem::iterative::csr`]): the Chebyshev polynomial's coefficients do not depend on the
-//! vector, so the block shares every product with the matrix, and the coarse factor solves the
-//! k columns in one pass.
+//! [`crate::fem::iterative::csr`]): the Chebyshev polynomial's coefficients are the same for
+//! every vector, so the block shares every product with the matrix, and the coarse factor
+//! solves the k columns in one pass.
 //!
 //! Two-level cycle (symmetric, so CG may use it): pre-smooth with the Chebyshev polynomial of
 //! D⁻¹A, correct on the coarse space, post-smooth with the same polynomial. The coarse space is
