@@ -152,6 +152,9 @@ pub fn solve(
     Ok(outcomes[0])
 }
 
+/// Hears (iterations, each column's relative residual) of a block solve; an error stops it.
+pub type BlockMonitor<'a> = dyn FnMut(usize, &[f64]) -> Result<(), String> + 'a;
+
 /// Solves A X = B from X = 0 into `x` for a row-major block of `tolerances.len()` columns,
 /// column c to ‖r_c‖ ≤ tolerances[c]·‖b_c‖ (a zero column is solved at once by x_c = 0).
 /// `monitor(iterations, relative_residuals)` runs every `settings.block` iterations and when the
@@ -163,7 +166,7 @@ pub fn solve_block(
     x: &mut [f64],
     tolerances: &[f64],
     settings: &PcgSettings,
-    monitor: &mut dyn FnMut(usize, &[f64]) -> Result<(), String>,
+    monitor: &mut BlockMonitor<'_>,
 ) -> Result<Vec<PcgOutcome>, String> {
     let k = tolerances.len();
     let n = a.n;
