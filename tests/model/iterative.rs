@@ -4,7 +4,7 @@
 //! residual of 1e-10 (the default); the force error is bounded by κ·1e-10 in energy terms and
 //! is far below the 1e-6 asked.
 
-use elbow_effort::model::fe::ElbowFe;
+use elbow_effort::model::fe::{ElbowFe, PoseSolution};
 use elbow_effort::model::file::JointModel;
 use elbow_effort::model::{ModelFile, MuscleGroup};
 use elbow_effort::sweep::Solver;
@@ -34,6 +34,13 @@ fn compare(joint: JointModel, angle: f64, group: MuscleGroup) {
         iterative.relative_residual,
         direct.relative_residual
     );
+    assert_forces_agree(&iterative, &direct, &format!("{joint:?} {angle}°"));
+}
+
+/// Every muscle force of `iterative` within 1e-6 of the pose's largest force in `direct` (a
+/// slack muscle's zero is so compared in newtons, not relative to itself), the same muscles
+/// slack.
+fn assert_forces_agree(iterative: &PoseSolution, direct: &PoseSolution, pose: &str) {
     let largest = direct
         .muscles
         .iter()
@@ -42,11 +49,10 @@ fn compare(joint: JointModel, angle: f64, group: MuscleGroup) {
     assert!(largest > 1.0, "a loaded pose: {largest} N");
     for (a, b) in iterative.muscles.iter().zip(&direct.muscles) {
         assert_eq!(a.muscle, b.muscle);
-        // Relative to the pose's largest force: a slack muscle's zero is compared in newtons.
         let rel = (a.force_n - b.force_n).abs() / largest;
         assert!(
             rel <= 1e-6,
-            "{joint:?} {angle}° {}: iterative {} N vs direct {} N",
+            "{pose} {}: iterative {} N vs direct {} N ({rel:.1e} of the largest)",
             a.muscle,
             a.force_n,
             b.force_n
@@ -80,23 +86,6 @@ fn condensed_hinge_forces_equal_the_direct_condensation_to_1e_6() {
     ] {
         let (d, _) = direct.solve(angle, group, 150.0).unwrap();
         let (i, _) = iterative.solve(angle, group, 150.0).unwrap();
-        let largest = d
-            .muscles
-            .iter()
-            .map(|m| m.force_n.abs())
-            .fold(0.0, f64::max);
-        assert!(largest > 1.0, "a loaded pose: {largest} N");
-        for (a, b) in i.muscles.iter().zip(&d.muscles) {
-            assert_eq!(a.muscle, b.muscle);
-            let rel = (a.force_n - b.force_n).abs() / largest;
-            assert!(
-                rel <= 1e-6,
-                "{angle}° {}: iterative {} N vs direct {} N ({rel:.1e} of the largest)",
-                a.muscle,
-                a.force_n,
-                b.force_n
-            );
-        }
-        assert_eq!(i.tension_only.slack, d.tension_only.slack);
+        assert_forces_agree(&i, &d, &format!("condensed {angle}°"));
     }
 }
