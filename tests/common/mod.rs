@@ -8,7 +8,7 @@ pub mod server;
 use std::sync::Arc;
 
 use axum::body::Body;
-use axum::http::{Request, StatusCode};
+use axum::http::{HeaderMap, Request, StatusCode};
 use axum::Router;
 use http_body_util::BodyExt;
 use tower::ServiceExt;
@@ -37,6 +37,7 @@ pub fn app_not_ready() -> Router {
 pub struct Reply {
     pub status: StatusCode,
     pub content_type: String,
+    pub headers: HeaderMap,
     pub body: Vec<u8>,
 }
 
@@ -62,6 +63,7 @@ pub async fn send(app: &Router, request: Request<Body>) -> Reply {
         .await
         .expect("the router answers");
     let status = response.status();
+    let headers = response.headers().clone();
     let content_type = response
         .headers()
         .get("content-type")
@@ -78,6 +80,7 @@ pub async fn send(app: &Router, request: Request<Body>) -> Reply {
     Reply {
         status,
         content_type,
+        headers,
         body,
     }
 }

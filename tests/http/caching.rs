@@ -3,49 +3,23 @@
 //! and `Accept` q-values deciding the media type.
 
 use axum::body::Body;
-use axum::http::{HeaderMap, Request, StatusCode};
+use axum::http::Request;
 use axum::Router;
-use http_body_util::BodyExt;
 use sha2::{Digest, Sha256};
-use tower::ServiceExt;
 
-use crate::common::app;
+use crate::common::{app, send, Reply};
 
 use serde_json::Value;
 
-struct Answer {
-    status: StatusCode,
-    headers: HeaderMap,
-    body: Vec<u8>,
-}
-
-async fn get_with(app: &Router, uri: &str, headers: &[(&str, &str)]) -> Answer {
+async fn get_with(app: &Router, uri: &str, headers: &[(&str, &str)]) -> Reply {
     let mut request = Request::get(uri);
     for (name, value) in headers {
         request = request.header(*name, *value);
     }
-    let response = app
-        .clone()
-        .oneshot(request.body(Body::empty()).unwrap())
-        .await
-        .unwrap();
-    let status = response.status();
-    let headers = response.headers().clone();
-    let body = response
-        .into_body()
-        .collect()
-        .await
-        .unwrap()
-        .to_bytes()
-        .to_vec();
-    Answer {
-        status,
-        headers,
-        body,
-    }
+    send(app, request.body(Body::empty()).unwrap()).await
 }
 
-fn header<'a>(answer: &'a Answer, name: &str) -> &'a str {
+fn header<'a>(answer: &'a Reply, name: &str) -> &'a str {
     answer
         .headers
         .get(name)
@@ -119,7 +93,7 @@ async fn a_compressed_answer_is_another_representation_with_its_own_tag() {
 async fn a_negotiated_route_varies_on_accept_and_honours_q_values() {
     let app = app();
     let uri = "/datasets/paper/sweep";
-    let vary = |a: &Answer| {
+    let vary = |a: &Reply| {
         a.headers
             .get_all("vary")
             .iter()
