@@ -66,6 +66,18 @@ impl Server {
         format!("{}{path}", self.base)
     }
 
+    /// GET `path` and its JSON body (panics on a transport error or a body that is not JSON).
+    pub async fn get_json(&self, client: &reqwest::Client, path: &str) -> serde_json::Value {
+        client
+            .get(self.url(path))
+            .send()
+            .await
+            .unwrap()
+            .json()
+            .await
+            .unwrap()
+    }
+
     /// Polls `/readyz` until 200.
     pub async fn ready(&self, client: &reqwest::Client) {
         let deadline = Instant::now() + Duration::from_secs(60);
@@ -90,14 +102,7 @@ impl Server {
     ) -> serde_json::Value {
         let deadline = Instant::now() + timeout;
         loop {
-            let job: serde_json::Value = client
-                .get(self.url(&format!("/jobs/{id}")))
-                .send()
-                .await
-                .unwrap()
-                .json()
-                .await
-                .unwrap();
+            let job: serde_json::Value = self.get_json(client, &format!("/jobs/{id}")).await;
             if done(&job) {
                 return job;
             }

@@ -353,14 +353,9 @@ async fn the_page_works_in_a_real_browser() {
         .and_then(|s| s.split_whitespace().next())
         .unwrap_or_else(|| panic!("a job id in {status:?}"))
         .to_string();
-    let result: Value = client
-        .get(server.url(&format!("/jobs/{id}/result")))
-        .send()
-        .await
-        .unwrap()
-        .json()
-        .await
-        .unwrap();
+    let result: Value = server
+        .get_json(&client, &format!("/jobs/{id}/result"))
+        .await;
     let cells = driver.elements("#job-result td").await;
     let rows = result["rows"].as_array().unwrap();
     assert_eq!(cells.len(), 4 * rows.len());
@@ -428,14 +423,12 @@ async fn the_page_works_in_a_real_browser() {
     let response = driver
         .text(&driver.elements("#op-get-effort pre.response").await[0])
         .await;
-    let single: Value = client
-        .get(server.url("/effort?muscle=long_biceps&angle=119&load=235&dataset=paper"))
-        .send()
-        .await
-        .unwrap()
-        .json()
-        .await
-        .unwrap();
+    let single: Value = server
+        .get_json(
+            &client,
+            "/effort?muscle=long_biceps&angle=119&load=235&dataset=paper",
+        )
+        .await;
     let effort = single["effort_n"].to_string();
     assert!(response.contains(&effort), "{effort} in {response}");
     driver.quit().await;

@@ -269,14 +269,7 @@ async fn an_api_replica_queues_jobs_that_a_worker_on_the_same_store_runs() {
         .to_string();
     // Far longer than the job takes on a worker (about a second at h = 8 mm): nobody runs it.
     tokio::time::sleep(std::time::Duration::from_secs(3)).await;
-    let job: serde_json::Value = client
-        .get(api.url(&format!("/jobs/{id}")))
-        .send()
-        .await
-        .unwrap()
-        .json()
-        .await
-        .unwrap();
+    let job: serde_json::Value = api.get_json(&client, &format!("/jobs/{id}")).await;
     assert_eq!(job["state"], "queued", "an api replica runs no job: {job}");
     assert!(api.terminate().success());
 

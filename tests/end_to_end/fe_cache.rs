@@ -13,14 +13,7 @@ async fn warm(server: &Server, client: &reqwest::Client) {
     server.ready(client).await;
     let deadline = Instant::now() + Duration::from_secs(120);
     while Instant::now() < deadline {
-        let ready: serde_json::Value = client
-            .get(server.url("/readyz"))
-            .send()
-            .await
-            .unwrap()
-            .json()
-            .await
-            .unwrap();
+        let ready: serde_json::Value = server.get_json(client, "/readyz").await;
         if ready["fe_warm"] == true {
             return;
         }

@@ -57,14 +57,9 @@ async fn a_solve_is_submitted_polled_and_its_result_and_field_fetched() {
         .await;
     assert_eq!(done["state"], "succeeded", "{done}");
     assert_eq!(done["progress"].as_f64(), Some(1.0));
-    let result: Value = client
-        .get(server.url(&format!("/jobs/{id}/result")))
-        .send()
-        .await
-        .unwrap()
-        .json()
-        .await
-        .unwrap();
+    let result: Value = server
+        .get_json(&client, &format!("/jobs/{id}/result"))
+        .await;
     let rows = result["rows"].as_array().unwrap();
     assert_eq!(
         rows.len(),
@@ -209,14 +204,7 @@ async fn a_solve_of_the_default_model_agrees_with_the_fe_dataset() {
     assert_eq!(response.status(), 200, "finished within the wait");
     let body: Value = response.json().await.unwrap();
     assert_eq!(body["state"], "succeeded", "{body}");
-    let sweep: Value = client
-        .get(server.url("/datasets/fe/sweep"))
-        .send()
-        .await
-        .unwrap()
-        .json()
-        .await
-        .unwrap();
+    let sweep: Value = server.get_json(&client, "/datasets/fe/sweep").await;
     let mut compared = 0;
     for row in body["result"]["rows"].as_array().unwrap() {
         let reference = sweep["rows"]
@@ -288,14 +276,9 @@ async fn queued_and_running_jobs_can_be_cancelled() {
         .await;
     assert_eq!(stopped["state"], "cancelled", "{stopped}");
     // The queued one never ran, and a finished job cannot be cancelled again.
-    let never: Value = client
-        .get(server.url(&format!("/jobs/{queued_id}")))
-        .send()
-        .await
-        .unwrap()
-        .json()
-        .await
-        .unwrap();
+    let never: Value = server
+        .get_json(&client, &format!("/jobs/{queued_id}"))
+        .await;
     assert!(never["started_at"].is_null(), "{never}");
     let again = client
         .delete(server.url(&format!("/jobs/{queued_id}")))
@@ -471,14 +454,7 @@ async fn the_same_idempotency_key_and_body_return_the_same_job() {
     assert_eq!(again["id"], first["id"]);
     let conflict = send(json!({"angle": 91, "h": QUICK_H})).await.unwrap();
     assert_eq!(conflict.status(), 422);
-    let list: Value = client
-        .get(server.url("/jobs?kind=solve"))
-        .send()
-        .await
-        .unwrap()
-        .json()
-        .await
-        .unwrap();
+    let list: Value = server.get_json(&client, "/jobs?kind=solve").await;
     assert_eq!(
         list["jobs"].as_array().unwrap().len(),
         1,
@@ -522,14 +498,9 @@ async fn a_sweep_killed_mid_run_finishes_after_restart_and_its_dataset_is_served
         done["attempts"].as_u64().unwrap() >= 1,
         "it was run again: {done}"
     );
-    let result: Value = client
-        .get(second.url(&format!("/jobs/{id}/result")))
-        .send()
-        .await
-        .unwrap()
-        .json()
-        .await
-        .unwrap();
+    let result: Value = second
+        .get_json(&client, &format!("/jobs/{id}/result"))
+        .await;
     let dataset = result["dataset"].as_str().unwrap().to_string();
     let effort = client
         .get(second.url(&format!(
@@ -577,14 +548,7 @@ async fn sigterm_during_a_running_job_requeues_it_and_it_finishes_later() {
 
     let second = Server::start(dir.path(), &["--workers", "1"]);
     second.ready(&client).await;
-    let job: Value = client
-        .get(second.url(&format!("/jobs/{id}")))
-        .send()
-        .await
-        .unwrap()
-        .json()
-        .await
-        .unwrap();
+    let job: Value = second.get_json(&client, &format!("/jobs/{id}")).await;
     assert!(
         job["state"] == "queued" || job["state"] == "running" || job["state"] == "succeeded",
         "never lost: {job}"
